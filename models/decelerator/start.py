@@ -21,6 +21,11 @@ iteration) is solved by a homotopy: soft two-way cords (stiffness x 1e-3)
 with the aerodynamic load raised from 0 to 1, then the cords made tension
 only, then the stiffness raised to its value. The full system is then
 solved by Newton from there.
+
+A finer mesh is best started from a solved coarser one (``refined``): the
+node positions are interpolated, and the inner problem is solved with the
+tension-only switch first smoothed over a strain of 1e-4 and then narrowed
+to the case's width.
 """
 from __future__ import annotations
 
@@ -32,6 +37,8 @@ from .model import HOMOTOPY, template
 
 ASSUMED_WING_CN = 1.5
 ASSUMED_INFLOW_ANGLE = np.radians(50.0)
+BASE_MESH = (10, 5)              # the seed's mesh: finer meshes are reached from it by halving steps
+REFINED_START_WIDTH = 1e-4      # strain over which the switch is smoothed at the start of a mesh refinement
 
 
 OUTER_RESIDUALS = ["centerbody.force_Z", "centerbody.moment_x1", "centerbody.moment_y1", "centerbody.moment_z1"]
@@ -153,8 +160,20 @@ def estimate(case, omega=None, sink_rate=None, flap=None, twist=None, stiffness_
     return np.array(q, float)
 
 
+def _coarser(Nc, Ns):
+    """The mesh a finer one is started from: halved, but not below the seed's 10 x 5."""
+    return max(-(-Nc // 2), min(Nc, BASE_MESH[0])), max(-(-Ns // 2), min(Ns, BASE_MESH[1]))
+
+
 def initialise(system, p, verbose=False):
-    """Homotopy on the inner problem from the estimate, then the full start."""
+    """Homotopy on the inner problem from the estimate, then the full start.
+    A mesh finer than the seed's is started from the solution on the mesh
+    halved (recursively down to 10 x 5), refined."""
+    Nc, Ns = system.info["Nc"], system.info["Ns"]
+    if system.info.get("start") != "interpolated" and system.case is not None and (Nc, Ns) != _coarser(Nc, Ns):
+        x = _sequenced(system, p, verbose)
+        if x is not None:
+            return x
     hold, release = system.info["inner"]
     inner = system.hold(hold, release)       # held by name: works for either form of the outer unknowns
     hi = [system.x_index(n) for n in hold]
@@ -174,14 +193,46 @@ def initialise(system, p, verbose=False):
         Stage({"homotopy.stiffness": (1e-3, 1.0)}, steps=3, geometric=True, label="stiffness"),
     ]
     if system.info.get("start") == "interpolated":
-        # a start from a solved coarser mesh: loads and slack pattern are right, only the strains are not
-        stages = [Stage({"homotopy.stiffness": (1.0, 1.0)}, steps=1, label="refined start")]
+        # A start from a solved coarser mesh: the shape is right but the strains (~1e-4) are not, and
+        # interpolation cuts corners by as much, slackening cords. A wide tension-only switch first
+        # (every cord keeps some stiffness), then narrowed to the case's width.
+        width = float(p[system.p_index("fabric.slack_strain_width")])
+        wide = max(REFINED_START_WIDTH, width)
+        stages = [Stage({"fabric.slack_strain_width": (wide, wide)}, steps=1, label="refined start, wide switch"),
+                  Stage({"fabric.slack_strain_width": (wide, width)}, steps=4, geometric=True,
+                        label="narrowing the switch")]
     res = homotopy(inner, stages, x0[keep], ph, tol=1e-9, verbose=verbose)
     if not res.converged:
         return x0
     x = x0.copy()
     x[keep] = res.solution.x_vec
     return x
+
+
+def _sequenced(system, p, verbose):
+    """Solve the coarser mesh from the same rates, flap and twist, then start this one from it."""
+    from samara_nlp.solve import solve
+
+    Nc, Ns = _coarser(system.info["Nc"], system.info["Ns"])
+    outer = system.info["outer"]
+    case = system.case.with_overrides({"mesh.strips": Nc, "mesh.chord_nodes": Ns}, origin="mesh sequencing")
+    coarse = build(case)
+    xo = to_omega(system.x0, outer)
+    x0 = estimate(case, omega=xo[-3:], sink_rate=xo[-4], flap=xo[3], twist=xo[4])
+    coarse = coarse.replace(p0=_same_parameters(coarse, system, p), x0=to_outer(x0, outer))
+    sol = solve(coarse)
+    if verbose:
+        print(f"  mesh {Nc} x {Ns}: {sol.message}")
+    if not sol.converged:
+        return None
+    fine = refined(coarse, sol.x_vec, system.replace(p0=p))
+    x = initialise(fine, p, verbose)
+    return None if x is fine.x0 else x
+
+
+def _same_parameters(coarse, fine, p):
+    # the non-structural parameters are the same names in every mesh's template
+    return np.array([p[fine.p_index(n)] for n in coarse.p_names])
 
 
 def spin_scan(system, x0, p, tol=1e-9, verbose=False):
