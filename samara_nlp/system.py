@@ -19,6 +19,11 @@ import numpy as np
 import pandas as pd
 
 
+# Common subexpressions of the differentiated graphs are merged (about a fifth
+# fewer instructions for the decelerator's Jacobian).
+_DERIVATIVE_OPTIONS = {"cse": True}
+
+
 class _Graph:
     """The compiled CasADi Functions of one model structure (shared)."""
 
@@ -35,26 +40,28 @@ class _Graph:
     @cached_property
     def jacobian(self):
         x, p = self.x_sym, self.p_sym
-        return ca.Function("jacobian", [x, p], [ca.jacobian(self.r_expr, x)], ["x", "p"], ["J"])
+        return ca.Function("jacobian", [x, p], [ca.jacobian(self.r_expr, x)], ["x", "p"], ["J"],
+                           _DERIVATIVE_OPTIONS)
 
     @cached_property
     def jacobian_p(self):
         x, p = self.x_sym, self.p_sym
-        return ca.Function("jacobian_p", [x, p], [ca.jacobian(self.r_expr, p)], ["x", "p"], ["Jp"])
+        return ca.Function("jacobian_p", [x, p], [ca.jacobian(self.r_expr, p)], ["x", "p"], ["Jp"],
+                           _DERIVATIVE_OPTIONS)
 
     @cached_property
     def outputs_jacobians(self):
         """(dy/dx, dy/dp): for sensitivities and optimisation."""
         x, p = self.x_sym, self.p_sym
         return ca.Function("outputs_jac", [x, p], [ca.jacobian(self.y_expr, x), ca.jacobian(self.y_expr, p)],
-                           ["x", "p"], ["Yx", "Yp"])
+                           ["x", "p"], ["Yx", "Yp"], _DERIVATIVE_OPTIONS)
 
     @cached_property
     def newton_data(self):
         """(r, J) in one call: what a Newton iteration needs."""
         x, p = self.x_sym, self.p_sym
         return ca.Function("newton_data", [x, p], [self.r_expr, ca.jacobian(self.r_expr, x)],
-                           ["x", "p"], ["r", "J"])
+                           ["x", "p"], ["r", "J"], _DERIVATIVE_OPTIONS)
 
 
 class EquilibriumSystem:

@@ -197,20 +197,25 @@ def test_table2_articles_converge_from_the_estimate(name):
     assert sol.converged, sol.message
 
 
-def _mesh_solution(Nc, Ns, prev=None):
-    from samara_nlp.models.decelerator.start import start_from
-
+def _mesh_solution(Nc, Ns):
+    # from the case alone: finer meshes are started from the halved mesh's solution (start.initialise)
     case = samara_nlp.load_case(TEST6, overrides={"mesh.strips": Nc, "mesh.chord_nodes": Ns})
-    s = samara_nlp.build(case)
-    if prev is not None:
-        s = start_from(s, prev)
-    return samara_nlp.solve(s)
+    return samara_nlp.solve(samara_nlp.build(case))
+
+
+def test_spanwise_refinement_from_the_seed_mesh(test6):
+    """20 x 5 is started from the 10 x 5 solution; ten strips already resolve the span."""
+    coarse = test6[2]
+    fine = _mesh_solution(20, 5)
+    assert fine.converged, fine.message
+    for k in ("spin_rate_hz", "sink_rate_ft_s"):
+        assert abs(fine.outputs[k] / coarse.outputs[k] - 1) < 0.005, k
 
 
 @pytest.mark.slow
 def test_mesh_refinement_20x10():
     coarse = _mesh_solution(10, 5)
-    fine = _mesh_solution(20, 10, coarse)
+    fine = _mesh_solution(20, 10)
     assert coarse.converged and fine.converged, fine.message
     # the 10 x 5 mesh the seed used is not converged: spin and sink move by several per cent
     for k in ("spin_rate_hz", "sink_rate_ft_s"):
@@ -219,8 +224,14 @@ def test_mesh_refinement_20x10():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="the outer iteration crawls on the 40 x 20 mesh (README, mesh refinement)", strict=False)
 def test_mesh_refinement_40x20():
-    coarse = _mesh_solution(20, 10, _mesh_solution(10, 5))
-    fine = _mesh_solution(40, 20, coarse)
+    """40 x 20 (2412 unknowns) from the case alone, and the chord nodes, not the strips, move the answer:
+    40 x 20 agrees with 10 x 20 much better than with 20 x 10."""
+    fine = _mesh_solution(40, 20)
     assert fine.converged, fine.message
+    same_chord = _mesh_solution(10, 20)
+    half = _mesh_solution(20, 10)
+    assert same_chord.converged and half.converged
+    for k in ("spin_rate_hz", "sink_rate_ft_s"):
+        assert abs(fine.outputs[k] / same_chord.outputs[k] - 1) < 0.01, k
+    assert fine.outputs["sink_rate_ft_s"] / half.outputs["sink_rate_ft_s"] - 1 > 0.02

@@ -137,7 +137,7 @@ OUTPUTS = [
     "spin_rate_hz", "spin_rate_rad_s", "sink_rate_m_s", "sink_rate_ft_s", "cone_angle_deg", "precession_radius_m",
     "tip_flap_angle_deg", "tip_twist_angle_deg", "omega_x1_rad_s", "omega_y1_rad_s", "omega_z1_rad_s",
     "roll_angle_deg", "total_thrust_n", "wing_thrust_n", "centerbody_drag_n", "inflow_m_s", "total_weight_n",
-    "tip_radius_m", "max_chordwise_strain", "max_spanwise_strain", "aero_force_X_n", "aero_force_Y_n",
+    "tip_radius_m", "max_chordwise_strain", "min_chordwise_strain", "max_spanwise_strain", "aero_force_X_n", "aero_force_Y_n",
     "aero_force_Z_n", "mass_center_X_m", "mass_center_Y_m", "total_mass_kg", "spin_axis_X_m", "spin_axis_Y_m",
 ]
 
@@ -397,6 +397,7 @@ def template(Nc: int, Ns: int, cp_law: str, outer: str = "omega_components") -> 
         "centerbody_drag_n": aero_on * ca.dot(F_ax + F_nm, k_up), "inflow_m_s": wi, "total_weight_n": W_total,
         "tip_radius_m": ca.sqrt(ca.dot(tip - centre, tip - centre) - ca.dot(tip - centre, k_up) ** 2),
         "max_chordwise_strain": ca.mmax(ca.vertcat(*chord_strain)) if chord_strain else 0,
+        "min_chordwise_strain": ca.mmin(ca.vertcat(*chord_strain)) if chord_strain else 0,   # < 0: slack
         "max_spanwise_strain": ca.mmax(ca.vertcat(*span_strain)),
     }
     # global balance: external forces (inertial axes) and the mass centre, for checks

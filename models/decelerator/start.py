@@ -22,10 +22,11 @@ with the aerodynamic load raised from 0 to 1, then the cords made tension
 only, then the stiffness raised to its value. The full system is then
 solved by Newton from there.
 
-A finer mesh is best started from a solved coarser one (``refined``): the
-node positions are interpolated, and the inner problem is solved with the
-tension-only switch first smoothed over a strain of 1e-4 and then narrowed
-to the case's width.
+A mesh finer than the seed's 10 x 5 is started from the solution on the
+mesh halved in each direction (recursively, down to 10 x 5): node
+positions interpolated (``refined``), then the inner problem and the full
+system solved with the tension-only switch smoothed over a strain of 1e-4,
+then the switch narrowed to the case's width on the full system.
 """
 from __future__ import annotations
 
@@ -170,7 +171,9 @@ def initialise(system, p, verbose=False):
     A mesh finer than the seed's is started from the solution on the mesh
     halved (recursively down to 10 x 5), refined."""
     Nc, Ns = system.info["Nc"], system.info["Ns"]
-    if system.info.get("start") != "interpolated" and system.case is not None and (Nc, Ns) != _coarser(Nc, Ns):
+    if system.info.get("start") == "interpolated":
+        return _refined_start(system, p, verbose)
+    if system.case is not None and (Nc, Ns) != _coarser(Nc, Ns):
         x = _sequenced(system, p, verbose)
         if x is not None:
             return x
@@ -179,7 +182,7 @@ def initialise(system, p, verbose=False):
     hi = [system.x_index(n) for n in hold]
     keep = [i for i in range(system.nx) if i not in hi]
     x0 = system.x0
-    if system.info.get("start") != "interpolated" and system.case is not None:
+    if system.case is not None:
         # the first stage uses cords 1000 x softer: stretch the estimate accordingly
         soft = to_outer(estimate(system.case, stiffness_scale=1e-3), system.info["outer"])
         if np.allclose(soft[hi], x0[hi]):
@@ -192,21 +195,49 @@ def initialise(system, p, verbose=False):
               label="tension only"),
         Stage({"homotopy.stiffness": (1e-3, 1.0)}, steps=3, geometric=True, label="stiffness"),
     ]
-    if system.info.get("start") == "interpolated":
-        # A start from a solved coarser mesh: the shape is right but the strains (~1e-4) are not, and
-        # interpolation cuts corners by as much, slackening cords. A wide tension-only switch first
-        # (every cord keeps some stiffness), then narrowed to the case's width.
-        width = float(p[system.p_index("fabric.slack_strain_width")])
-        wide = max(REFINED_START_WIDTH, width)
-        stages = [Stage({"fabric.slack_strain_width": (wide, wide)}, steps=1, label="refined start, wide switch"),
-                  Stage({"fabric.slack_strain_width": (wide, width)}, steps=4, geometric=True,
-                        label="narrowing the switch")]
     res = homotopy(inner, stages, x0[keep], ph, tol=1e-9, verbose=verbose)
     if not res.converged:
         return x0
     x = x0.copy()
     x[keep] = res.solution.x_vec
     return x
+
+
+def _refined_start(system, p, verbose):
+    """From a solved coarser mesh (interpolated): the shape is right but the
+    strains (~1e-4) are not, and interpolation cuts corners by as much,
+    slackening cords. So the tension-only switch is first smoothed over a
+    strain of 1e-4 (every cord keeps some stiffness): the inner problem, then
+    the full system are solved there (the outer iteration crawls with the
+    sharp switch on fine meshes), then the switch is narrowed to the case's
+    width on the full system. Returns a solution of the full system, or if a
+    stage fails, the best start reached."""
+    from samara_nlp.solve import inner_outer
+
+    hold, release = system.info["inner"]
+    inner = system.hold(hold, release)
+    hi = [system.x_index(n) for n in hold]
+    keep = [i for i in range(system.nx) if i not in hi]
+    iw = system.p_index("fabric.slack_strain_width")
+    width = float(p[iw])
+    wide = max(REFINED_START_WIDTH, width)
+    x0 = system.x0
+    res = homotopy(inner, [Stage({"fabric.slack_strain_width": (wide, wide)}, steps=1, label="refined start, wide switch")],
+                   x0[keep], np.concatenate([p, x0[hi]]), tol=1e-9, verbose=verbose)
+    if not res.converged:
+        return x0
+    x = x0.copy()
+    x[keep] = res.solution.x_vec
+    pw = np.array(p, float)
+    pw[iw] = wide
+    full = inner_outer(system, x, pw, hold=hold, release=release, tol=1e-9, max_outer=40)
+    if verbose:
+        print(f"  full system, wide switch: {full.message}")
+    if not full.converged:
+        return x
+    res = homotopy(system, [Stage({"fabric.slack_strain_width": (wide, width)}, steps=6, geometric=True,
+                                  label="narrowing the switch")], full.x_vec, pw, tol=1e-9, verbose=verbose)
+    return res.solution.x_vec if res.converged else full.x_vec
 
 
 def _sequenced(system, p, verbose):
