@@ -1,13 +1,14 @@
 """Exact sparse Jacobians against the seed's finite-difference method, on the
 decelerator residual of [decelerator-FE] (test 6), for meshes 10 x 5 to 80 x 40.
 
-For each mesh a converged solution is found first (the seed-style estimate,
-started from the next coarser mesh's angular velocity, sink rate, flap and
-twist). The common start is the seed-style estimate from that solution's
-angular velocity with the spin rate raised by 3 %, the cone angle by 1 deg
-and the sink rate by 3 %, with the inner problem solved there (by this
-package's homotopy): a start the seed's method can also handle. From there:
+For each mesh a converged solution is found first, from the case alone
+(not timed; cached between runs). The common start is that solution with
+the spin rate and the sink rate raised by 1 % and the cone angle by
+1/3 deg, and the inner problem solved there (the seed's method starts each
+outer iteration from a solved inner problem). From there:
 
+  exact Newton        this package's default: damped Newton on the whole
+                      system with the exact sparse Jacobian (sparse LU)
   exact inner/outer   this package: inner Newton on the exact sparse Jacobian,
                       outer Levenberg-Marquardt on the exact Schur complement
   seed inner/outer    [decelerator-FE] Method of Solution: central-difference
@@ -29,6 +30,7 @@ import json
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -37,40 +39,61 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "cases" / "decelerator" / "test6.yaml"
 FD_LIMIT = 700
+PERTURBATION = 0.01
 
 
-def solutions(meshes):
+def solutions(meshes, cache):
+    """A converged solution per mesh, from the case alone (finer meshes are
+    started from the halved mesh's solution by the model). Cached in
+    ``cache`` between the benchmark's processes: finding them is not timed."""
     import samara_nlp
-    from samara_nlp.models.decelerator.start import start_from
 
-    out, prev = {}, None
+    out = {}
     for m in meshes:
         Nc, Ns = map(int, m.split("x"))
         case = samara_nlp.load_case(CASE, overrides={"mesh.strips": Nc, "mesh.chord_nodes": Ns})
         s = samara_nlp.build(case)
-        if prev is not None:
-            s = start_from(s, prev)
-        sol = samara_nlp.solve(s)
-        if not sol.converged:
-            raise SystemExit(f"{m}: no converged solution to start from: {sol.message}")
+        f = Path(cache) / f"test6_{m}.npy"
+        x = np.load(f) if f.exists() else None
+        sol = samara_nlp.solve(s, x0=x, method="newton") if x is not None else None
+        if sol is None or not sol.converged:
+            sol = samara_nlp.solve(s)
+            if not sol.converged:
+                raise SystemExit(f"{m}: no converged solution to start from: {sol.message}")
+            f.parent.mkdir(parents=True, exist_ok=True)
+            np.save(f, sol.x_vec)
         out[m] = (s, sol)
-        prev = sol
     return out
 
 
 def perturbed(system, sol):
-    """The seed-style start from perturbed angular velocity and sink rate,
-    with the inner problem solved there (the same start for both methods)."""
-    from samara_nlp.models.decelerator.start import estimate, initialise
+    """The common start: the solution with the spin and sink rates raised by
+    PERTURBATION and the cone angle by PERTURBATION x 33 deg, and the inner problem
+    (rates and sink rate held) solved there, from the solution's fabric, by a
+    homotopy narrowing the tension-only switch from a strain of 1e-4."""
+    from samara_nlp.models.decelerator.start import REFINED_START_WIDTH, to_omega, to_outer
+    from samara_nlp.solve.homotopy import Stage, homotopy
 
-    x = sol.x_vec
+    outer = system.info["outer"]
+    x = to_omega(sol.x_vec, outer)
     w = x[-3:]
-    Om = np.linalg.norm(w) * 1.03
-    th = np.arctan2(np.hypot(w[0], w[1]), w[2]) + np.radians(1.0)
+    Om = np.linalg.norm(w) * (1 + PERTURBATION)
+    th = np.arctan2(np.hypot(w[0], w[1]), w[2]) + np.radians(PERTURBATION / 0.03)
     ph = np.arctan2(w[0], w[1])
-    omega = Om * np.array([np.sin(th) * np.sin(ph), np.sin(th) * np.cos(ph), np.cos(th)])
-    s = system.replace(x0=estimate(system.case, omega=omega, sink_rate=x[-4] * 1.03, flap=x[3], twist=x[4]))
-    return initialise(s, s.p0)
+    x[-3:] = Om * np.array([np.sin(th) * np.sin(ph), np.sin(th) * np.cos(ph), np.cos(th)])
+    x[-4] *= 1 + PERTURBATION
+    x = to_outer(x, outer)
+    hold, release = system.info["inner"]
+    inner = system.hold(hold, release)
+    hi = [system.x_index(n) for n in hold]
+    keep = [i for i in range(system.nx) if i not in hi]
+    width = float(system.p0[system.p_index("fabric.slack_strain_width")])
+    res = homotopy(inner, [Stage({"fabric.slack_strain_width": (REFINED_START_WIDTH, width)}, steps=6,
+                                 geometric=True)], x[keep], np.concatenate([system.p0, x[hi]]), tol=1e-9)
+    if not res.converged:
+        raise SystemExit(f"the inner problem at the perturbed start did not converge: {res.message}")
+    x[keep] = res.solution.x_vec
+    return x
 
 
 def fd_jacobian(system, x, p, counter):
@@ -129,7 +152,7 @@ def seed_method(system, x0, p, tol=1e-9, weight=0.83, max_outer=30, max_inner=40
     return x, bool(np.max(np.abs(r / rs)) <= tol), max_outer, newton_steps, count
 
 
-def run_one(mesh, method, meshes):
+def run_one(mesh, method, cache):
     import samara_nlp
 
     if method == "jacobian":            # at the seed-style estimate: no solution needed
@@ -137,13 +160,15 @@ def run_one(mesh, method, meshes):
         system = samara_nlp.build(samara_nlp.load_case(CASE, overrides={"mesh.strips": Nc, "mesh.chord_nodes": Ns}))
         p, x0 = system.p0, system.x0
     else:
-        sols = solutions(meshes[: meshes.index(mesh) + 1])
-        system, sol = sols[mesh]
+        system, sol = solutions([mesh], cache)[mesh]
         p = system.p0
         x0 = perturbed(system, sol)
     out = {"mesh": mesh, "method": method, "n": system.nx, "nodes": system.info["Nc"] * system.info["Ns"]}
     if method == "jacobian":
         from samara_nlp.solve.newton import sparse_lu
+        t0 = time.perf_counter()
+        system.graph.newton_data, system.jacobian        # built once per structure, on first use
+        out["build_s"] = time.perf_counter() - t0
         t = []
         for _ in range(5):
             t0 = time.perf_counter()
@@ -171,9 +196,9 @@ def run_one(mesh, method, meshes):
         else:
             out["fd_jac_ms"], out["fd_estimated"] = 2 * system.nx * out["residual_ms"], True
         out["nnz"] = int(system.jacobian(x0, p).nnz())
-    elif method == "exact":
+    elif method in ("newton", "inner_outer"):
         t0 = time.perf_counter()
-        s = samara_nlp.solve(system, x0=x0, method="inner_outer", tol=1e-9)
+        s = samara_nlp.solve(system, x0=x0, method=method, tol=1e-9)
         out.update(time_s=time.perf_counter() - t0, converged=bool(s.converged), outer=s.iterations,
                    residual_evals=s.residual_evaluations, jacobians=s.jacobian_evaluations,
                    same=bool(np.allclose(s.x_vec, sol.x_vec, rtol=1e-6, atol=1e-8)))
@@ -190,13 +215,15 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--meshes", nargs="+", default=["10x5", "20x10", "40x20", "80x40"])
     ap.add_argument("--seed-up-to", type=int, default=200, help="run the seed's method up to this many unknowns")
-    ap.add_argument("--solve-meshes", nargs="+", default=["10x5", "20x10"],
+    ap.add_argument("--solve-meshes", nargs="+", default=["10x5", "20x10", "40x20", "80x40"],
                     help="meshes on which whole solves are compared (a converged solution is needed)")
     ap.add_argument("--markdown", action="store_true")
+    ap.add_argument("--cache", default=str(Path(tempfile.gettempdir()) / "samara_nlp_bench"),
+                    help="where the converged solutions are kept between runs")
     ap.add_argument("--one", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one:
-        print(json.dumps(run_one(args.one[0], args.one[1], args.meshes)))
+        print(json.dumps(run_one(args.one[0], args.one[1], args.cache)))
         return
     sys.path.insert(0, str(ROOT))
     from samara_nlp.report import table
@@ -205,10 +232,10 @@ def main():
     for m in args.meshes:
         Nc, Ns = map(int, m.split("x"))
         n = 3 * Nc * Ns + 12
-        methods = ["jacobian"] + ((["exact"] + (["seed"] if n <= args.seed_up_to else []))
+        methods = ["jacobian"] + ((["newton", "inner_outer"] + (["seed"] if n <= args.seed_up_to else []))
                                   if m in args.solve_meshes else [])
         for method in methods:
-            res = subprocess.run([sys.executable, __file__, "--one", m, method, "--meshes", *args.meshes],
+            res = subprocess.run([sys.executable, __file__, "--one", m, method, "--cache", args.cache],
                                  capture_output=True, text=True)
             if res.returncode != 0:
                 print(f"{m} {method}: failed: {res.stderr.strip().splitlines()[-1:]}", file=sys.stderr)
@@ -216,9 +243,10 @@ def main():
             rows.append(json.loads(res.stdout.strip().splitlines()[-1]))
     jac = [r for r in rows if r["method"] == "jacobian"]
     j0 = jac[0] if jac else None
-    print(table(["mesh", "unknowns", "Jacobian nonzeros", "exact Jacobian ms", "FD Jacobian ms", "exact / FD",
+    print(table(["mesh", "unknowns", "Jacobian nonzeros", "Jacobian graph build s", "exact Jacobian ms",
+                 "FD Jacobian ms", "exact / FD",
                  "Newton step ms (J + sparse LU)", "step time per node vs first", "peak RSS MiB"],
-                [[r["mesh"], r["n"], r["nnz"], f"{r['exact_jac_ms']:.2f}",
+                [[r["mesh"], r["n"], r["nnz"], f"{r['build_s']:.1f}", f"{r['exact_jac_ms']:.2f}",
                   f"{r['fd_jac_ms']:.1f}" + (" (est.)" if r["fd_estimated"] else ""),
                   f"1/{r['fd_jac_ms'] / r['exact_jac_ms']:.0f}", f"{r['newton_step_ms']:.2f}",
                   f"{(r['newton_step_ms'] / r['nodes']) / (j0['newton_step_ms'] / j0['nodes']):.2f}",
@@ -226,15 +254,17 @@ def main():
                 markdown=args.markdown))
     print()
     sol = [r for r in rows if r["method"] != "jacobian"]
-    base = {r["mesh"]: r for r in sol if r["method"] == "exact"}
-    first = base[args.meshes[0]] if args.meshes[0] in base else None
-    print(table(["mesh", "nodes", "method", "converged", "same root", "outer it.", "Jacobians", "residual evals",
-                 "solve s", "time / exact", "time per node vs 10x5", "peak RSS MiB"],
-                [[r["mesh"], r["nodes"], "exact inner/outer" if r["method"] == "exact" else "seed inner/outer (FD)",
-                  r["converged"], r["same"], r["outer"], r["jacobians"], r["residual_evals"], f"{r['time_s']:.2f}",
-                  f"{r['time_s'] / base[r['mesh']]['time_s']:.1f}",
+    base = {r["mesh"]: r for r in sol if r["method"] == "newton"}
+    first = base.get(args.meshes[0])
+    label = {"newton": "exact Newton", "inner_outer": "exact inner/outer", "seed": "seed inner/outer (FD)"}
+    print(table(["mesh", "nodes", "method", "converged", "same root", "iterations (outer)", "Jacobians", "residual evals",
+                 "solve s", "time / exact Newton", "time per node vs first", "peak RSS MiB"],
+                [[r["mesh"], r["nodes"], label[r["method"]], r["converged"], r["same"], r["outer"], r["jacobians"],
+                  r["residual_evals"], f"{r['time_s']:.2f}",
+                  f"{r['time_s'] / base[r['mesh']]['time_s']:.1f}" if r["mesh"] in base else "",
                   (f"{(r['time_s'] / r['nodes']) / (first['time_s'] / first['nodes']):.2f}"
-                   if first and r["method"] == "exact" else ""), f"{r['peak_rss_mib']:.0f}"] for r in sol],
+                   if first and r["converged"] and r["method"] == "newton" else ""), f"{r['peak_rss_mib']:.0f}"]
+                 for r in sol],
                 markdown=args.markdown))
 
 

@@ -19,9 +19,15 @@ import numpy as np
 import pandas as pd
 
 
-# Common subexpressions of the differentiated graphs are merged (about a fifth
-# fewer instructions for the decelerator's Jacobian).
-_DERIVATIVE_OPTIONS = {"cse": True}
+# Common subexpressions of the differentiated graphs are merged on small
+# models: the decelerator's 10 x 5 Jacobian evaluates in half the time, for
+# 0.8 s more build. The build cost grows faster than the graph (15 s at
+# 2412 unknowns), so larger models skip it.
+CSE_LIMIT = 200
+
+
+def _derivative_options(nx):
+    return {"cse": nx <= CSE_LIMIT}
 
 
 class _Graph:
@@ -41,27 +47,27 @@ class _Graph:
     def jacobian(self):
         x, p = self.x_sym, self.p_sym
         return ca.Function("jacobian", [x, p], [ca.jacobian(self.r_expr, x)], ["x", "p"], ["J"],
-                           _DERIVATIVE_OPTIONS)
+                           _derivative_options(self.nx))
 
     @cached_property
     def jacobian_p(self):
         x, p = self.x_sym, self.p_sym
         return ca.Function("jacobian_p", [x, p], [ca.jacobian(self.r_expr, p)], ["x", "p"], ["Jp"],
-                           _DERIVATIVE_OPTIONS)
+                           _derivative_options(self.nx))
 
     @cached_property
     def outputs_jacobians(self):
         """(dy/dx, dy/dp): for sensitivities and optimisation."""
         x, p = self.x_sym, self.p_sym
         return ca.Function("outputs_jac", [x, p], [ca.jacobian(self.y_expr, x), ca.jacobian(self.y_expr, p)],
-                           ["x", "p"], ["Yx", "Yp"], _DERIVATIVE_OPTIONS)
+                           ["x", "p"], ["Yx", "Yp"], _derivative_options(self.nx))
 
     @cached_property
     def newton_data(self):
         """(r, J) in one call: what a Newton iteration needs."""
         x, p = self.x_sym, self.p_sym
         return ca.Function("newton_data", [x, p], [self.r_expr, ca.jacobian(self.r_expr, x)],
-                           ["x", "p"], ["r", "J"], _DERIVATIVE_OPTIONS)
+                           ["x", "p"], ["r", "J"], _derivative_options(self.nx))
 
 
 class EquilibriumSystem:
