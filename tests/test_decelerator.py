@@ -235,3 +235,29 @@ def test_mesh_refinement_40x20():
     for k in ("spin_rate_hz", "sink_rate_ft_s"):
         assert abs(fine.outputs[k] / same_chord.outputs[k] - 1) < 0.01, k
     assert fine.outputs["sink_rate_ft_s"] / half.outputs["sink_rate_ft_s"] - 1 > 0.02
+
+
+def test_watchdog_newton_takes_the_full_steps(test6):
+    """From a start with the cone raised 1/3 deg and the rates 1 %, the inner problem solved: the monotone
+    line search crawls along the stiff cords' valley, the watchdog's relaxed full steps go straight in."""
+    from samara_nlp.solve import newton
+    from samara_nlp.solve.homotopy import Stage, homotopy
+
+    _, system, sol = test6
+    x = sol.x_vec.copy()
+    w = x[-3:]
+    Om, th, ph = np.linalg.norm(w) * 1.01, np.arctan2(np.hypot(w[0], w[1]), w[2]) + np.radians(1 / 3), np.arctan2(w[0], w[1])
+    x[-3:] = Om * np.array([np.sin(th) * np.sin(ph), np.sin(th) * np.cos(ph), np.cos(th)])
+    x[-4] *= 1.01
+    hold, release = system.info["inner"]
+    inner = system.hold(hold, release)
+    hi = [system.x_index(n) for n in hold]
+    keep = [i for i in range(system.nx) if i not in hi]
+    res = homotopy(inner, [Stage({"fabric.slack_strain_width": (1e-4, 1e-7)}, steps=6, geometric=True)],
+                   x[keep], np.concatenate([system.p0, x[hi]]), tol=1e-9)
+    assert res.converged
+    x[keep] = res.solution.x_vec
+    monotone = newton(system, x, system.p0, tol=1e-9, watchdog=0)
+    watched = newton(system, x, system.p0, tol=1e-9, watchdog=3)
+    assert watched.converged and np.allclose(watched.x_vec, sol.x_vec, rtol=1e-6, atol=1e-8)
+    assert watched.iterations < 10 and (not monotone.converged or monotone.iterations > 2 * watched.iterations)

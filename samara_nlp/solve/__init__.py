@@ -12,6 +12,7 @@ from .scan import scan
 
 DEFAULTS = {"method": "auto", "tolerance": 1e-10, "max_iterations": 50}
 METHODS = ("auto", "newton", "homotopy", "inner_outer", "ipopt")
+WATCHDOG = 3   # relaxed full steps the full-system Newton may take before it must have reduced the residual
 
 
 def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, raise_on_failure=False,
@@ -38,7 +39,7 @@ def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, rais
     tol = float(tol if tol is not None else numerics["tolerance"])
     max_iter = int(max_iter if max_iter is not None else numerics["max_iterations"])
     if method == "newton":
-        sol = newton(system, x0, p, tol=tol, max_iter=max_iter, verbose=verbose)
+        sol = newton(system, x0, p, tol=tol, max_iter=max_iter, watchdog=WATCHDOG, verbose=verbose)
     elif method == "ipopt":
         sol = ipopt(system, x0, p, tol=tol)
     elif method == "homotopy":
@@ -49,7 +50,7 @@ def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, rais
         hold, release = system.info["inner"]
         sol = inner_outer(system, x0, p, hold=hold, release=release, tol=tol, verbose=verbose)
     elif method == "auto":
-        sol = newton(system, x0, p, tol=tol, max_iter=max_iter, verbose=verbose)
+        sol = newton(system, x0, p, tol=tol, max_iter=max_iter, watchdog=WATCHDOG, verbose=verbose)
         if not sol.converged:
             spec = system.info.get("scan")
             if spec:

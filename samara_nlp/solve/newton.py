@@ -4,6 +4,16 @@ The merit function is half the squared norm of the scaled residual
 ``r_i / r_scale_i``; the Newton direction is a descent direction for it, so
 an Armijo backtracking search either makes progress or stops with an honest
 failure. Bounds on ``x`` are kept by a fraction-to-the-boundary rule.
+
+A watchdog (Chamberlain, Powell, Lemarechal & Pedersen, Math. Prog. Study
+16, 1982) lets a full step that raises the merit through, and up to
+``watchdog`` more: on badly conditioned problems (the decelerator's
+stiff cords) the full Newton step often climbs out of a narrow valley
+before it converges, where a monotone search would crawl. If the merit has
+not fallen below the reference by then, the iteration returns to the
+reference point and backtracks along its direction as usual. ``solve``
+uses it for the full-system Newton; the inner solves of the other methods
+keep the monotone search, so their paths do not change.
 """
 from __future__ import annotations
 
@@ -24,7 +34,7 @@ DENSE_LIMIT = 200  # above this many unknowns the linear solve is a sparse LU (S
 
 
 def newton(system, x0=None, p=None, *, tol=1e-10, max_iter=50, min_step=1e-10,
-           armijo=1e-4, max_step=None, stall=8, verbose=False) -> Solution:
+           armijo=1e-4, max_step=None, stall=8, watchdog=0, verbose=False) -> Solution:
     """Solve ``system`` from ``x0`` at parameters ``p`` (defaults: the system's).
 
     Stops early, as a failure, when the residual has fallen by less than 1 %
@@ -51,6 +61,7 @@ def newton(system, x0=None, p=None, *, tol=1e-10, max_iter=50, min_step=1e-10,
     message = ""
     it = 0
     best = (np.inf, x.copy())
+    watch = None
     while True:
         r, J = g.newton_data(x, p)
         r = np.asarray(r, float).reshape(-1)
@@ -104,6 +115,32 @@ def newton(system, x0=None, p=None, *, tol=1e-10, max_iter=50, min_step=1e-10,
             big = float(np.max(np.abs(dx / xs)))
             if big > max_step:
                 t = min(t, max_step / big)
+        if watch is not None and m0 <= (1.0 - 2.0 * armijo * watch[3]) * watch[1]:
+            watch = None                    # the relaxed steps paid off
+        if watch is None and watchdog and t == 1.0:
+            xt = np.clip(x + dx, lb, ub)
+            mt, _ = merit_at(xt)
+            if mt <= (1.0 - 2.0 * armijo) * m0:
+                x = xt
+                it += 1
+                continue
+            if np.isfinite(mt):
+                watch = (x.copy(), m0, dx.copy(), t, 0)     # reference point, merit, direction, step, relaxed steps
+                x = xt
+                it += 1
+                continue
+        elif watch is not None:
+            if watch[4] + 1 < watchdog:
+                xt = np.clip(x + t * dx, lb, ub)
+                mt, _ = merit_at(xt)
+                if np.isfinite(mt):
+                    watch = watch[:4] + (watch[4] + 1,)
+                    x = xt
+                    it += 1
+                    continue
+            # back to the reference point and an ordinary backtracking search along its direction
+            x, m0, dx, t = watch[0], watch[1], watch[2], watch[3] * 0.5
+            watch = None
         accepted = False
         while t >= min_step:
             xt = np.clip(x + t * dx, lb, ub)
