@@ -20,9 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
-from .newton import finish, newton
+from .newton import finish, newton, splu
 
 
 def to_scipy(M) -> sp.csc_matrix:
@@ -87,7 +86,7 @@ def inner_outer(system, x0=None, p=None, *, hold, release, tol=1e-10, max_outer=
         C = Js[ri][:, keep]
         D = Js[ri][:, hi].toarray()
         try:
-            lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A")
+            lu = splu(A)
         except RuntimeError:
             message = "the inner Jacobian is singular"
             break

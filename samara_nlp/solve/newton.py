@@ -22,13 +22,25 @@ import numpy as np
 from .result import Solution
 
 
-def sparse_lu(J):
-    """SuperLU of a CasADi sparse matrix; the minimum-degree ordering on
-    A^T + A keeps the fill of the fabric mesh's factors lowest."""
+# Partial pivoting only where a diagonal pivot is below this fraction of its
+# column's largest entry. SuperLU's default (1.0, always the largest) undoes the
+# minimum-degree ordering: at the decelerator's 40 x 20 solution the factors
+# fill 9x more and take 14x longer, for no gain in the residual of the solve.
+DIAG_PIVOT_THRESHOLD = 0.01
+
+
+def splu(A):
+    """SuperLU with the minimum-degree ordering on A^T + A, which keeps the
+    fill of the fabric mesh's factors lowest (a SciPy sparse matrix)."""
     import scipy.sparse.linalg as spla
 
+    return spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=DIAG_PIVOT_THRESHOLD)
+
+
+def sparse_lu(J):
+    """SuperLU of a CasADi sparse matrix (see :func:`splu`)."""
     from .inner_outer import to_scipy
-    return spla.splu(to_scipy(J).tocsc(), permc_spec="MMD_AT_PLUS_A")
+    return splu(to_scipy(J))
 
 DENSE_LIMIT = 200  # above this many unknowns the linear solve is a sparse LU (SuperLU, minimum-degree ordering)
 
