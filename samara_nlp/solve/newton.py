@@ -24,17 +24,33 @@ from .result import Solution
 
 # Partial pivoting only where a diagonal pivot is below this fraction of its
 # column's largest entry. SuperLU's default (1.0, always the largest) undoes the
-# minimum-degree ordering: at the decelerator's 40 x 20 solution the factors
-# fill 9x more and take 14x longer, for no gain in the residual of the solve.
-DIAG_PIVOT_THRESHOLD = 0.01
+# minimum-degree ordering: at the decelerator's 80 x 40 inner problem a
+# factorisation takes 7.5 s at 0.1, 188 ms at 0.01 and 93 ms at 0.001, for the
+# same residual of the solve. One step of iterative refinement guards the rest.
+DIAG_PIVOT_THRESHOLD = 1e-3
+
+
+class _Factor:
+    """SuperLU factors with one step of iterative refinement in ``solve``."""
+
+    def __init__(self, A):
+        import scipy.sparse.linalg as spla
+
+        self.A = A.tocsc()
+        self.lu = spla.splu(self.A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=DIAG_PIVOT_THRESHOLD)
+
+    def solve(self, b):
+        x = self.lu.solve(b)
+        res = b - self.A @ x
+        if np.linalg.norm(res) > 1e-12 * np.linalg.norm(b):
+            x = x + self.lu.solve(res)
+        return x
 
 
 def splu(A):
-    """SuperLU with the minimum-degree ordering on A^T + A, which keeps the
-    fill of the fabric mesh's factors lowest (a SciPy sparse matrix)."""
-    import scipy.sparse.linalg as spla
-
-    return spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=DIAG_PIVOT_THRESHOLD)
+    """Sparse LU of a SciPy matrix with the minimum-degree ordering on
+    A^T + A, which keeps the fill of the fabric mesh's factors lowest."""
+    return _Factor(A)
 
 
 def sparse_lu(J):
