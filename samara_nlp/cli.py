@@ -19,6 +19,7 @@ from .case import CaseError, parse_assignments
 from .report import table
 
 EXIT_OK, EXIT_INPUT, EXIT_NOT_CONVERGED = 0, 2, 3
+NODE_COLUMNS = ["strip", "chord_node", "x1_m", "y1_m", "z1_m"]     # centerbody axes
 
 
 class InputError(Exception):
@@ -101,13 +102,28 @@ def _load(args):
 def cmd_solve(args):
     case = _load(args)
     system = build(case)
+    if args.table and system.profiles is None:
+        raise InputError(f"--table: model '{case.model}' has no distributions to write")
+    if args.nodes and getattr(system.graph, "nodes", None) is None:
+        raise InputError(f"--nodes: model '{case.model}' has no mesh nodes to write")
     sol = solve(system, method=args.method, tol=args.tol)
-    if args.table:
-        table = system.profile_table(sol.x_vec, sol.p_vec)
-        if table is None:
-            raise InputError(f"--table: model '{case.model}' has no distributions to write")
-        Path(args.table).parent.mkdir(parents=True, exist_ok=True)
-        table.to_csv(args.table, index=False)
+    written = []
+    if sol.converged:                       # an unconverged point is never written as a solution
+        if args.table:
+            Path(args.table).parent.mkdir(parents=True, exist_ok=True)
+            system.profile_table(sol.x_vec, sol.p_vec).to_csv(args.table, index=False)
+            written.append(f"distributions written to {args.table}")
+        if args.nodes:
+            Path(args.nodes).parent.mkdir(parents=True, exist_ok=True)
+            import pandas as pd
+
+            nodes = np.asarray(system.graph.nodes(sol.x_vec, sol.p_vec), float)
+            df = pd.DataFrame(nodes, columns=NODE_COLUMNS)
+            df[["strip", "chord_node"]] = df[["strip", "chord_node"]].astype(int)
+            df.to_csv(args.nodes, index=False)
+            written.append(f"node coordinates written to {args.nodes}")
+    elif args.table or args.nodes:
+        written.append("not converged: no distributions or node coordinates written")
     if args.json:
         print(json.dumps(solution_dict(case, system, sol), indent=2))
     else:
@@ -115,8 +131,8 @@ def cmd_solve(args):
         print(f"{'converged' if sol.converged else 'NOT CONVERGED'}: {sol.message} [{sol.method}]")
         print()
         print(outputs_table(case, sol))
-        if args.table:
-            print(f"\ndistributions written to {args.table}")
+        if written:
+            print("\n" + "\n".join(written))
     return EXIT_OK if sol.converged else EXIT_NOT_CONVERGED
 
 
@@ -181,6 +197,7 @@ def parser() -> argparse.ArgumentParser:
     add_case_arguments(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON (a stable contract)")
     p.add_argument("--table", metavar="OUT.csv", help="write the spanwise/per-strip distributions")
+    p.add_argument("--nodes", metavar="OUT.csv", help="write the mesh node coordinates (models with a mesh)")
     p.add_argument("--method", choices=["auto", "newton", "homotopy", "inner_outer", "ipopt"], help="solver (default: the case's, else auto)")
     p.add_argument("--tol", type=float, help="tolerance on the scaled residual (default 1e-10)")
     p.set_defaults(func=cmd_solve)

@@ -168,6 +168,24 @@ def test_strip_table_and_plot(test6, cli, tmp_path):
     assert res.returncode == 0 and png.stat().st_size > 20000
 
 
+def test_node_and_strip_tables_from_the_cli(test6, cli, tmp_path):
+    import pandas as pd
+
+    _, system, sol = test6
+    nodes, strips = tmp_path / "nodes.csv", tmp_path / "strips.csv"
+    res = cli("solve", TEST6, "--nodes", nodes, "--table", strips)
+    assert res.returncode == 0, res.stderr
+    df = pd.read_csv(nodes)
+    assert list(df.columns) == ["strip", "chord_node", "x1_m", "y1_m", "z1_m"] and len(df) == 50
+    # node [3, 2] is the solution's unknowns node[3,2].x1 .. z1
+    row = df[(df.strip == 3) & (df.chord_node == 2)].iloc[0]
+    i = system.x_index("node[3,2].x1")
+    assert np.allclose([row.x1_m, row.y1_m, row.z1_m], sol.x_vec[i:i + 3])
+    assert len(pd.read_csv(strips)) == 10
+    res = cli("solve", CASES / "seed001" / "acer_palmatum.yaml", "--nodes", nodes)
+    assert res.returncode == 2 and "no mesh nodes" in res.stderr and "Traceback" not in res.stderr
+
+
 @pytest.mark.slow
 def test_no_equilibrium_is_reported_not_hidden():
     """Test 3b (tip c.g. at 28.2 %): the estimate, the inner/outer scheme and the spin-rate scan find no
