@@ -279,3 +279,34 @@ def test_watchdog_newton_takes_the_full_steps(test6):
     watched = newton(system, x, system.p0, tol=1e-9, watchdog=3)
     assert watched.converged and np.allclose(watched.x_vec, sol.x_vec, rtol=1e-6, atol=1e-8)
     assert watched.iterations < 10 and (not monotone.converged or monotone.iterations > 2 * watched.iterations)
+
+
+def test_validate_journal_survives_an_interrupt(tmp_path):
+    """An interrupted validate keeps the cases it solved; --resume reuses them."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "v.json"
+    journal = tmp_path / "v.json.parts" / "cases.jsonl"
+    cmd = [sys.executable, "-m", "samara_nlp", "validate", str(DIR / "test4.yaml"), str(DIR / "test6.yaml"),
+           str(DIR / "test8.yaml"), "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not (journal.exists() and journal.read_text().count("\n") >= 1) and time.time() - t0 < 120:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    if proc.returncode == 0:
+        pytest.skip("validate finished before the interrupt arrived")
+    assert proc.returncode == 130 and "--resume" in err and "Traceback" not in err, err
+    first = json.loads(journal.read_text().splitlines()[0])
+    res = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    runs = json.loads(out.read_text())["runs"]
+    assert [r["case"] for r in runs] == ["test4", "test6", "test8"]
+    assert runs[0] == first["run"]                  # reused, not solved again
+    assert not journal.parent.exists()
+    res = subprocess.run(cmd[:-2] + ["--resume"], capture_output=True, text=True)
+    assert res.returncode == 2 and "needs --out" in res.stderr

@@ -1,8 +1,17 @@
 """``samara validate DIR``: every case with a ``reference:`` solved and
-compared with its published values."""
+compared with its published values.
+
+With ``--out FILE.json`` each case's result is appended to the journal
+``FILE.json.parts/cases.jsonl`` as soon as it is solved. ``--resume``
+reuses the results already there (the same file contents, overrides and
+method). The journal is removed once FILE.json is written.
+"""
 from __future__ import annotations
 
+import hashlib
 import json
+import shutil
+import sys
 import time
 from pathlib import Path
 
@@ -17,7 +26,42 @@ def _cases(paths):
     return files
 
 
-def validate(paths, overrides=None, method=None):
+class _Journal:
+    """One JSON line per solved case, flushed as it comes."""
+
+    def __init__(self, out, resume):
+        self.dir = Path(out).with_name(Path(out).name + ".parts")
+        self.path = self.dir / "cases.jsonl"
+        self.done = {}
+        if resume and self.path.exists():
+            for line in self.path.read_text(encoding="utf-8").splitlines():
+                try:
+                    rec = json.loads(line)
+                except json.JSONDecodeError:        # a line cut short by a kill
+                    continue
+                self.done[rec["key"]] = rec
+        elif self.dir.exists():
+            shutil.rmtree(self.dir)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self._fh = open(self.path, "a", encoding="utf-8")
+
+    def add(self, rec):
+        from ..cli import _jsonable
+
+        self._fh.write(json.dumps(_jsonable(rec)) + "\n")
+        self._fh.flush()
+
+    def remove(self):
+        self._fh.close()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def _key(path, overrides, method):
+    digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+    return f"{Path(path).resolve()}|{digest}|{json.dumps(overrides or {}, sort_keys=True, default=str)}|{method}"
+
+
+def validate(paths, overrides=None, method=None, journal=None):
     """Rows: case, output, computed, and each reference label's value and deviation."""
     from .. import build, load_case, solve
     from ..case import CaseError
@@ -30,6 +74,12 @@ def validate(paths, overrides=None, method=None):
         case = load_case(f, overrides=overrides, origin="--set")
         if not case.reference:
             continue
+        key = _key(f, overrides, method)
+        if journal is not None and key in journal.done:
+            rows += journal.done[key]["rows"]
+            runs.append(journal.done[key]["run"])
+            continue
+        n_rows = len(rows)
         t0 = time.perf_counter()
         system = build(case)
         sol = solve(system, method=method)
@@ -48,6 +98,8 @@ def validate(paths, overrides=None, method=None):
                 c = row["computed"]
                 row[f"dev_{label}_pct"] = (100 * (c - v) / v) if (v not in (None, 0) and c is not None) else None
             rows.append(row)
+        if journal is not None:
+            journal.add({"key": key, "run": runs[-1], "rows": rows[n_rows:]})
     return rows, runs
 
 
@@ -55,7 +107,23 @@ def cmd_validate(args):
     from ..case import parse_assignments
     from ..cli import _jsonable
 
-    rows, runs = validate(args.paths, parse_assignments(args.set), args.method)
+    from ..cli import InputError
+
+    if args.resume and not args.out:
+        raise InputError("--resume: needs --out FILE.json (the journal is kept beside it)")
+    journal = _Journal(args.out, args.resume) if args.out else None
+    try:
+        rows, runs = validate(args.paths, parse_assignments(args.set), args.method, journal)
+    except KeyboardInterrupt:
+        kept = f"; the cases solved so far are in {journal.path}: rerun with --resume" if journal else ""
+        print(f"samara validate: interrupted{kept}", file=sys.stderr)
+        return 130
+    if journal is not None:
+        out = Path(args.out)
+        tmp = out.with_name(out.name + ".tmp")
+        tmp.write_text(json.dumps(_jsonable({"results": rows, "runs": runs}), indent=2))
+        tmp.replace(out)
+        journal.remove()
     if args.json:
         print(json.dumps(_jsonable({"results": rows, "runs": runs}), indent=2))
     else:
@@ -86,4 +154,6 @@ def register(sub):
     p.add_argument("--method", choices=["auto", "newton", "homotopy", "inner_outer", "ipopt"])
     p.add_argument("--json", action="store_true")
     p.add_argument("--markdown", action="store_true", help="a markdown table (for the README)")
+    p.add_argument("--out", metavar="FILE.json", help="write the results; each case is journalled as it is solved")
+    p.add_argument("--resume", action="store_true", help="with --out: reuse the cases already in its journal")
     p.set_defaults(func=cmd_validate)

@@ -1,0 +1,4 @@
+"""python -m samara_nlp: the samara command."""
+from .cli import main
+
+raise SystemExit(main())
