@@ -255,15 +255,18 @@ def main():
     print()
     sol = [r for r in rows if r["method"] != "jacobian"]
     base = {r["mesh"]: r for r in sol if r["method"] == "newton"}
-    first = base.get(args.meshes[0])
+    first = {}                                  # each method's first converged mesh
+    for r in sol:
+        if r["converged"]:
+            first.setdefault(r["method"], r)
     label = {"newton": "exact Newton", "inner_outer": "exact inner/outer", "seed": "seed inner/outer (FD)"}
     print(table(["mesh", "nodes", "method", "converged", "same root", "iterations (outer)", "Jacobians", "residual evals",
-                 "solve s", "time / exact Newton", "time per node vs first", "peak RSS MiB"],
+                 "solve s", "time / exact Newton", "time per node vs the method's first", "peak RSS MiB"],
                 [[r["mesh"], r["nodes"], label[r["method"]], r["converged"], r["same"], r["outer"], r["jacobians"],
                   r["residual_evals"], f"{r['time_s']:.2f}",
                   f"{r['time_s'] / base[r['mesh']]['time_s']:.1f}" if r["mesh"] in base else "",
-                  (f"{(r['time_s'] / r['nodes']) / (first['time_s'] / first['nodes']):.2f}"
-                   if first and r["converged"] and r["method"] == "newton" else ""), f"{r['peak_rss_mib']:.0f}"]
+                  (f"{(r['time_s'] / r['nodes']) / (first[r['method']]['time_s'] / first[r['method']]['nodes']):.2f}"
+                   if r["converged"] else ""), f"{r['peak_rss_mib']:.0f}"]
                  for r in sol],
                 markdown=args.markdown))
 
