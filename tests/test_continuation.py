@@ -397,3 +397,20 @@ def test_branch_directions_of_crossing_lines():
     t_old, t_new = info["t_old"], info["t_new"]
     assert abs(abs(t_old @ np.array([-1.0, 1.0])) / np.sqrt(2) - 1) < 1e-12
     assert abs(abs(t_new @ np.array([1.0, 1.0])) / np.sqrt(2) - 1) < 1e-12
+
+
+def test_an_interrupt_keeps_the_points_traced():
+    """Ctrl-C during a trace returns the converged points so far (stop reason "interrupted")."""
+    F = scalar(x ** 2 + p - 1)
+    calls = []
+
+    def record(xv, pv):
+        calls.append(pv)
+        if len(calls) == 6:
+            raise KeyboardInterrupt
+        return {}
+
+    branch = trace(F, 1.0, 0.0, -1.0, 0.9, ds=0.05, record=record)
+    assert branch.stop_reason == "interrupted"
+    assert 3 <= len(branch.points) <= 6
+    assert_converged(F, branch)

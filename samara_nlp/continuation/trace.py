@@ -269,7 +269,8 @@ def trace(F, x0, p0, p_min, p_max, *, ds=0.01, ds_min=1e-8, ds_max=0.1, max_step
     decreasing p at the start, unless ``tangent`` (x-part, p) is given.
     Tracing stops at ``max_steps`` accepted steps, on landing exactly on
     ``p_min``/``p_max``, when a closed loop returns to the start, or when the
-    step falls below ``ds_min`` (``Branch.stop_reason`` says which).
+    step falls below ``ds_min``, or on an interrupt (Ctrl-C), keeping the
+    points traced so far (``Branch.stop_reason`` says which).
 
     ``tol`` bounds ``|r / r_scale|_inf`` at every reported point. Arclength is
     measured in ``(x / x_scale, p)``. ``record(x, p) -> dict`` adds scalar
@@ -326,105 +327,108 @@ def trace(F, x0, p0, p_min, p_max, *, ds=0.01, ds_min=1e-8, ds_max=0.1, max_step
     y_start, t_start_vec = y.copy(), t.copy()
     arclength = 0.0
 
-    while steps < max_steps:
-        cur = entries[-1]
-        y, t = cur.y, cur.t
-        # ---- predictor
-        pred = y + ds * t
-        if predictor == "quadratic" and t_prev is not None and h_prev:
-            curv = 0.5 * ds * ds * (t - t_prev) / h_prev
-            if np.linalg.norm(curv) <= 0.25 * ds:
-                pred = pred + curv
-        # ---- corrector
-        out = _correct(prob, pred, t, pred, tol, max_corrector)
-        reason = None
-        if out is None:
-            reason = "corrector did not converge"
-        else:
-            yc, nzc, luc, itc = out
-            border = t
-            t_new = _unit(luc.solve(e_last))
-            cosang = float(t_new @ t)
-            if cosang < math.cos(max_angle):
-                reason = f"tangent turned by {math.degrees(math.acos(max(-1.0, min(1.0, cosang)))):.1f} deg"
-            elif np.linalg.norm(yc - pred) > ds:
-                reason = "corrector moved farther than the step"
-        if reason is not None:
-            rejected += 1
-            ds *= 0.5
-            if ds < ds_min:
-                stop = f"ds < ds_min at p = {y[n]:.9g} ({reason})"
-                break
-            continue
-
-        # ---- bounds: land exactly on the one crossed
-        label = ""
-        bound = None
-        if yc[n] > p_max or yc[n] < p_min:
-            bound = p_max if yc[n] > p_max else p_min
-            th = (bound - y[n]) / (yc[n] - y[n])
-            yg = y + th * (yc - y)
-            yg[n] = bound
-            nb = e_last.copy()
-            landed = _correct(prob, yg, nb, yg, tol, max_corrector + 3)
-            if landed is None:
+    try:
+        while steps < max_steps:
+            cur = entries[-1]
+            y, t = cur.y, cur.t
+            # ---- predictor
+            pred = y + ds * t
+            if predictor == "quadratic" and t_prev is not None and h_prev:
+                curv = 0.5 * ds * ds * (t - t_prev) / h_prev
+                if np.linalg.norm(curv) <= 0.25 * ds:
+                    pred = pred + curv
+            # ---- corrector
+            out = _correct(prob, pred, t, pred, tol, max_corrector)
+            reason = None
+            if out is None:
+                reason = "corrector did not converge"
+            else:
+                yc, nzc, luc, itc = out
+                border = t
+                t_new = _unit(luc.solve(e_last))
+                cosang = float(t_new @ t)
+                if cosang < math.cos(max_angle):
+                    reason = f"tangent turned by {math.degrees(math.acos(max(-1.0, min(1.0, cosang)))):.1f} deg"
+                elif np.linalg.norm(yc - pred) > ds:
+                    reason = "corrector moved farther than the step"
+            if reason is not None:
                 rejected += 1
                 ds *= 0.5
                 if ds < ds_min:
-                    stop = f"ds < ds_min at p = {y[n]:.9g} (could not land on the bound {bound:g})"
+                    stop = f"ds < ds_min at p = {y[n]:.9g} ({reason})"
                     break
                 continue
-            yc, nzc, _, itb = landed
-            itc += itb
-            yc[n] = bound
-            border = t
-            luc = prob.bordered(nzc, border)
-            if luc.singular:
-                border = _unit(t + 1e-3 * np.random.default_rng(2).standard_normal(n + 1))
+
+            # ---- bounds: land exactly on the one crossed
+            label = ""
+            bound = None
+            if yc[n] > p_max or yc[n] < p_min:
+                bound = p_max if yc[n] > p_max else p_min
+                th = (bound - y[n]) / (yc[n] - y[n])
+                yg = y + th * (yc - y)
+                yg[n] = bound
+                nb = e_last.copy()
+                landed = _correct(prob, yg, nb, yg, tol, max_corrector + 3)
+                if landed is None:
+                    rejected += 1
+                    ds *= 0.5
+                    if ds < ds_min:
+                        stop = f"ds < ds_min at p = {y[n]:.9g} (could not land on the bound {bound:g})"
+                        break
+                    continue
+                yc, nzc, _, itb = landed
+                itc += itb
+                yc[n] = bound
+                border = t
                 luc = prob.bordered(nzc, border)
-            zb = luc.solve(e_last)
-            t_new = _unit(zb) * np.sign(zb @ t)
-            label = "bound"
-            if np.linalg.norm(yc - y) <= 1e-14 * max(1.0, np.linalg.norm(y)):
-                cur.row["label"] = cur.row["label"] or "bound"
+                if luc.singular:
+                    border = _unit(t + 1e-3 * np.random.default_rng(2).standard_normal(n + 1))
+                    luc = prob.bordered(nzc, border)
+                zb = luc.solve(e_last)
+                t_new = _unit(zb) * np.sign(zb @ t)
+                label = "bound"
+                if np.linalg.norm(yc - y) <= 1e-14 * max(1.0, np.linalg.norm(y)):
+                    cur.row["label"] = cur.row["label"] or "bound"
+                    stop = f"reached p_{'max' if bound == p_max else 'min'}"
+                    break
+            # sign of det [[J, Jp], [t_new^T]] from the factorisation bordered with t (Allgower & Georg 1990, 8.1)
+            tau_new = luc.sign * np.sign(float(border @ t_new))
+            steps += 1
+            h = float(np.linalg.norm(yc - y))
+            ds_used = ds
+
+            # ---- detection and location between cur and the new point
+            new_entry = _Entry(yc, t_new, None, luc, tau_new, nzc)
+            if detect:
+                for sp_, entry in _detect(prob, cur, new_entry, tol, locate, steps, rows_extra):
+                    specials.append(sp_)
+                    if entry is not None:
+                        entries.append(entry)
+            new_entry.row = dict(p=float(yc[n]), step=steps, ds=ds_used, corrector_iterations=itc,
+                                 label=label or new_entry.pending, **rows_extra(yc, nzc))
+            entries.append(new_entry)
+            cur.lu = cur.nz = None  # only the newest factorisation is needed (for the next bracket)
+            arclength += h
+            t_prev, h_prev = t, h
+
+            if bound is not None:
                 stop = f"reached p_{'max' if bound == p_max else 'min'}"
                 break
-        # sign of det [[J, Jp], [t_new^T]] from the factorisation bordered with t (Allgower & Georg 1990, 8.1)
-        tau_new = luc.sign * np.sign(float(border @ t_new))
-        steps += 1
-        h = float(np.linalg.norm(yc - y))
-        ds_used = ds
-
-        # ---- detection and location between cur and the new point
-        new_entry = _Entry(yc, t_new, None, luc, tau_new, nzc)
-        if detect:
-            for sp_, entry in _detect(prob, cur, new_entry, tol, locate, steps, rows_extra):
-                specials.append(sp_)
-                if entry is not None:
-                    entries.append(entry)
-        new_entry.row = dict(p=float(yc[n]), step=steps, ds=ds_used, corrector_iterations=itc,
-                             label=label or new_entry.pending, **rows_extra(yc, nzc))
-        entries.append(new_entry)
-        cur.lu = cur.nz = None  # only the newest factorisation is needed (for the next bracket)
-        arclength += h
-        t_prev, h_prev = t, h
-
-        if bound is not None:
-            stop = f"reached p_{'max' if bound == p_max else 'min'}"
-            break
-        # ---- closed loop: the last segment passes the start point again
-        if closed_loop and steps >= 3 and arclength > 2 * ds_used:
-            d = yc - y
-            s = float((y_start - y) @ d) / max(float(d @ d), 1e-300)
-            if 0.0 <= s <= 1.0 and np.linalg.norm(y + s * d - y_start) <= 0.05 * h + 10 * tol \
-                    and t_new @ t_start_vec > 0.5:
-                stop = "closed loop"
-                break
-        # ---- next step length from the corrector's effort and the turning angle
-        ang = math.acos(max(-1.0, min(1.0, float(t_new @ t))))
-        f_it = 2.0 ** ((3 - itc) / 2.0)
-        f_ang = (max_angle / 3.0) / ang if ang > 0 else 2.0
-        ds = min(max(ds * min(f_it, f_ang, 2.0), ds * 0.5, ds_min), ds_max)
+            # ---- closed loop: the last segment passes the start point again
+            if closed_loop and steps >= 3 and arclength > 2 * ds_used:
+                d = yc - y
+                s = float((y_start - y) @ d) / max(float(d @ d), 1e-300)
+                if 0.0 <= s <= 1.0 and np.linalg.norm(y + s * d - y_start) <= 0.05 * h + 10 * tol \
+                        and t_new @ t_start_vec > 0.5:
+                    stop = "closed loop"
+                    break
+            # ---- next step length from the corrector's effort and the turning angle
+            ang = math.acos(max(-1.0, min(1.0, float(t_new @ t))))
+            f_it = 2.0 ** ((3 - itc) / 2.0)
+            f_ang = (max_angle / 3.0) / ang if ang > 0 else 2.0
+            ds = min(max(ds * min(f_it, f_ang, 2.0), ds * 0.5, ds_min), ds_max)
+    except KeyboardInterrupt:      # keep what is traced so far: the caller writes it out
+        stop = "interrupted"
 
     # ---- results
     xs = np.array([prob.x_of(e.y) for e in entries])
