@@ -152,6 +152,15 @@ def seed_method(system, x0, p, tol=1e-9, weight=0.83, max_outer=30, max_inner=40
     return x, bool(np.max(np.abs(r / rs)) <= tol), max_outer, newton_steps, count
 
 
+def _median_ms(fn, reps=5):
+    t = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        fn()
+        t.append(time.perf_counter() - t0)
+    return float(np.median(t)) * 1e3
+
+
 def run_one(mesh, method, cache):
     import samara_nlp
 
@@ -169,26 +178,13 @@ def run_one(mesh, method, cache):
         t0 = time.perf_counter()
         system.graph.newton_data, system.jacobian        # built once per structure, on first use
         out["build_s"] = time.perf_counter() - t0
-        t = []
-        for _ in range(5):
-            t0 = time.perf_counter()
-            r, J = system.graph.newton_data(x0, p)          # what one Newton iteration of the engine does
+        def newton_step():                                 # what one Newton iteration of the engine does
+            r, J = system.graph.newton_data(x0, p)
             sparse_lu(J).solve(np.asarray(r, float).ravel())
-            t.append(time.perf_counter() - t0)
-        out["newton_step_ms"] = float(np.median(t)) * 1e3
-        reps = 5
-        t = []
-        for _ in range(reps):
-            t0 = time.perf_counter()
-            system.jacobian(x0, p)
-            t.append(time.perf_counter() - t0)
-        out["exact_jac_ms"] = float(np.median(t)) * 1e3
-        t = []
-        for _ in range(reps):
-            t0 = time.perf_counter()
-            system.residual(x0, p)
-            t.append(time.perf_counter() - t0)
-        out["residual_ms"] = float(np.median(t)) * 1e3
+
+        out["newton_step_ms"] = _median_ms(newton_step)
+        out["exact_jac_ms"] = _median_ms(lambda: system.jacobian(x0, p))
+        out["residual_ms"] = _median_ms(lambda: system.residual(x0, p))
         if system.nx <= FD_LIMIT:
             t0 = time.perf_counter()
             fd_jacobian(system, x0, p, [0, 0])

@@ -44,10 +44,14 @@ class _Graph:
         self.profiles = None if prof is None else ca.Function("profiles", [x, p], [prof], ["x", "p"], ["table"])
 
     @cached_property
+    def _dr_dx(self):
+        """The symbolic Jacobian, formed once and shared by ``jacobian`` and ``newton_data``."""
+        return ca.jacobian(self.r_expr, self.x_sym)
+
+    @cached_property
     def jacobian(self):
         x, p = self.x_sym, self.p_sym
-        return ca.Function("jacobian", [x, p], [ca.jacobian(self.r_expr, x)], ["x", "p"], ["J"],
-                           _derivative_options(self.nx))
+        return ca.Function("jacobian", [x, p], [self._dr_dx], ["x", "p"], ["J"], _derivative_options(self.nx))
 
     @cached_property
     def jacobian_p(self):
@@ -66,7 +70,7 @@ class _Graph:
     def newton_data(self):
         """(r, J) in one call: what a Newton iteration needs."""
         x, p = self.x_sym, self.p_sym
-        return ca.Function("newton_data", [x, p], [self.r_expr, ca.jacobian(self.r_expr, x)],
+        return ca.Function("newton_data", [x, p], [self.r_expr, self._dr_dx],
                            ["x", "p"], ["r", "J"], _derivative_options(self.nx))
 
 

@@ -212,7 +212,7 @@ def _refined_start(system, p, verbose):
     sharp switch on fine meshes), then the switch is narrowed to the case's
     width on the full system. Returns a solution of the full system, or if a
     stage fails, the best start reached."""
-    from samara_nlp.solve import inner_outer
+    from samara_nlp.solve import inner_outer, newton
 
     hold, release = system.info["inner"]
     inner = system.hold(hold, release)
@@ -221,15 +221,16 @@ def _refined_start(system, p, verbose):
     iw = system.p_index("fabric.slack_strain_width")
     width = float(p[iw])
     wide = max(REFINED_START_WIDTH, width)
-    x0 = system.x0
-    res = homotopy(inner, [Stage({"fabric.slack_strain_width": (wide, wide)}, steps=1, label="refined start, wide switch")],
-                   x0[keep], np.concatenate([p, x0[hi]]), tol=1e-9, verbose=verbose)
-    if not res.converged:
-        return x0
-    x = x0.copy()
-    x[keep] = res.solution.x_vec
     pw = np.array(p, float)
     pw[iw] = wide
+    x0 = system.x0
+    start = newton(inner, x0[keep], np.concatenate([pw, x0[hi]]), tol=1e-9, max_iter=30)
+    if verbose:
+        print(f"  inner problem, wide switch: {start.message}")
+    if not start.converged:
+        return x0
+    x = x0.copy()
+    x[keep] = start.x_vec
     full = inner_outer(system, x, pw, hold=hold, release=release, tol=1e-9, max_outer=40)
     if verbose:
         print(f"  full system, wide switch: {full.message}")
@@ -245,19 +246,17 @@ def _sequenced(system, p, verbose):
     from samara_nlp.solve import solve
 
     Nc, Ns = _coarser(system.info["Nc"], system.info["Ns"])
-    outer = system.info["outer"]
     case = system.case.with_overrides({"mesh.strips": Nc, "mesh.chord_nodes": Ns}, origin="mesh sequencing")
     coarse = build(case)
-    xo = to_omega(system.x0, outer)
-    x0 = estimate(case, omega=xo[-3:], sink_rate=xo[-4], flap=xo[3], twist=xo[4])
-    coarse = coarse.replace(p0=_same_parameters(coarse, system, p), x0=to_outer(x0, outer))
+    coarse = coarse.replace(p0=_same_parameters(coarse, system, p),
+                            x0=_estimate_like(case, system.x0, system.info["outer"], coarse.info["outer"]))
     sol = solve(coarse)
     if verbose:
         print(f"  mesh {Nc} x {Ns}: {sol.message}")
     if not sol.converged:
         return None
     fine = refined(coarse, sol.x_vec, system.replace(p0=p))
-    x = initialise(fine, p, verbose)
+    x = _refined_start(fine, p, verbose)
     return None if x is fine.x0 else x
 
 
@@ -409,9 +408,13 @@ def start_from(system, solution):
     """``system`` started the seed's way (its estimate procedure) from another
     solution's angular velocity, sink rate, tip flap and twist: the start for
     a finer mesh or a nearby configuration."""
-    xo = to_omega(solution.x_vec, _outer_of(solution))
-    x0 = estimate(system.case, omega=xo[-3:], sink_rate=xo[-4], flap=xo[3], twist=xo[4])
-    return system.replace(x0=to_outer(x0, system.info["outer"]))
+    return system.replace(x0=_estimate_like(system.case, solution.x_vec, _outer_of(solution), system.info["outer"]))
+
+
+def _estimate_like(case, x, outer_of_x, outer):
+    """The estimate for ``case`` from the rates, sink rate, flap and twist of ``x``."""
+    xo = to_omega(x, outer_of_x)
+    return to_outer(estimate(case, omega=xo[-3:], sink_rate=xo[-4], flap=xo[3], twist=xo[4]), outer)
 
 
 def _outer_of(solution):

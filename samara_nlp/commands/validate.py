@@ -105,9 +105,7 @@ def validate(paths, overrides=None, method=None, journal=None):
 
 def cmd_validate(args):
     from ..case import parse_assignments
-    from ..cli import _jsonable
-
-    from ..cli import InputError
+    from ..cli import InputError, _jsonable
 
     if args.resume and not args.out:
         raise InputError("--resume: needs --out FILE.json (the journal is kept beside it)")

@@ -21,6 +21,7 @@ import numpy as np
 
 from .result import Solution
 
+DENSE_LIMIT = 200  # above this many unknowns the linear solve is a sparse LU (SuperLU, minimum-degree ordering)
 
 # Partial pivoting only where a diagonal pivot is below this fraction of its
 # column's largest entry. SuperLU's default (1.0, always the largest) undoes the
@@ -47,18 +48,13 @@ class _Factor:
         return x
 
 
-def splu(A):
-    """Sparse LU of a SciPy matrix with the minimum-degree ordering on
-    A^T + A, which keeps the fill of the fabric mesh's factors lowest."""
-    return _Factor(A)
+splu = _Factor      # sparse LU of a SciPy matrix (minimum-degree ordering on A^T + A keeps the mesh's fill lowest)
 
 
 def sparse_lu(J):
-    """SuperLU of a CasADi sparse matrix (see :func:`splu`)."""
+    """SuperLU of a CasADi sparse matrix (see :class:`_Factor`)."""
     from .inner_outer import to_scipy
     return splu(to_scipy(J))
-
-DENSE_LIMIT = 200  # above this many unknowns the linear solve is a sparse LU (SuperLU, minimum-degree ordering)
 
 
 def newton(system, x0=None, p=None, *, tol=1e-10, max_iter=50, min_step=1e-10,
@@ -157,6 +153,7 @@ def newton(system, x0=None, p=None, *, tol=1e-10, max_iter=50, min_step=1e-10,
                 x = xt
                 it += 1
                 continue
+            t *= 0.5                        # the full step is already known to fail
         elif watch is not None:
             if watch[4] + 1 < watchdog:
                 xt = np.clip(x + t * dx, lb, ub)
