@@ -28,6 +28,9 @@ from ..core.names import label as name_label  # noqa: E402
 from ..core.names import unit_of  # noqa: E402
 
 FORMATS = (".png", ".pdf", ".svg")
+# what a reader looks for first in a table of drops or solutions
+KEY_OUTPUTS = ("sink_rate_m_s", "descent_speed_m_s", "spin_rate_hz", "rotation_rate_hz", "cone_angle_deg",
+               "thrust_n", "coning_rate_hz", "transition_time_s")
 DPI = 200
 STYLE = {
     "axes.formatter.useoffset": False,     # no "+2.251" above an axis: the values as they are
@@ -283,12 +286,21 @@ def plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, tit
     num = _numeric(df)
     if not num:
         raise PlotError("the table has no numeric column to plot")
+    from ..core.names import BOOKKEEPING
+
+    quantities = [c for c in num if c not in BOOKKEEPING and np.nanstd(df[c].to_numpy(float)) > 0]
     xcol = x or next((c for c in ("r_m", "span_position_m", "t_s", "frame", "strip") if c in df.columns), None)
-    if xcol is None or xcol not in num:
-        xcol = x or (num[0] if len(num) > 1 else None)
-    if xcol is None or df[xcol].dtype.kind not in "fiu":
-        return _categorical(df, ys or num, out, dpi=dpi, yunit=yunit, title=title)
-    return _panels(df, xcol, ys, out, dpi=dpi, xunit=xunit, yunit=yunit, title=title)
+    text = [c for c in df.columns if df[c].dtype.kind == "O"]
+    if xcol is None and text:          # rows that are things (drops, tests, cases): one bar per row
+        return _categorical(df, ys or [c for c in num if c not in BOOKKEEPING] or num, out, dpi=dpi, yunit=yunit,
+                            title=title)
+    if xcol is None:
+        with_unit = [c for c in quantities if unit_of(c)]
+        xcol = (with_unit or quantities or num)[0]
+    if df[xcol].dtype.kind not in "fiu":
+        return _categorical(df, ys or quantities or num, out, dpi=dpi, yunit=yunit, title=title)
+    return _panels(df, xcol, ys or [c for c in quantities if c != xcol] or None, out, dpi=dpi, xunit=xunit,
+                   yunit=yunit, title=title)
 
 
 def _first(df, names):
@@ -437,18 +449,31 @@ def _validation(df, out, *, dpi=None, title=""):
 
 
 def _categorical(df, ys, out, *, dpi=None, yunit=None, title=""):
-    text = [c for c in df.columns if df[c].dtype.kind == "O"]
-    names = [" ".join(str(r[c]) for c in text[:3]) for _, r in df.iterrows()] if text else [str(i) for i in df.index]
-    ys = [c for c in ys if c in df.columns][:6]
+    """One horizontal bar per row (drops, tests, cases), labelled by the row's words."""
+    text = [c for c in df.columns if df[c].dtype.kind == "O" and df[c].nunique() > 1] or \
+        [c for c in df.columns if df[c].dtype.kind == "O"]
+    def word(v):
+        v = str(v)
+        return v.rsplit("/", 1)[-1] if "/" in v else v           # a file by its name
+    names = [" ".join(word(r[c]) for c in text[:2])[:40] for _, r in df.iterrows()] if text else \
+        [str(i) for i in df.index]
+    key = [c for c in KEY_OUTPUTS if c in ys]
+    ys = key or [c for c in ys if c in df.columns and "_sd_" not in c and not c.endswith("_sd")]
+    ys = list(dict.fromkeys(ys))[:6]
+    ncol = min(len(ys), 3)
+    nrow = int(math.ceil(len(ys) / ncol))
     with plt.rc_context(STYLE):
-        fig, axes, nrow, ncol = _panel_grid(len(ys), ncol=min(len(ys), 2), width=5.2,
-                                            height=0.25 * len(df) + 1.4)
+        fig, axes = plt.subplots(nrow, ncol, figsize=(2.6 * ncol + 2.6, (0.3 * len(df) + 1.0) * nrow),
+                                 squeeze=False, sharey=True)
         for ax, c in zip(axes.flat, ys):
             v, lab = axis(c, df[c].to_numpy(float), yunit)
+            finite = v[np.isfinite(v) & (v > 0)]
             ax.barh(range(len(df)), v, color="C0")
-            ax.set_yticks(range(len(df)), names)
-            ax.invert_yaxis()
+            if finite.size == np.isfinite(v).sum() and finite.size > 1 and finite.max() / finite.min() > 1e3:
+                ax.set_xscale("log")            # p values and the like span decades
             ax.set_xlabel(lab)
+        axes[0, 0].set_yticks(range(len(df)), names)
+        axes[0, 0].invert_yaxis()
         for ax in axes.flat[len(ys):]:
             ax.axis("off")
         if title:
