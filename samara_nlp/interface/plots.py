@@ -111,6 +111,9 @@ def finish(fig):
     for a in axes:
         if a.get_xlabel() or not a.get_visible() or not a.axison:
             continue
+        x0 = a.get_position().x0
+        if any(abs(b.get_position().x0 - x0) < 1e-3 for b in labelled):
+            continue            # its column is labelled under its lowest panel
         lo, hi = a.get_xlim()
         for b in labelled:
             blo, bhi = b.get_xlim()
