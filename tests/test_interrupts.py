@@ -122,7 +122,7 @@ def test_uncertainty_interrupted_keeps_the_samples(ctrl_c_at, tmp_path):
 
 def test_optimize_interrupted_between_starts_keeps_the_best_run(ctrl_c_at):
     sent = ctrl_c_at("optimize", lambda d, t, n: d == 1)
-    res = run_cli("optimize", PRINTED, "--design", "span=34 mm:40 mm", "--minimize", "sink_rate_m_s",
+    res = run_cli("optimize", CONSISTENT, "--design", "span=34 mm:40 mm", "--minimize", "sink_rate_m_s",
                   "--multistart", "3", "--json")
     assert sent and res.returncode == 130, res.stderr
     doc = json.loads(res.stdout)

@@ -51,7 +51,7 @@ def written(tmp_path_factory):
     _run("uncertainty", CONSISTENT, *rng, "--samples", "6", "--samples-table", out("samples.csv"), "--json",
          stdout=out("uncertainty.json"))
     _run("uncertainty", CONSISTENT, *rng, "--samples", "3", "--samples-table", out("samples.parquet"))
-    _run("optimize", PRINTED, "--design", "span=34 mm:40 mm", "--minimize", "sink_rate_m_s", "--json",
+    _run("optimize", CONSISTENT, "--design", "span=34 mm:40 mm", "--minimize", "sink_rate_m_s", "--json",
          stdout=out("optimize.json"))
     _run("kinematics", TRAJ, "--mass", "2.16 g", "--json", "--series", out("series.csv"), stdout=out("kin.json"))
     drops = d / "drops"
@@ -65,6 +65,9 @@ def written(tmp_path_factory):
          stdout=out("stats.json"))
     _run("stats", SUMMARY, "--response", "u", "--by", "mass_g", "--out", out("stats_out.json"))
     _run("fit", CONSISTENT, "--data", FREE_FLIGHT, "--free", "lift_slope_2d", "--json", stdout=out("fit.json"))
+    airplane = CASES / "spinning_airplane" / "model_a_tail3.yaml"
+    _run("coefficients", airplane, "--alpha", "40 deg:80 deg:3", "--omega=-0.4:0.4:3", "--out", out("rotary.csv"))
+    _run("coefficients", airplane, "--alpha", "60 deg", "--omega", "0.3", "--json", stdout=out("rotary.json"))
     _track(d, out)
     return w
 
@@ -106,7 +109,8 @@ def _keys(doc, path=""):
     """Every key of a JSON document, with its path; values of mappings keyed by names
     (x, outputs, design, ...) are not field names and are skipped."""
     data_maps = {"x", "x_units", "outputs", "design", "design_units", "start_design", "parameters", "options",
-                 "values", "reference", "sd", "ci95", "parameter_units", "start", "recheck", "ipopt", "residuals"}
+                 "values", "reference", "sd", "ci95", "parameter_units", "start", "recheck", "ipopt", "residuals",
+                 "components", "coefficients"}
     if isinstance(doc, dict):
         for k, v in doc.items():
             yield path, k
@@ -160,13 +164,14 @@ def _known_field(k):
                  "d_objective_d_bound", "objective_change_per_percent", "units", "scale_m", "x", "outputs",
                  "kind", "residual_norm", "parameters", "options", "reference", "design", "start_design",
                  "start_objective", "ipopt", "wall_s", "x_units", "design_units", "parameter_units", "sd", "ci95",
-                 "tolerance", "response", "fps", "start", "bound", "multiplier", "op"} or \
+                 "tolerance", "response", "fps", "start", "bound", "multiplier", "op", "coefficients",
+                 "components", "search"} or \
         k.startswith("p") and k[1:].isdigit()
 
 
 @pytest.mark.parametrize("name", ["solve_table.csv", "branch.csv", "branch.parquet", "spin.csv", "sweep.parquet",
                                   "samples.csv", "samples.parquet", "series.csv", "drops.csv", "stats.csv",
-                                  "track.csv", "validate.json"])
+                                  "track.csv", "validate.json", "rotary.csv"])
 def test_samara_plot_draws_every_table(written, tmp_path, name):
     for suffix in (".png", ".svg") if name in ("branch.csv", "sweep.parquet") else (".png",):
         fig = tmp_path / f"{name}{suffix}"

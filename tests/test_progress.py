@@ -59,7 +59,7 @@ def stages(monkeypatch):
     (["roots", PRINTED], "roots"),
     (["sweep", PRINTED, "--grid", "mass=0.30 g:0.34 g:3", "--out", "{tmp}/s.parquet"], "sweep"),
     (["uncertainty", CONSISTENT, "--range", "mass=0.34:0.36 g", "--samples", "4"], "uncertainty samples"),
-    (["optimize", PRINTED, "--design", "span=34 mm:40 mm", "--minimize", "sink_rate_m_s", "--multistart", "2"],
+    (["optimize", CONSISTENT, "--design", "span=34 mm:40 mm", "--minimize", "sink_rate_m_s", "--multistart", "2"],
      "optimize"),
     (["kinematics", "{tmp}/drops", "--mass", "2 g"], "kinematics"),
 ])

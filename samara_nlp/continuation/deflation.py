@@ -155,7 +155,7 @@ def deflate(F, x0, p, *, max_solutions=10, starts=None, known=None, power=2, shi
 
 
 def _stop_requested():
-    from ..core.interrupt import requested
+    from ..numerics.interrupt import requested
     return requested()
 
 

@@ -26,6 +26,7 @@ from ..numerics.bridge import csc
 from ..numerics.linalg import lu as factor
 from ..solve import solve
 from ..solve.scan import scan_roots
+from ..solve.scan2d import scan2d_roots
 from .deflation import deflate
 from .trace import trace
 
@@ -290,18 +291,39 @@ def spin_zeros(system, branches, *, tol=None):
     return found, unrefined
 
 
+class Roots(list):
+    """The distinct equilibria found, with ``search``: the 2-D scan's evidence
+    (:class:`samara_nlp.solve.scan2d.Scan2DResult`) where the model names one, else None."""
+
+    search = None
+
+
 def roots(system, *, max_roots=8, starts=None, tol=None, progress=None):
     """All distinct equilibria deflation finds at the system's parameters.
 
-    The first root is the ordinary solve; deflation then restarts Newton
-    from ``starts`` (default: the model's scan grid, i.e. held-spin starts,
-    and the system's start) with every root found so far deflated. Each
-    root is re-solved on the undeflated system; returns Solutions.
-    ``progress``: a callback ``(stage, done, total, note)``, told each start.
+    The first root is the ordinary solve. Where the model's hints name a 2-D
+    scan (``hints.scan2d``: two unknowns, the two equations they settle,
+    their grids) every root in that rectangle is found by the scan and its
+    winding-number count (:mod:`samara_nlp.solve.scan2d`), which also says
+    whether anything was missed; a 1-D scan (``hints.scan``) adds the zeros
+    it brackets. Deflation then restarts Newton from ``starts`` (default: the
+    system's start and the 1-D scan grid) with every root found so far
+    deflated. Each root is re-solved on the undeflated system; returns
+    Solutions (a :class:`Roots` list). ``progress``: a callback ``(stage,
+    done, total, note)``, told each start.
     """
     tol = tol or _tolerance(system)
     first = solve(system, progress=nested(progress, "roots", 0, None, "first solve:"))
-    found = [first] if first.converged else []
+    found = Roots([first] if first.converged else [])
+    spec2 = system.hints.scan2d
+    if spec2 is not None and spec2.complete:   # every root of the rectangle, with the count that says so
+        xs0, _ = system.scales()
+        report(progress, "roots", 0, None, "2-D scan")
+        res = scan2d_roots(system, spec2, system.x0, system.p0, tol=tol)
+        for s in res.solutions:
+            if not any(np.max(np.abs((s.x_vec - f.x_vec) / xs0)) < 1e-6 for f in found):
+                found.append(s)
+        found.search = res
     spec = system.hints.scan
     if spec is not None and spec.complete:    # every torque zero the scan brackets
         report(progress, "roots", 0, None, "scan")
@@ -331,4 +353,6 @@ def roots(system, *, max_roots=8, starts=None, tol=None, progress=None):
         if s.converged and not any(np.allclose(s.x_vec, f.x_vec, rtol=1e-6, atol=1e-9) for f in found):
             s.method = "deflation + newton"
             found.append(s)
-    return found[:max_roots]
+    out = Roots(found[:max_roots])
+    out.search = found.search
+    return out

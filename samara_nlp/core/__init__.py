@@ -13,7 +13,7 @@ _WHERE = {
     "Case": "case", "Param": "case", "Reference": "case", "load_case": "case", "parse_assignments": "case",
     "read_value": "case", "CaseError": "errors", "EquilibriumSystem": "system",
     **{n: "spec" for n in ("METHODS", "InnerProblem", "ModelSpec", "OptionSpec", "ParamSpec", "Refinement", "Scan",
-                           "SolveHints", "SpinBalance", "Stage", "StartStep", "UnknownSpec")},
+                           "Scan2D", "SolveHints", "SpinBalance", "Stage", "StartStep", "UnknownSpec")},
 }
 
 

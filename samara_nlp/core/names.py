@@ -11,7 +11,8 @@ The rule (docs/schema.md):
    unit; a parameter's column is its name plus its SI unit (``mass`` ->
    ``mass_kg``, ``wing.span`` -> ``wing.span_m``).
 3. A dimensionless quantity has no unit suffix and is a known name:
-   :data:`DIMENSIONLESS`, or a parameter the model declares dimensionless.
+   :data:`DIMENSIONLESS`, an aerodynamic coefficient (``C_N``,
+   ``C_m_wing``), or a parameter the model declares dimensionless.
 4. What is not a quantity (an index, a count, a flag, a text) is one of
    :data:`BOOKKEEPING`. Whether a row is a converged solution is always
    ``converged`` (true/false) with ``reason`` (empty when converged).
@@ -50,7 +51,7 @@ DIMENSIONLESS = {
     "t", "ds", "step_length", "statistic", "p_value", "eta_squared", "omega_squared", "cohens_d", "hedges_g",
     "effect_size", "z", "quantile", "probability",
     "x1_x", "x1_y", "x1_z", "x2_x", "x2_y", "x2_z",          # unit vectors of a tracked seed's axes
-    "weighted_residual",
+    "weighted_residual", "omega_hat",
 }
 
 # not quantities: indices, counts, flags and texts
@@ -97,6 +98,8 @@ _SI_SUFFIX = {
     "N*m": "n_m", "s": "s", "Hz": "hz", "1/s": "hz",
 }
 
+# aerodynamic coefficients (dimensionless by definition): C_N, C_m, C_N_wing_rotational, ...
+_COEFFICIENT = re.compile(r"^C_[A-Za-z]{1,2}(_[a-z0-9]+)*$")
 _WORD = re.compile(r"^[A-Za-z][A-Za-z0-9]*(_[A-Za-z0-9]+)*(\.[A-Za-z][A-Za-z0-9]*(_[A-Za-z0-9]+)*)*$")
 
 
@@ -117,7 +120,7 @@ def split(name: str):
     """``(quantity, suffix)``: ``"sink_rate_m_s"`` -> ``("sink_rate", "m_s")``; suffix ``""``
     for a dimensionless or bookkeeping name, None when the name carries no known unit."""
     base = name.rsplit(".", 1)[-1]
-    if base in BOOKKEEPING or base in DIMENSIONLESS:
+    if base in BOOKKEEPING or base in DIMENSIONLESS or _COEFFICIENT.match(base):
         return name, ""
     for suf in _BY_LENGTH:
         if base.lower().endswith("_" + suf) and len(base) > len(suf) + 1:

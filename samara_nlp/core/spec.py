@@ -143,6 +143,30 @@ class Scan:
 
 
 @dataclass(frozen=True)
+class Scan2D:
+    """Where a scan of two held unknowns finds every root of a rectangle
+    (:mod:`samara_nlp.solve.scan2d`): ``hold`` the two unknowns prescribed on
+    the ``grids`` (two increasing sequences of SI values), ``release`` the two
+    residuals they settle (their winding numbers count the roots); the other
+    unknowns are solved at every node. ``complete`` says the rectangle covers
+    every place a root can be (``roots`` then uses it)."""
+
+    hold: tuple
+    release: tuple
+    grids: tuple
+    complete: bool = True
+
+    def __post_init__(self):
+        object.__setattr__(self, "hold", tuple(self.hold))
+        object.__setattr__(self, "release", tuple(self.release))
+        object.__setattr__(self, "grids", tuple(tuple(float(v) for v in g) for g in self.grids))
+        if len(self.hold) != 2 or len(self.release) != 2 or len(self.grids) != 2:
+            raise ValueError("a 2-D scan holds two unknowns on two grids and releases two residuals")
+        if any(len(g) < 2 or any(b <= a for a, b in zip(g, g[1:])) for g in self.grids):
+            raise ValueError("a 2-D scan's grids are increasing, with two values at least")
+
+
+@dataclass(frozen=True)
 class StartStep:
     """One step of the way from a model's estimate to its first solution.
 
@@ -202,6 +226,7 @@ class SolveHints:
     inner: InnerProblem | None = None
     spin: SpinBalance | None = None
     scan: Scan | None = None
+    scan2d: Scan2D | None = None
     start: tuple = ()
     refinement: Refinement | None = None
     chain: tuple = ("newton", "scan", "inner_outer", "homotopy", "ipopt")
@@ -228,6 +253,10 @@ class ModelSpec:
     citation: str = ""
     profile_x: str | None = None       # the station coordinate of the distributions table
     plot: Callable | None = None       # plot(case, system, solution, out): the model's own figure
+    # rotary_coefficients(case) -> (Function(alpha, w, beta, p) -> (totals[6], parts[n x 6]), p, part names):
+    # a spinning airplane's six coefficients on a rotary balance (``samara coefficients``)
+    rotary_coefficients: Callable | None = None
+    shown_outputs: tuple = ()          # the outputs `samara roots` and `samara continue` show by default
 
     def parameter(self, name: str) -> ParamSpec | None:
         for p in self.parameters:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -167,7 +168,8 @@ def cmd_show(args):
 
 
 def cmd_plot(args):
-    from .plots import PlotError, check_out, plot_solution, plot_table, read_table
+    from .plots import (PlotError, check_out, is_rotary_table, plot_rotary_coefficients, plot_solution, plot_table,
+                        read_table)
 
     try:
         dpi = int(args.dpi)
@@ -182,6 +184,10 @@ def cmd_plot(args):
             path = Path(args.case)
             df = read_table(path)
             out = Path(args.out or path.with_suffix(".png"))
+            if is_rotary_table(df):
+                plot_rotary_coefficients(_alphas(df, args.alpha, path), out, dpi=dpi)
+                print(f"wrote {out}")
+                return EXIT_OK
             plot_table(df, out, x=args.x, y=args.y, dpi=dpi, xunit=args.x_unit, yunit=args.y_unit)
             print(f"wrote {out}")
             return EXIT_OK
@@ -199,6 +205,22 @@ def cmd_plot(args):
         raise InputError(str(exc)) from None
     print(f"wrote {out}")
     return EXIT_OK
+
+
+def _alphas(df, alpha, path):
+    """A rotary-coefficient table's rows at the angles ``--alpha`` names (all without it)."""
+    if not alpha:
+        return df
+    import numpy as np
+
+    from .commands.coefficients import _values
+    want = np.degrees(np.concatenate([_values(a, "--alpha", "rad") for a in alpha.split(",")]))
+    have = np.unique(df["alpha_deg"].to_numpy())
+    pick = [have[np.argmin(np.abs(have - a))] for a in want]
+    for a, h in zip(want, pick):
+        if abs(a - h) > 1e-6:
+            raise InputError(f"{path}: no rows at alpha = {a:g} deg (angles: {', '.join(f'{v:g}' for v in have)})")
+    return df[np.isin(df["alpha_deg"], pick)]
 
 
 # ----------------------------------------------------------------------------
@@ -246,6 +268,8 @@ def parser() -> argparse.ArgumentParser:
                    "sink_rate_m_s where there is one)")
     p.add_argument("--x-unit", metavar="UNIT", help='unit to show the x column in, e.g. "g" (default: a readable one)')
     p.add_argument("--y-unit", metavar="UNIT", help='unit to show the y column(s) in, e.g. "mN"')
+    p.add_argument("--alpha", help="rotary-coefficient table: the angle(s) of attack to draw, e.g. '50 deg' or "
+                   "'35 deg,50 deg' (default all)")
     p.add_argument("--method", choices=METHODS, help="solver (default: the case's, else auto)")
     p.set_defaults(func=cmd_plot)
 
@@ -300,13 +324,29 @@ class _Stdout:
         return getattr(self.stream, name)
 
 
+def _negative_values(argv):
+    """``--omega -0.9:0.9:19`` as ``--omega=-0.9:0.9:19``: argparse takes a value that starts
+    with '-' and is not a plain number for an option."""
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if (a.startswith("--") and "=" not in a and i + 1 < len(argv)
+                and re.match(r"^-(\d|\.\d)", argv[i + 1])):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
 def main(argv=None) -> int:
     ap = parser()
-    args = ap.parse_args(argv)
+    args = ap.parse_args(_negative_values(sys.argv[1:] if argv is None else list(argv)))
     from contextlib import redirect_stdout
 
     from ..core.case import CaseError
-    from ..core.interrupt import deferred_interrupt
+    from ..numerics.interrupt import deferred_interrupt
     from ..numerics import single_threaded_blas
     from .progress import Bar
 

@@ -32,7 +32,7 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from ..core.interrupt import check as check_stop
+from .interrupt import check as check_stop
 from .bridge import BorderedPattern, FastFunction, Pattern
 from .linalg import DENSE_LIMIT, DenseLU, SparseFactory, lu as factor
 from .newton import NewtonOptions, newton

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.interrupt import check as check_stop
+from .interrupt import check as check_stop
 
 log = logging.getLogger(__name__)
 

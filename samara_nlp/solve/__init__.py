@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 
-from ..core import interrupt as _interrupt
+from ..numerics import interrupt as _interrupt
 from ..core.progress import report
 
 from ..core.spec import METHODS
@@ -21,6 +21,7 @@ from .newton import finish, newton
 from .result import Solution, SolverError
 from .scan import scan, scan_roots
 from ..core.spec import Stage
+from .scan2d import scan2d, scan2d_roots
 from .stages import homotopy
 from .start import initial_point, run_start
 
@@ -32,14 +33,14 @@ LABELS = {"newton": "newton", "scan": "scan", "inner_outer": "inner/outer", "hom
 
 
 def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, raise_on_failure=False,
-          verbose=False, progress=None, time_budget=None) -> Solution:
+          warm=False, verbose=False, progress=None, time_budget=None) -> Solution:
     """Solve the equilibrium; an unconverged point is never marked converged.
 
     ``method``: ``"newton"`` (the full system at once), ``"homotopy"`` (the
     global Newton homotopy followed by pseudo-arclength path following),
     ``"inner_outer"`` (the seed's scheme, where the model names an inner
     problem), ``"ipopt"``, or ``"auto"``: the methods of the model's
-    ``hints.chain`` in order (Newton, then its scan, its inner/outer
+    ``hints.chain`` in order (Newton, then its scan or 2-D scan, its inner/outer
     scheme, the global homotopy, IPOPT, each where the model's hints allow
     it), until one converges. Without ``x0`` the start is the model's
     (its start steps or mesh sequencing, :mod:`.start`). Defaults come from
@@ -68,7 +69,7 @@ def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, rais
             if x0 is None:
                 report(progress, "solve", None, None, "start point")
                 x0 = initial_point(system, pp)
-            sol = _run(system, method, x0, p, pp, tol, max_iter, progress)
+            sol = _run(system, method, x0, p, pp, tol, max_iter, progress, warm)
         except _interrupt.TimeBudgetExceeded as exc:
             spent, sol = exc, None
     if sol is None:            # the budget ran out before any method had a result to report
@@ -83,13 +84,13 @@ def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, rais
     return sol
 
 
-def _run(system, method, x0, p, pp, tol, max_iter, progress):
+def _run(system, method, x0, p, pp, tol, max_iter, progress, warm=False):
     hints = system.hints
     if method == "auto":
         return _chain(system, x0, pp, tol, max_iter, progress)
     report(progress, "solve", None, None, LABELS.get(method, method))
     if method == "newton":
-        return newton(system, x0, p, tol=tol, max_iter=max_iter, watchdog=WATCHDOG)
+        return newton(system, x0, p, tol=tol, max_iter=max_iter, watchdog=WATCHDOG, warm=warm)
     if method == "ipopt":
         return ipopt(system, x0, p, tol=tol)
     if method == "homotopy":
@@ -105,7 +106,7 @@ def _chain(system, x0, p, tol, max_iter, progress=None):
     hints = system.hints
     failed, notes, sol = [], [], None
     spent = None
-    methods = [m for m in hints.chain if not (m == "scan" and hints.scan is None
+    methods = [m for m in hints.chain if not (m == "scan" and hints.scan is None and hints.scan2d is None
                                               or m == "inner_outer" and hints.inner is None)]
     for k, m in enumerate(methods):
         report(progress, "solve", k, len(methods), LABELS[m] + (f" (after {_join(failed)})" if failed else ""))
@@ -140,6 +141,11 @@ def _chain(system, x0, p, tol, max_iter, progress=None):
 def _method(system, m, x0, p, tol, max_iter, hints, notes):
     if m == "newton":
         return newton(system, x0, p, tol=tol, max_iter=max_iter, watchdog=WATCHDOG)
+    if m == "scan" and hints.scan is None:          # the 2-D scan: the root of the rectangle nearest the start
+        res = scan2d_roots(system, hints.scan2d, x0, p, tol=tol)
+        if not res.solutions:
+            notes.append(f"the 2-D scan in {', '.join(hints.scan2d.hold)} found no root")
+        return res.solutions[0] if res.solutions else None
     if m == "scan":
         roots, table = scan_roots(system, hints.scan, x0, p, tol=tol, max_iter=max_iter)
         if not roots:
@@ -156,5 +162,5 @@ def _join(names):
     return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
 
 
-__all__ = ["solve", "newton", "ipopt", "scan", "scan_roots", "inner_outer", "global_homotopy", "homotopy", "Stage",
+__all__ = ["solve", "newton", "ipopt", "scan", "scan_roots", "scan2d", "scan2d_roots", "inner_outer", "global_homotopy", "homotopy", "Stage",
            "initial_point", "run_start", "Solution", "SolverError", "DEFAULTS", "METHODS"]

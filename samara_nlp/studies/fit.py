@@ -39,7 +39,9 @@ import pandas as pd
 from scipy import stats
 
 from ..core.case import CaseError
-from ..core.units import UnitError, to_si
+from ..core.units import UnitError, to_si, ureg
+from ..solve import solve
+from ..solve.derivatives import solution_derivative
 
 log = logging.getLogger(__name__)
 
@@ -130,8 +132,6 @@ def read_points(system, case, df: pd.DataFrame, outputs=None, *, where="data"):
 
 
 def _is_unit(text):
-    from ..core.units import ureg
-
     try:
         ureg.Unit(text)
         return True
@@ -142,8 +142,6 @@ def _is_unit(text):
 # ---------------------------------------------------------------------------- the NLP
 def fit(system, case, df: pd.DataFrame, free, *, outputs=None, where="data", tol=1e-9) -> FitResult:
     """Least-squares fit of parameters ``free`` (names of p) to the table."""
-    from ..solve import solve
-
     free = list(free)
     for f in free:
         if f not in system.p_names:
@@ -238,10 +236,8 @@ def fit(system, case, df: pd.DataFrame, free, *, outputs=None, where="data", tol
     rows, resid, table = [], [], []
     for k, s in enumerate(sols):
         x, p = s.x_vec, P_opt[k]
-        Rx = np.asarray(system.jacobian(x, p).full(), float)
-        Rp = np.asarray(system.jacobian_p(x, p).full(), float)[:, fi]
         Yx, Yp = (np.asarray(m.full(), float) for m in system.graph.outputs_jacobians(x, p))
-        dxdt = -np.linalg.solve(Rx, Rp)
+        dxdt = solution_derivative(system, x, p, fi)
         dy = (Yx @ dxdt + Yp[:, fi])[out_idx]
         ymod = np.asarray(system.outputs(x, p), float).reshape(-1)[out_idx]
         for j, (col, target) in enumerate(measured.items()):

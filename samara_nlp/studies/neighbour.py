@@ -25,9 +25,8 @@ import numpy as np
 
 from ..continuation import trace
 from ..core.case import Case
-from ..numerics.bridge import csc
-from ..numerics.linalg import lu as factor
 from ..solve import DEFAULTS, solve
+from ..solve.derivatives import SingularJacobianError, solution_derivative
 
 @dataclass
 class Neighbourhood:
@@ -43,12 +42,11 @@ def _predict(system, xs, ps, p):
     dp = p - ps
     if not np.any(dp):
         return xs
-    rhs = np.asarray(system.jacobian_p(xs, ps) @ dp, float).reshape(-1)
-    f = factor(csc(system.jacobian(xs, ps)))
-    if f.singular:  # no prediction
+    try:
+        dx = solution_derivative(system, xs, ps, direction=dp)
+    except SingularJacobianError:  # no prediction
         return None
-    dx = f.solve(-rhs)
-    return xs + dx if np.all(np.isfinite(dx)) else None
+    return xs + dx
 
 
 def _continue(system, xs, ps, p, tol):
@@ -94,15 +92,15 @@ def solve_near(ctx: "Neighbourhood", values: np.ndarray, starts: list, method, t
     if near is not None:
         ps, xs, _ = near
         xp = _predict(system, xs, ps, p)
-        if xp is not None and keep(solve(system, x0=xp, p=p, method="newton", tol=tol_override), "predictor+newton"):
+        if xp is not None and keep(solve(system, x0=xp, p=p, method="newton", tol=tol_override, warm=True), "predictor+newton"):
             return best[0], best[1], ""
         if xp is None or np.any(ps != p):
-            if keep(solve(system, x0=xs, p=p, method="newton", tol=tol_override), "newton"):
+            if keep(solve(system, x0=xs, p=p, method="newton", tol=tol_override, warm=True), "newton"):
                 return best[0], best[1], ""
         if np.any(ps != p):
             xc, why = _continue(system, xs, ps, p, _tol(system, tol_override))
             if xc is not None:
-                if keep(solve(system, x0=xc, p=p, method="newton", tol=tol_override), "continuation+newton"):
+                if keep(solve(system, x0=xc, p=p, method="newton", tol=tol_override, warm=True), "continuation+newton"):
                     return best[0], best[1], ""
                 notes.append("continuation reached the point but Newton at the exact parameters did not converge")
             else:

@@ -51,14 +51,18 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
-from ..core import interrupt as _interrupt
+from ..numerics import interrupt as _interrupt
 from ..core.case import Case, CaseError, load_case, read_value
 from ..core.progress import report
 from ..core.serialize import jsonable
 from ..core.units import UnitError, parse_quantity, ureg
-from ..numerics.bridge import csc, dense
-from ..numerics.linalg import lu as factor
+from ..solve.derivatives import SingularJacobianError, solution_derivative
+from .. import build
+from ..solve import solve
 from .neighbour import Neighbourhood, solve_near
+from .sampling import latin_hypercube
+from .sweep import parameter_columns, sweep
+from .sweep.grid import parse_range
 
 OPS = (">=", "<=", "==", "=", ">", "<")
 FUNCTIONS = {"sqrt": (ca.sqrt, np.sqrt), "exp": (ca.exp, np.exp), "log": (ca.log, np.log),
@@ -240,8 +244,6 @@ def parse_constraint(text: str, system, case, where: str = "constraint") -> Cons
 
 def parse_design(text: str, spec, where: str = "design"):
     """``"span=30 mm:45 mm"`` -> (name, (lo, hi)) in SI."""
-    from .sweep.grid import parse_range
-
     return parse_range(text, spec, where=where)
 
 
@@ -450,13 +452,9 @@ class _Problem:
         # implicit function theorem in scaled variables, one sparse LU: dzx/dzd = -Rx^-1 Rd with
         # Rx = diag(1/rs) J diag(xs), Rd = diag(1/rs) Jp[:, design] diag(ds)
         p = self.p(np.asarray(zdv, float) * self.ds)
-        J = csc(self.system.jacobian(x, p))
-        Jd = dense(self.system.jacobian_p(x, p))[:, self.didx]
-        f = factor(J)
-        if f.singular:
-            return np.full((1, self.nd), np.nan), np.full((nc, self.nd), np.nan)
-        dzx = -f.solve(Jd * self.ds[None, :]) / self.xs[:, None]
-        if not np.all(np.isfinite(dzx)):
+        try:
+            dzx = solution_derivative(self.system, x, p, self.didx) * self.ds[None, :] / self.xs[:, None]
+        except SingularJacobianError:
             return np.full((1, self.nd), np.nan), np.full((nc, self.nd), np.nan)
         return Fd + Fx @ dzx, (Cd + Cx @ dzx) if nc else np.zeros((0, self.nd))
 
@@ -534,7 +532,7 @@ FORMULATIONS = ("full", "reduced", "auto")
 
 def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = "min", constraints=(), *,
              multistart: int = 0, starts=None, seed: int = 0, overrides: dict | None = None,
-             formulation: str = "full", active_tol: float = 1e-6, feas_tol: float = 1e-7,
+             formulation: str = "auto", active_tol: float = 1e-6, feas_tol: float = 1e-7,
              progress=None) -> OptimizationResult:
     """Optimise ``objective`` over the ``design`` box subject to the equilibrium and ``constraints``.
 
@@ -556,10 +554,6 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
     between runs keeps the best run so far (``interrupted`` is then set); one
     before the first run raises ``KeyboardInterrupt``.
     """
-    from .. import build, solve
-    from .sampling import latin_hypercube
-    from .sweep import parameter_columns, sweep
-
     t0 = time.perf_counter()
     if not isinstance(case, Case):
         case = load_case(case, overrides=overrides, origin="overrides")
@@ -760,8 +754,6 @@ def _read_box(design, case, system) -> dict:
         if name not in system.p_names:
             raise CaseError("design", name, f"a parameter the system takes ({', '.join(system.p_names)})")
         if isinstance(b, str):
-            from .sweep.grid import parse_range
-
             _, (lo, hi) = parse_range(f"{name}={b}", case.spec, where="design")
         else:
             if len(b) != 2:

@@ -33,10 +33,14 @@ import pandas as pd
 from scipy import stats
 
 from ..core.case import CaseError, read_value
+from .. import build
+from ..solve import solve
 from .sampling import OPTIMISE_LIMIT
 from .sampling import latin_hypercube as _lhs
 from .sensitivity import UnconvergedError, derivatives
+from . import sweep as sweeps
 from .sweep import parameter_columns
+from .sweep.grid import split_range
 from ..core.units import UnitError, to_si
 
 PERCENTILES = (5, 50, 95)
@@ -136,8 +140,6 @@ def require_uncertain(case, system=None) -> list[Uncertain]:
 def parse_range(text: str, origin="range"):
     """``"NAME=LO:HI"`` -> ``(name, lo_text, hi_text)``. A unit written
     only after HI applies to both (``mass=0.3:0.4 g``)."""
-    from .sweep.grid import split_range
-
     return split_range(text, origin, "NAME=LO:HI", 'air_density="1.1 kg/m^3:1.3 kg/m^3"')
 
 
@@ -259,9 +261,6 @@ def solve_samples(case, samples: pd.DataFrame, *, workers: int = 1, params=None,
     (how the sweep reached it), ``reason`` (why not; empty when converged)
     and one column per output (NaN unless converged): the naming rule of
     :mod:`samara_nlp.core.names`, as the sweep's rows."""
-    from .. import build
-    from .sweep import sweep
-
     table = samples.reset_index(drop=True).copy()
     inside = np.ones(len(table), bool)
     for q in params or []:
@@ -275,7 +274,7 @@ def solve_samples(case, samples: pd.DataFrame, *, workers: int = 1, params=None,
     backend = "none (no sample inside the bounds)"
     interrupted = False
     if inside.any():
-        res = sweep(case, samples=table[inside].reset_index(drop=True), workers=workers,
+        res = sweeps.sweep(case, samples=table[inside].reset_index(drop=True), workers=workers,
                     progress=None if progress is None else
                     (lambda st, d, t, note="": progress("uncertainty samples", d, t, note)), partial=True)
         interrupted = bool(res.attrs.get("summary", {}).get("interrupted"))
@@ -369,9 +368,6 @@ def uncertainty(case, *, samples: int = 100, seed: int = 0, outputs=None, worker
     ``progress``: a callback ``(stage, done, total, note)`` counting the
     samples solved (:mod:`samara_nlp.core.progress`).
     """
-    from .. import build
-    from ..solve import solve
-
     t0 = time.perf_counter()
     system = build(case) if system is None else system
     params = require_uncertain(case, system)

@@ -178,7 +178,7 @@ def _write_json(out, doc):
 
 
 def cmd_validate(args):
-    from ...core import interrupt
+    from ...numerics import interrupt
     from ...core.case import parse_assignments
     from ..cli import InputError, _jsonable
 

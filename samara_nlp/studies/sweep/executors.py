@@ -13,7 +13,7 @@ import os
 
 from ...core.case import CaseError
 
-from ...core import interrupt as _interrupt
+from ...numerics import interrupt as _interrupt
 
 INTERRUPT = _interrupt._STATE    # INTERRUPT["flag"]: Ctrl-C was pressed (the engine's one stop request)
 
@@ -21,7 +21,7 @@ INTERRUPT = _interrupt._STATE    # INTERRUPT["flag"]: Ctrl-C was pressed (the en
 class CtrlC:
     """While a sweep runs, the first Ctrl-C only sets a flag, checked between points:
     raised inside CasADi it would surface as an error of the point being solved. A
-    second Ctrl-C interrupts at once (:func:`samara_nlp.core.interrupt.deferred_interrupt`)."""
+    second Ctrl-C interrupts at once (:func:`samara_nlp.numerics.interrupt.deferred_interrupt`)."""
 
     def __enter__(self):
         self._cm = _interrupt.deferred_interrupt()
