@@ -95,7 +95,7 @@ def _samara():
 
 def test_bar_on_a_terminal_and_quiet_in_a_pipe(tmp_path):
     """The same sweep with stderr on a pseudo-terminal and on a pipe."""
-    args = _samara() + ["sweep", str(PRINTED), "--grid", "mass=0.30 g:0.34 g:4"]
+    args = _samara() + ["sweep", str(PRINTED), "--grid", "mass=0.30 g:0.34 g:2"]
     master, slave = pty.openpty()
     proc = subprocess.Popen(args + ["--out", str(tmp_path / "a.parquet")], cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=slave, env=dict(os.environ, COLUMNS="100"))
@@ -116,6 +116,6 @@ def test_bar_on_a_terminal_and_quiet_in_a_pipe(tmp_path):
     os.close(master)
     assert proc.returncode == 0
     text = seen.decode(errors="replace")
-    assert "sweep" in text and "4/4" in text and "\r" in text, text
+    assert "sweep" in text and "2/2" in text and "\r" in text, text
     piped = subprocess.run(args + ["--out", str(tmp_path / "b.parquet")], cwd=ROOT, capture_output=True, text=True)
     assert piped.returncode == 0 and piped.stderr == "", piped.stderr

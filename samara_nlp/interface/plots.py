@@ -191,7 +191,7 @@ def plot_solution(case, system, sol, out, *, dpi=None):
 
 def _panels(df, xcol, ycols, out, *, title="", dpi=None, xunit=None, yunit=None):
     ycols = ycols or [c for c in _numeric(df) if c != xcol and np.nanmax(np.abs(df[c].to_numpy(float))) > 0
-                      and np.nanstd(df[c].to_numpy(float)) > 0][:15]
+                      and np.nanstd(df[c].to_numpy(float)) > 0][:12]
     if not ycols:
         raise PlotError(f"nothing varies to plot against {xcol}")
     with plt.rc_context(STYLE):
