@@ -68,6 +68,8 @@ def written(tmp_path_factory):
     airplane = CASES / "spinning_airplane" / "model_a_tail3.yaml"
     _run("coefficients", airplane, "--alpha", "40 deg:80 deg:3", "--omega=-0.4:0.4:3", "--out", out("rotary.csv"))
     _run("coefficients", airplane, "--alpha", "60 deg", "--omega", "0.3", "--json", stdout=out("rotary.json"))
+    _run("simulate", CASES / "samara_drop" / "acer_palmatum.yaml", "--t-end", "0.05 s", "--n-out", "20",
+         "--out", out("simulate.parquet"), "--json", stdout=out("simulate.json"))
     _track(d, out)
     return w
 
@@ -110,7 +112,7 @@ def _keys(doc, path=""):
     (x, outputs, design, ...) are not field names and are skipped."""
     data_maps = {"x", "x_units", "outputs", "design", "design_units", "start_design", "parameters", "options",
                  "values", "reference", "sd", "ci95", "parameter_units", "start", "recheck", "ipopt", "residuals",
-                 "components", "coefficients"}
+                 "components", "coefficients", "final"}
     if isinstance(doc, dict):
         for k, v in doc.items():
             yield path, k
@@ -165,13 +167,14 @@ def _known_field(k):
                  "kind", "residual_norm", "parameters", "options", "reference", "design", "start_design",
                  "start_objective", "ipopt", "wall_s", "x_units", "design_units", "parameter_units", "sd", "ci95",
                  "tolerance", "response", "fps", "start", "bound", "multiplier", "op", "coefficients",
-                 "components", "search"} or \
+                 "components", "search", "eigenvalues", "re", "im",
+                 "equilibrium", "integrator", "stats", "stages"} or \
         k.startswith("p") and k[1:].isdigit()
 
 
 @pytest.mark.parametrize("name", ["solve_table.csv", "branch.csv", "branch.parquet", "spin.csv", "sweep.parquet",
                                   "samples.csv", "samples.parquet", "series.csv", "drops.csv", "stats.csv",
-                                  "track.csv", "validate.json", "rotary.csv"])
+                                  "track.csv", "validate.json", "rotary.csv", "simulate.parquet"])
 def test_samara_plot_draws_every_table(written, tmp_path, name):
     for suffix in (".png", ".svg") if name in ("branch.csv", "sweep.parquet") else (".png",):
         fig = tmp_path / f"{name}{suffix}"

@@ -62,6 +62,8 @@ def stages(monkeypatch):
     (["optimize", CONSISTENT, "--design", "span=34 mm:40 mm", "--minimize", "sink_rate_m_s", "--multistart", "2"],
      "optimize"),
     (["kinematics", "{tmp}/drops", "--mass", "2 g"], "kinematics"),
+    (["simulate", CASES / "samara_drop" / "acer_palmatum.yaml", "--t-end", "0.05 s", "--n-out", "10",
+      "--out", "{tmp}/sim.parquet"], "simulate"),
 ])
 def test_every_long_command_reports_progress(stages, tmp_path, args, stage):
     (tmp_path / "drops").mkdir()

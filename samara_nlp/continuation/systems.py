@@ -114,13 +114,17 @@ def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_ma
     ``frm`` moves the parameter first (solving there); ``start`` is a
     converged state at the start value (else the system is solved).
     Returns ``(branch, start_solution)``; ``branch.points`` carries the
-    outputs (or the listed ones) and, where the model names a spin rate,
-    ``spin_torque_slope`` and ``stable``. ``progress``: a callback
-    ``(stage, done, total, note)`` (:mod:`samara_nlp.core.progress`), told
-    the start solve and then the share of the way from the start to ``to``.
-    An interrupt (a deferred Ctrl-C) during the trace keeps the points
-    traced (``stop_reason == "interrupted"``); during the start solve it
-    raises ``KeyboardInterrupt``.
+    outputs (or the listed ones) and, where the model names a spin rate and
+    has no dynamics, ``spin_torque_slope``. Stability: for a system with dynamics
+    (``system.dynamics``), from the eigenvalues of ``J v = lambda M v`` with
+    its mass matrix (``stable``, ``n_unstable``, ``hopf_test``; Hopf points
+    are located); otherwise, where the model names a spin rate, spin
+    stability (``stable``: the torque's slope is negative).
+    ``progress``: a callback ``(stage, done, total, note)``
+    (:mod:`samara_nlp.core.progress`), told the start solve and then the
+    share of the way from the start to ``to``. An interrupt (a deferred
+    Ctrl-C) during the trace keeps the points traced (``stop_reason ==
+    "interrupted"``); during the start solve it raises ``KeyboardInterrupt``.
     """
     tol = tol or _tolerance(system)
     i = system.p_index(name)
@@ -149,7 +153,7 @@ def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_ma
         y = np.asarray(Y(x, t), float).ravel()
         rec = {name: value(t)}
         rec.update({n: float(y[j]) for n, j in zip(names, idx)})
-        if spin_spec(sysp):
+        if spin_spec(sysp) and sysp.dynamics is None:     # with dynamics, the eigenvalues say it
             pp = sysp.p0.copy()
             pp[i] = value(t)
             rec["spin_torque_slope"] = spin_slope(sysp, x, pp)
@@ -161,8 +165,10 @@ def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_ma
         report(progress, "continue", int(round(100 * min(max(frac, 0.0), 1.0))), 100,
                f"step {steps}/{max_steps}, {name} = {v:.6g}{' ' + unit if unit else ''}")
 
-    stability = None
-    if spin_spec(sysp):
+    stability, mass = None, None
+    if sysp.dynamics is not None:
+        stability, mass = "eigenvalues", sysp.dynamics.mass
+    elif spin_spec(sysp):
         def stability(x, t):
             pp = sysp.p0.copy()
             pp[i] = value(t)
@@ -171,7 +177,7 @@ def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_ma
     lo, hi = min(0.0, t_end), max(0.0, t_end)
     branch = trace(F, start, 0.0, lo, hi, direction=1 if t_end >= 0 else -1, ds=ds or 0.02,
                    ds_max=ds_max or 0.1, ds_min=1e-9, max_steps=max_steps, tol=tol, record=record,
-                   stability=stability, x_scale=xs, r_scale=rs, detect=detect,
+                   stability=stability, x_scale=xs, r_scale=rs, detect=detect, mass=mass,
                    progress=on_progress if progress is not None else None)
     if progress is not None:
         last = value(float(branch.points["p"].iloc[-1]))

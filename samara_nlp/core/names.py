@@ -12,7 +12,9 @@ The rule (docs/schema.md):
    ``mass_kg``, ``wing.span`` -> ``wing.span_m``).
 3. A dimensionless quantity has no unit suffix and is a known name:
    :data:`DIMENSIONLESS`, an aerodynamic coefficient (``C_N``,
-   ``C_m_wing``), or a parameter the model declares dimensionless.
+   ``C_m_wing``), a name whose last word says so (:data:`DIMENSIONLESS_WORDS`:
+   ``tip_speed_ratio``, ``form_factor``, ``wake_ratio_3``), or a parameter
+   the model declares dimensionless.
 4. What is not a quantity (an index, a count, a flag, a text) is one of
    :data:`BOOKKEEPING`. Whether a row is a converged solution is always
    ``converged`` (true/false) with ``reason`` (empty when converged).
@@ -51,7 +53,7 @@ DIMENSIONLESS = {
     "t", "ds", "step_length", "statistic", "p_value", "eta_squared", "omega_squared", "cohens_d", "hedges_g",
     "effect_size", "z", "quantile", "probability",
     "x1_x", "x1_y", "x1_z", "x2_x", "x2_y", "x2_z",          # unit vectors of a tracked seed's axes
-    "weighted_residual", "omega_hat",
+    "weighted_residual", "omega_hat", "rtol", "atol",
 }
 
 # not quantities: indices, counts, flags and texts
@@ -64,7 +66,9 @@ BOOKKEEPING = {
     "steady_state_reached", "rotation_source", "rotation_harmonic", "stop_reason", "seed", "design", "solver",
     "requested", "not_converged", "outside_bounds", "complete", "dask", "workers", "points", "failed", "computed",
     "failures", "reused", "inside_bounds", "interrupted", "fit", "free", "region", "summary_input",
-    "rows_without_response", "lost_front", "lost_bottom",
+    "rows_without_response", "lost_front", "lost_bottom", "stage", "wake_state", "windmill_brake",
+    "cd0_bound_violated", "jacobian", "jacobian_evaluations", "rhs_evaluations", "residual_evaluations", "steps",
+    "criterion", "settled",
     # long tables (rule 5): values in the unit of the row's output (or response) and `unit`
     "computed", "reference_value", "value", "output_value", "mean", "sd", "measured", "sigma", "row",
 }
@@ -98,6 +102,11 @@ _SI_SUFFIX = {
     "N*m": "n_m", "s": "s", "Hz": "hz", "1/s": "hz",
 }
 
+# the last word of a dimensionless quantity's name (a trailing element index dropped first:
+# wake_ratio_3, cl_75): tip_speed_ratio, profile_drag_coefficient, form_factor, implied_cl, ...
+DIMENSIONLESS_WORDS = {"coefficient", "ratio", "number", "factor", "fraction", "cl", "cd", "cd0", "loss",
+                       "efficiency", "margin", "bound", "strain", "count"}
+_INDEX = re.compile(r"_\d+$")
 # aerodynamic coefficients (dimensionless by definition): C_N, C_m, C_N_wing_rotational, ...
 _COEFFICIENT = re.compile(r"^C_[A-Za-z]{1,2}(_[a-z0-9]+)*$")
 _WORD = re.compile(r"^[A-Za-z][A-Za-z0-9]*(_[A-Za-z0-9]+)*(\.[A-Za-z][A-Za-z0-9]*(_[A-Za-z0-9]+)*)*$")
@@ -121,6 +130,9 @@ def split(name: str):
     for a dimensionless or bookkeeping name, None when the name carries no known unit."""
     base = name.rsplit(".", 1)[-1]
     if base in BOOKKEEPING or base in DIMENSIONLESS or _COEFFICIENT.match(base):
+        return name, ""
+    stem = _INDEX.sub("", base)
+    if stem in BOOKKEEPING or stem in DIMENSIONLESS or stem.rsplit("_", 1)[-1] in DIMENSIONLESS_WORDS:
         return name, ""
     for suf in _BY_LENGTH:
         if base.lower().endswith("_" + suf) and len(base) > len(suf) + 1:

@@ -100,6 +100,9 @@ def cmd_continue(args):
     system = build(case)
     to = _units(case, args.param, args.to)
     frm = _units(case, args.param, args.frm) if args.frm else None
+    if args.param not in system.p_names:      # a case value the equilibrium does not depend on (an initial state)
+        from ...core.errors import CaseError
+        raise CaseError("--param", args.param, "a parameter of the equilibrium (known: " + ", ".join(system.p_names) + ")")
     unit = _si_unit(system, args.param)
     outputs = args.outputs or list(system.y_names)
     bad = [o for o in outputs if o not in system.y_names]
@@ -199,9 +202,11 @@ def cmd_roots(args):
     rows = []
     for k, s in enumerate(found):
         slope = spin_slope(system, s.x_vec) if spin_spec(system) else float("nan")
+        # a model with dynamics: stability from the eigenvalues of the equilibrium, not the spin balance alone
+        stable = s.stable if s.stable is not None else (bool(slope < 0) if np.isfinite(slope) else None)
         rows.append({"root": k + 1, "converged": bool(s.converged), "x": s.x, "outputs": s.outputs,
                      "residual_norm": s.residual_norm, "method": s.method, "spin_torque_slope_n_m_s": slope,
-                     "stable": (bool(slope < 0) if np.isfinite(slope) else None)})
+                     "stable": stable})
     search = getattr(found, "search", None)
     if args.json:
         doc = {"schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name,
@@ -213,7 +218,7 @@ def cmd_roots(args):
         names = args.outputs or [n for n in ("sink_rate_m_s", "spin_rate_hz", "cone_angle_deg") if n in
                                  system.y_names] or list(case.spec.shown_outputs)
         print(f"{case.model}: {case.name}: {len(rows)} equilibria")
-        print(table(["root"] + names + ["spin stable", "method"],
+        print(table(["root"] + names + ["stable" if system.dynamics is not None else "spin stable", "method"],
                     [[r["root"]] + [r["outputs"][n] for n in names] +
                      ["" if r["stable"] is None else r["stable"], r["method"]] for r in rows]))
         if search is not None:
