@@ -1,8 +1,11 @@
-"""The ``samara`` command.
+"""samara: steady autorotation of bodies that fall spinning (maple-seed wings,
+samara-wing decelerators, ...), each model one CasADi graph of its
+equilibrium r(x, p) = 0: solve, continue, sweep, optimise, differentiate.
 
 Exit codes: 0 success (converged), 2 bad input (one line on stderr naming
-the file, the key and what was expected), 3 not converged (the JSON, if
-asked for, is still printed).
+the file, the key and what was expected), 3 not converged or incomplete
+(the JSON, if asked for, is still printed), 130 interrupted (Ctrl-C; what
+was computed is kept).
 """
 from __future__ import annotations
 
@@ -13,10 +16,29 @@ import sys
 from pathlib import Path
 
 from ..core.serialize import jsonable as _jsonable
-from ..core.spec import METHODS
+from ..core.methods import METHODS
 from .tables import table
 
-EXIT_OK, EXIT_INPUT, EXIT_NOT_CONVERGED = 0, 2, 3
+EXIT_OK, EXIT_INPUT, EXIT_NOT_CONVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
+
+EPILOG = """examples:
+  samara solve cases/seed001/acer_palmatum_printed.yaml
+  samara solve cases/seed001/acer_palmatum.yaml --set mass="0.36 g" --json
+  samara show cases/decelerator/test6.yaml
+  samara continue cases/seed001/acer_palmatum_printed.yaml --param mass --to "0.45 g" --out mass.csv
+  samara plot mass.csv --out mass.pdf
+  samara sweep cases/seed001/acer_palmatum_printed.yaml --grid "mass=0.30 g:0.38 g:9" --out sweep.parquet
+  samara validate cases/seed001/
+
+every value takes a unit ("0.45 g", "36.8 mm", "7 deg"); `samara COMMAND --help`
+describes a command. Progress bars show on a terminal only (--no-progress).
+
+exit codes:
+  0    success (converged)
+  2    bad input: one line on stderr naming the file, the key and what was expected
+  3    not converged or incomplete (the JSON, if asked for, is still printed)
+  130  interrupted (Ctrl-C): what was computed is kept, and the message says where
+"""
 
 
 class InputError(Exception):
@@ -25,12 +47,21 @@ class InputError(Exception):
 
 # ----------------------------------------------------------------------------
 def reference_dict(case) -> dict:
-    return {label: {"source": ref.source, "values": dict(ref.values)} for label, ref in case.reference.items()}
+    return {label: {"source": ref.source, "values": dict(ref.values), **({"note": ref.note} if ref.note else {})}
+            for label, ref in case.reference.items()}
+
+
+def x_units(case, system) -> dict:
+    units = {u.name: u.unit for u in case.spec.unknowns}
+    return {n: units.get(n, "") for n in system.x_names}
 
 
 def solution_dict(case, system, sol) -> dict:
     """The JSON contract of ``samara solve --json`` (keep field names stable)."""
+    from ..core.names import SCHEMA_VERSION
+
     return _jsonable({
+        "schema_version": SCHEMA_VERSION,
         "model": case.model,
         "case": case.name,
         "title": case.title,
@@ -43,6 +74,7 @@ def solution_dict(case, system, sol) -> dict:
         "method": sol.method,
         "message": sol.message,
         "x": sol.x,
+        "x_units": x_units(case, system),
         "outputs": sol.outputs,
         "parameters": system.parameters(),
         "worst_residuals": [{"name": n, "value": v, "scaled": s} for n, v, s in sol.worst],
@@ -68,7 +100,8 @@ def outputs_table(case, sol) -> str:
         rows.append([name, val] + vals + devs)
     text = table(head, rows)
     if refs:
-        text += "\n\n" + "\n".join(f"{r.label}: {r.source}" for r in refs)
+        text += "\n\n" + "\n".join(f"{r.label}: {r.source}" + (f"\n  note: {r.note}" if r.note else "")
+                                    for r in refs)
     return text
 
 
@@ -112,7 +145,7 @@ def cmd_solve(args):
     for flag, out in (("--table", args.table), ("--nodes", args.nodes)):
         if out:
             check_writable(out, flag)
-    sol = solve(system, method=args.method, tol=tol)
+    sol = solve(system, method=args.method, tol=tol, progress=args.progress)
     written = []
     if sol.converged:                       # an unconverged point is never written as a solution
         if args.table:
@@ -145,8 +178,9 @@ def cmd_show(args):
     case = _load(args)
     df = case.table()
     if args.json:
-        print(json.dumps(_jsonable({"model": case.model, "case": case.name, "options": case.options,
-                                    "parameters": df.to_dict(orient="records")}), indent=2))
+        from ..core.names import SCHEMA_VERSION
+        print(json.dumps(_jsonable({"schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name,
+                                    "options": case.options, "parameters": df.to_dict(orient="records")}), indent=2))
         return EXIT_OK
     print(f"{case.model}: {case.name}  ({case.title})")
     print("options: " + ", ".join(f"{k}={v}" for k, v in case.options.items()))
@@ -156,60 +190,64 @@ def cmd_show(args):
 
 
 def cmd_plot(args):
-    from .. import build, solve
-    from ..solve import check_method
     from .outputs import atomic_path, check_writable
-    from .plots import is_rotary_table, plot_branches, plot_rotary_coefficients, plot_solution
+    from .plots import (PlotError, check_out, is_rotary_table, plot_rotary_coefficients, plot_solution, plot_table,
+                        read_table)
 
-    if Path(args.case).suffix in (".parquet", ".csv"):
-        from ..drops.io import read_table
-
-        path = Path(args.case)
-        out = check_writable(args.out or path.with_suffix(".png"), "--out")
-        df = read_table(path)
-        if df.empty:
-            raise InputError(f"{path}: a table with rows to plot (it has none)")
-        if is_rotary_table(df):
-            import numpy as np
-            if args.alpha:
-                from .commands.coefficients import _values
-                want = np.degrees(np.concatenate([_values(a, "--alpha", "rad") for a in args.alpha.split(",")]))
-                have = np.unique(df["alpha_deg"].to_numpy())
-                pick = [have[np.argmin(np.abs(have - a))] for a in want]
-                for a, h in zip(want, pick):
-                    if abs(a - h) > 1e-6:
-                        raise InputError(f"{path}: no rows at alpha = {a:g} deg (angles: "
-                                         f"{', '.join(f'{v:g}' for v in have)})")
-                df = df[np.isin(df["alpha_deg"], pick)]
+    try:
+        dpi = int(args.dpi)
+    except ValueError:
+        dpi = 0
+    if not 20 <= dpi <= 2400:
+        raise InputError(f"--dpi: {args.dpi}: a whole number of dots per inch from 20 to 2400")
+    try:
+        if args.out:
+            check_out(args.out)
+        if Path(args.case).suffix.lower() in (".parquet", ".csv", ".json"):
+            path = Path(args.case)
+            out = check_writable(args.out or path.with_suffix(".png"), "--out")
+            df = read_table(path)
             with atomic_path(out) as tmp:
-                plot_rotary_coefficients(df, tmp)
+                if is_rotary_table(df):
+                    plot_rotary_coefficients(_alphas(df, args.alpha, path), tmp, dpi=dpi)
+                else:
+                    plot_table(df, tmp, x=args.x, y=args.y, dpi=dpi, xunit=args.x_unit, yunit=args.y_unit)
             print(f"wrote {out}")
             return EXIT_OK
-        xcol = args.x or (df["parameter"].iloc[0] if "parameter" in df else df.columns[0])
-        ycol = args.y or next((c for c in ("sink_rate_m_s", "spin_rate_hz") if c in df), None)
-        if ycol is None:
-            raise InputError(f"{path}: --y: a column to plot (no sink_rate_m_s or spin_rate_hz; columns: "
-                             f"{', '.join(map(str, df.columns))})")
-        for c in (xcol, ycol):
-            if c not in df:
-                raise InputError(f"{path}: no column {c!r} (columns: {', '.join(map(str, df.columns))})")
+        from .. import build, solve
+        from ..solve import check_method
+
+        case = _load(args)
+        out = check_writable(args.out or f"{case.name}.png", "--out")
+        system = build(case)
+        if args.method:
+            check_method(system, args.method, "--method")
+        sol = solve(system, method=args.method, progress=args.progress)
+        if not sol.converged:
+            print(f"samara: not converged, nothing plotted: {sol.message}", file=sys.stderr)
+            return EXIT_NOT_CONVERGED
         with atomic_path(out) as tmp:
-            plot_branches(df, xcol, ycol, tmp)
-        print(f"wrote {out}")
-        return EXIT_OK
-    case = _load(args)
-    out = check_writable(args.out or f"{case.name}.png", "--out")
-    system = build(case)
-    if args.method:
-        check_method(system, args.method, "--method")
-    sol = solve(system, method=args.method)
-    if not sol.converged:
-        print(f"samara: not converged, nothing plotted: {sol.message}", file=sys.stderr)
-        return EXIT_NOT_CONVERGED
-    with atomic_path(out) as tmp:
-        plot_solution(case, system, sol, tmp)
+            plot_solution(case, system, sol, tmp, dpi=dpi)
+    except PlotError as exc:
+        raise InputError(str(exc)) from None
     print(f"wrote {out}")
     return EXIT_OK
+
+
+def _alphas(df, alpha, path):
+    """A rotary-coefficient table's rows at the angles ``--alpha`` names (all without it)."""
+    if not alpha:
+        return df
+    import numpy as np
+
+    from .commands.coefficients import _values
+    want = np.degrees(np.concatenate([_values(a, "--alpha", "rad") for a in alpha.split(",")]))
+    have = np.unique(df["alpha_deg"].to_numpy())
+    pick = [have[np.argmin(np.abs(have - a))] for a in want]
+    for a, h in zip(want, pick):
+        if abs(a - h) > 1e-6:
+            raise InputError(f"{path}: no rows at alpha = {a:g} deg (angles: {', '.join(f'{v:g}' for v in have)})")
+    return df[np.isin(df["alpha_deg"], pick)]
 
 
 # ----------------------------------------------------------------------------
@@ -221,7 +259,11 @@ def add_case_arguments(p, *, case_help="case file (YAML)"):
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="samara", description=__doc__.split("\n\n")[0])
+    from .. import __version__
+
+    ap = argparse.ArgumentParser(prog="samara", description=__doc__.split("\n\n")[0], epilog=EPILOG,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--version", action="version", version=f"samara {__version__}")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
@@ -236,14 +278,23 @@ def parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("show", help="show a case's parameters with units and provenance")
     add_case_arguments(p)
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print the parameters as JSON")
     p.set_defaults(func=cmd_show)
 
-    p = sub.add_parser("plot", help="solve a case and plot its distributions, or plot a branches table (PNG)")
-    add_case_arguments(p, case_help="case file (YAML), or a branches table (.parquet/.csv)")
-    p.add_argument("--out", metavar="FILE.png")
-    p.add_argument("--x", help="branches table: column on the x axis (default: the continued parameter)")
-    p.add_argument("--y", help="branches table: column on the y axis (default: sink_rate_m_s)")
+    p = sub.add_parser("plot", help="solve a case and plot its distributions, or plot any table samara wrote",
+                       description="Plot a solved case's distributions, or a table samara wrote: a branch "
+                       "(continue --out), a spin curve, a sweep, uncertainty samples, distributions, a trajectory, "
+                       "drops, or a validation (validate --out FILE.json).")
+    add_case_arguments(p, case_help="case file (YAML), or a table samara wrote (.csv, .parquet, .json)")
+    p.add_argument("--out", metavar="FILE.png|pdf|svg",
+                   help="the figure; its suffix picks the format (.png, or vector .pdf/.svg; default CASE.png)")
+    p.add_argument("--dpi", metavar="N", default="200", help="resolution of a .png figure (default 200)")
+    p.add_argument("--x", metavar="COLUMN", help="table: the column on the x axis (default: by the table's kind, "
+                   "e.g. the continued parameter)")
+    p.add_argument("--y", metavar="COLUMN[,COLUMN...]", help="table: the column(s) on the y axis (default: "
+                   "sink_rate_m_s where there is one)")
+    p.add_argument("--x-unit", metavar="UNIT", help='unit to show the x column in, e.g. "g" (default: a readable one)')
+    p.add_argument("--y-unit", metavar="UNIT", help='unit to show the y column(s) in, e.g. "mN"')
     p.add_argument("--alpha", help="rotary-coefficient table: the angle(s) of attack to draw, e.g. '50 deg' or "
                    "'35 deg,50 deg' (default all)")
     p.add_argument("--method", choices=METHODS, help="solver (default: the case's, else auto)")
@@ -251,7 +302,53 @@ def parser() -> argparse.ArgumentParser:
 
     from .commands import register_all
     register_all(sub)
+    for p in sub.choices.values():       # every command: progress on a terminal unless told not to
+        if not any("--no-progress" in a.option_strings for a in p._actions):
+            p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
     return ap
+
+
+class _Stdout:
+    """stdout for a command: the progress bar is cleared before anything is printed,
+    and a closed pipe (``samara ... | head``) discards the rest of the output
+    without changing the command's exit code."""
+
+    def __init__(self, stream, bar):
+        self.stream, self.bar, self.broken = stream, bar, False
+
+    def write(self, text):
+        if self.bar.active:
+            self.bar.close()
+        if self.broken:
+            return len(text)
+        try:
+            return self.stream.write(text)
+        except BrokenPipeError:
+            self._broke()
+            return len(text)
+
+    def flush(self):
+        if self.broken:
+            return
+        try:
+            self.stream.flush()
+        except BrokenPipeError:
+            self._broke()
+
+    def _broke(self):
+        import os
+
+        self.broken = True
+        try:   # the interpreter's last flush of stdout must not fail again
+            fd = self.stream.fileno()
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, fd)
+            os.close(devnull)
+        except (AttributeError, OSError, ValueError):
+            pass
+
+    def __getattr__(self, name):
+        return getattr(self.stream, name)
 
 
 def _negative_values(argv):
@@ -273,24 +370,36 @@ def _negative_values(argv):
 def main(argv=None) -> int:
     ap = parser()
     args = ap.parse_args(_negative_values(sys.argv[1:] if argv is None else list(argv)))
+    from contextlib import redirect_stdout
+
     from ..core.case import CaseError
+    from ..numerics.interrupt import deferred_interrupt
     from ..numerics import single_threaded_blas
+    from .progress import Bar
 
     single_threaded_blas()
-    try:
-        return args.func(args)
-    except CaseError as exc:
-        print(f"samara: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
-    except InputError as exc:
-        print(f"samara: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
-    except BrokenPipeError:  # output piped into `head` and the like
-        sys.stderr.close()
-        return EXIT_OK
-    except KeyboardInterrupt:
-        print("samara: interrupted", file=sys.stderr)
-        return 130
+    bar = Bar(args=args)
+    args.progress = bar
+    out = _Stdout(sys.stdout, bar)
+    with redirect_stdout(out), deferred_interrupt():
+        try:
+            code = args.func(args)
+        except CaseError as exc:
+            bar.close()
+            print(f"samara: error: {exc}", file=sys.stderr)
+            code = EXIT_INPUT
+        except InputError as exc:
+            bar.close()
+            print(f"samara: error: {exc}", file=sys.stderr)
+            code = EXIT_INPUT
+        except KeyboardInterrupt:
+            bar.close()
+            print("samara: interrupted", file=sys.stderr)
+            code = EXIT_INTERRUPTED
+        finally:
+            bar.close()
+        out.flush()
+    return code
 
 
 if __name__ == "__main__":

@@ -18,10 +18,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
-
-from ...core.case import CaseError
+from ...core.errors import CaseError
 
 SCHEMA_VERSION = 1
 SIX = ("C_N", "C_A", "C_m", "C_l", "C_n", "C_Y")
@@ -29,6 +26,7 @@ SIX = ("C_N", "C_A", "C_m", "C_l", "C_n", "C_Y")
 
 def _values(text, flag, unit):
     """``START:STOP:N`` or one value, with ``unit`` ("rad" for an angle, "" for a number)."""
+    import numpy as np   # here, not at the top: `samara --help` imports every command module
     from ...core.units import UnitError, to_si
 
     kind = "an angle with its unit, e.g. '60 deg'" if unit else "a number, e.g. 0.3"
@@ -57,8 +55,10 @@ def _values(text, flag, unit):
     return np.linspace(lo, hi, n)
 
 
-def table(case, alphas, omegas, beta=0.0) -> pd.DataFrame:
+def table(case, alphas, omegas, beta=0.0):
     """The rotary-balance table of ``case`` on the grid (SI angles in, degrees out)."""
+    import numpy as np
+    import pandas as pd
     hook = case.spec.rotary_coefficients
     if hook is None:
         from ..cli import InputError
@@ -94,6 +94,7 @@ def point_json(df_row, components) -> dict:
 
 
 def run(args) -> int:
+    import numpy as np
     from ..cli import InputError, load_from_args
     from ..tables import table as text_table
 

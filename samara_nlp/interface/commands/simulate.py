@@ -76,25 +76,17 @@ def write_atomic(df, out: Path):
 
 
 class _Bar:
-    """A tqdm bar in simulated seconds, on a terminal only."""
+    """The command's progress bar (a tqdm bar on a terminal only, :mod:`..progress`) in
+    simulated seconds."""
 
-    def __init__(self, t_end, enabled):
-        self.bar = None
-        if enabled and sys.stderr.isatty():
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=t_end, unit="s", unit_scale=False, desc="simulate", file=sys.stderr,
-                            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.3g}/{total:.3g} s [{elapsed}<{remaining}]")
-        self.done = 0.0
+    def __init__(self, t_end, progress):
+        self.progress, self.t_end = progress, t_end
 
     def __call__(self, t, t_end):
-        if self.bar is not None:
-            self.bar.update(t - self.done)
-        self.done = t
+        self.progress("simulate", round(float(t), 6), float(t_end), f"t = {t:.4g} s")
 
     def close(self):
-        if self.bar is not None:
-            self.bar.close()
+        self.progress.close()
 
 
 def run(args) -> int:
@@ -116,7 +108,7 @@ def run(args) -> int:
     dyn = system.dynamics
     if dyn is None:
         raise InputError(f"{case.where}: model '{case.model}' has no dynamics to simulate (only steady equilibria)")
-    bar = _Bar(t_end, not args.no_progress and not args.json)
+    bar = _Bar(t_end, args.progress)
     try:
         traj = simulate(dyn, t_end, n_out=n_out, rtol=rtol, atol=atol, progress=bar)
     except SimulationError as exc:
@@ -147,8 +139,10 @@ def run(args) -> int:
         return 130
     shown = [c for c in ("sink_rate_m_s", "spin_rate_rad_s", "cone_angle_deg") if c in traj.columns]
     final = {c: float(traj[c].iloc[-1]) for c in shown}
+    from ...core.names import SCHEMA_VERSION
+
     result = {
-        "model": case.model, "case": case.name, "status": status, "message": attrs["message"],
+        "schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name, "status": status, "message": attrs["message"],
         "t_end_s": t_end, "t_reached_s": attrs["t_reached_s"], "points": len(traj), "out": str(out),
         "integrator": {k: attrs[k] for k in ("method", "jacobian", "rtol", "atol")} | {"stats": attrs["stats"]},
         "final": final, "equilibrium": None if sol is None else {

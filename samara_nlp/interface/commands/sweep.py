@@ -14,7 +14,7 @@ import os
 import sys
 
 from ...core.errors import CaseError
-from ...core.spec import METHODS
+from ...core.methods import METHODS
 from ..cli import add_case_arguments
 
 
@@ -40,7 +40,7 @@ def register(subparsers):
                    help="solver for cold starts (default: the case's)")
     p.add_argument("--tol", type=float, help="tolerance on the scaled residual (default: the case's)")
     p.add_argument("--batch", metavar="N", help="points per task (default 1 in process, 4 with workers)")
-    p.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 
@@ -107,7 +107,7 @@ def run(args) -> int:
         check_method(build(case), args.method, "--method")
     try:
         df = sweep(case, grid=grid, samples=samples, workers=workers, dask=args.dask, out=args.out,
-                   resume=args.resume, progress=not args.no_progress, method=args.method, tol=tol, batch=batch,
+                   resume=args.resume, progress=args.progress, method=args.method, tol=tol, batch=batch,
                    retry_failed=args.retry_failed)
     except KeyboardInterrupt:
         journal = f"{args.out}.parts/rows.jsonl"
@@ -122,7 +122,8 @@ def run(args) -> int:
     s = df.attrs["summary"]
     failed = df[~df["converged"]]
     if args.json:
-        print(json.dumps({"out": args.out, **s,
+        from ...core.names import SCHEMA_VERSION
+        print(json.dumps({"schema_version": SCHEMA_VERSION, "out": args.out, **s,
                           "failures": [{"point": int(r.point), "reason": r.reason} for r in failed.itertuples()]},
                          indent=2))
     else:

@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 import time
 from collections import deque
 from pathlib import Path
@@ -51,6 +50,7 @@ import numpy as np
 import pandas as pd
 
 from ...core.case import Case, CaseError, load_case
+from ...core.progress import report
 from ..neighbour import Neighbourhood, solve_near
 from .executors import INTERRUPT, CtrlC, Dask, Processes, Serial, check_interrupt, local_workers
 from .grid import _samples_frame, _si_text, grid_frame, latin_hypercube, nearest_neighbour_order, parse_grid, \
@@ -238,54 +238,37 @@ def _solve_anchor(task: dict):
 
 # ============================================================================ the journal
 class _Progress:
-    """One line on stderr, rewritten in place (``\\r``), at most 10 times a second."""
+    """The sweep's reports to a progress callback (:mod:`samara_nlp.core.progress`):
+    points done of the total, with the failures so far."""
 
-    def __init__(self, total, done, enabled, stream=None):
+    def __init__(self, total, done, progress):
         self.total, self.done, self.failed = total, done, 0
-        self.enabled = enabled
-        self.stream = stream or sys.stderr
-        self.t0 = time.perf_counter()
-        self.start_done = done
-        self._last = 0.0
-        self.show(force=True)
+        self.progress = progress if callable(progress) else None   # True/False: the old flag, now silent
+        self.show()
 
     def update(self, rows):
         self.done += len(rows)
         self.failed += sum(not r["converged"] for r in rows)
         self.show()
 
-    def show(self, force=False):
-        if not self.enabled:
-            return
-        now = time.perf_counter()
-        if not force and now - self._last < 0.1 and self.done < self.total:
-            return
-        self._last = now
-        n, frac = self.done, self.done / max(self.total, 1)
-        el = now - self.t0
-        rate = (n - self.start_done) / el if el > 0 else 0.0
-        eta = (self.total - n) / rate if rate > 0 else float("nan")
-        bar = "#" * int(24 * frac)
-        text = (f"\rsweep [{bar:<24}] {n}/{self.total} ({100 * frac:.0f} %)  {self.failed} failed  "
-                f"{rate:.1f} pt/s" + (f"  eta {eta:.0f} s" if math.isfinite(eta) else ""))
-        self.stream.write(text.ljust(80))
-        self.stream.flush()
-        self._shown = self.done
+    def show(self):
+        report(self.progress, "sweep", self.done, self.total, f"{self.failed} failed" if self.failed else "")
 
     def close(self):
-        if self.enabled:
-            if getattr(self, "_shown", -1) != self.done:
-                self.show(force=True)
-            self.stream.write("\n")
-            self.stream.flush()
+        pass
 
 
 # ============================================================================ executors
 def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None, workers: int = 1, dask=None,
-          out=None, resume: bool = False, progress: bool = True, method: str | None = None, tol: float | None = None,
+          out=None, resume: bool = False, progress=None, method: str | None = None, tol: float | None = None,
           batch: int | None = None, overrides: dict | None = None, with_x: bool = False,
-          retry_failed: bool = False) -> pd.DataFrame:
+          retry_failed: bool = False, partial: bool = False) -> pd.DataFrame:
     """Solve ``case`` at every point of ``grid`` or ``samples``; one row per point.
+
+    The columns: ``point``, ``key``, each swept parameter in SI with its unit
+    in the name (``mass_kg``, :func:`parameter_columns`), ``converged``,
+    ``iterations``, ``residual_norm``, ``method``, ``reason`` (empty when
+    converged) and every output; the parquet file ``out`` holds the same.
 
     ``case``: a :class:`Case` or a case file path (with ``overrides``).
     ``grid``: ``{name: SI values | "START:STOP:N" | "V1,V2,..."}`` (strings
@@ -304,9 +287,14 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
     case's numerics). ``batch``: points per task (default 1 in process, 4
     with workers). ``with_x``: add a column ``x`` with each converged point's
     unknowns (an array; None for failures and for rows read back from a
-    finished file). The frame's ``attrs["summary"]`` holds points,
-    converged, failed, computed, reused, retried, recovered, wall time,
-    points per second, workers and tolerance.
+    finished file). ``progress``: a callback ``(stage, done, total, note)``
+    (:mod:`samara_nlp.core.progress`); the sweep itself prints nothing.
+    ``partial``: on an interrupt, return the points done so far (the
+    summary's ``interrupted`` set; the journal, if any, is kept for a
+    resume) instead of raising ``KeyboardInterrupt``. The frame's
+    ``attrs["summary"]`` holds points, converged, failed, computed, reused,
+    retried, recovered, wall time, points per second, workers, tolerance
+    and interrupted.
     """
     from ...core.limits import check_tolerance
     from ...solve import case_tolerance, check_method
@@ -358,6 +346,7 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
     if (resume or retry_failed) and out is None:
         raise CaseError("resume", None, "an output file whose journal to resume")
     meta = {"version": JOURNAL_VERSION, "case_hash": chash, "names": all_names, "n_points": npts,
+            "columns": parameter_columns(spec, all_names),
             "outputs": list(base.y_names), "case": str(case.path) if case.path else case.name}
     parallel = dask is not None or int(workers) > 1
     if parallel and case.path is None:
@@ -366,7 +355,9 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
         local_workers(dask)            # a bad local:N is refused before anything is written
     journal = Journal(out, meta, resume or retry_failed) if out is not None else None
     execu, n_workers, rows_new, rows_retry = None, 1, [], []
+    interrupted = False
     bar = None
+    done, todo = {}, list(order)
     guard = CtrlC().__enter__()
     try:
         wanted = set(keys)
@@ -410,8 +401,7 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
             for i in todo:
                 pending[index[i]].append(i)
             chains = [(pending[ci], states[ci]) for ci in range(n_chains) if pending[ci]]
-            rows_new = _run_chains(execu, chains, bsize, vals, keys, pidx, sidx, span, task_base,
-                                   journal, bar, rank)
+            _run_chains(execu, chains, bsize, vals, keys, pidx, sidx, span, task_base, journal, bar, rank, rows_new)
         if retry_failed:
             current = dict(done)
             for r in rows_new:
@@ -420,8 +410,8 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
                       not current[keys[i]].get("converged")]
             bar.total += len(failed)
             bsize = int(batch) if batch else 1
-            rows_retry = _run_retries(execu, failed, bsize, vals, keys, task_base, journal, bar)
-    except BaseException:
+            _run_retries(execu, failed, bsize, vals, keys, task_base, journal, bar, rows_retry)
+    except BaseException as exc:
         if execu is not None:
             execu.close(cancel=True)
             execu = None
@@ -432,20 +422,23 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
                 journal.remove()      # nothing computed: nothing left behind
         if bar is not None:
             bar.close()
-        raise
+        if not (partial and isinstance(exc, KeyboardInterrupt)):
+            raise
+        interrupted = True
     finally:
         guard.__exit__(None, None, None)
     if execu is not None:
         execu.close()
-    bar.close()
+    if bar is not None:
+        bar.close()
     allrows = dict(done)
     for r in rows_new:
         allrows.setdefault(r["key"], r)
     for r in rows_retry:
         allrows[r["key"]] = r
     final = [allrows[k] for k in keys if k in allrows]
-    df = _frame(final, all_names, list(base.y_names))
-    if journal is not None:
+    df = _frame(final, all_names, list(base.y_names), spec)
+    if journal is not None and not interrupted:
         try:
             journal.close()
             _write_parquet(df, Path(out))
@@ -461,7 +454,8 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
                            "computed": len(rows_new), "reused": npts - len(todo), "wall_s": wall,
                            "retried": len(rows_retry), "recovered": sum(bool(r.get("converged")) for r in rows_retry),
                            "points_per_s": (len(rows_new) / wall) if wall > 0 else float("nan"),
-                           "workers": n_workers, "tolerance": float(tol if tol is not None else case_tolerance(case))}
+                           "workers": n_workers, "tolerance": float(tol if tol is not None else case_tolerance(case)),
+                           "interrupted": interrupted}
     return df
 
 
@@ -535,7 +529,7 @@ class _History:
         return int(min(ties, key=lambda j: (self.anchor[j], self.rank[j])))
 
 
-def _run_chains(execu, chains, bsize, vals, keys, pidx, sidx, span, task_base, journal, bar, rank):
+def _run_chains(execu, chains, bsize, vals, keys, pidx, sidx, span, task_base, journal, bar, rank, out):
     """Keep one batch per chain in flight; write rows as batches return; a
     chain's next batch starts from that chain's converged points.
 
@@ -544,7 +538,7 @@ def _run_chains(execu, chains, bsize, vals, keys, pidx, sidx, span, task_base, j
     journal)."""
     hist = [_History(st, span) for _, st in chains]
     queues = [deque(int(i) for i in c) for c, _ in chains]
-    inflight, retries, seen, out = {}, {}, set(), []
+    inflight, retries, seen = {}, {}, set()
 
     def make_task(ci, pts):
         plist = []
@@ -614,10 +608,10 @@ def _run_chains(execu, chains, bsize, vals, keys, pidx, sidx, span, task_base, j
     return out
 
 
-def _run_retries(execu, failed, bsize, vals, keys, task_base, journal, bar):
+def _run_retries(execu, failed, bsize, vals, keys, task_base, journal, bar, out):
     """Failed points solved again cold with the full chain; rows replace the failed ones."""
     todo = deque(failed)
-    inflight, out = {}, []
+    inflight = {}
 
     def submit_next():
         if todo:
@@ -646,16 +640,25 @@ def _run_retries(execu, failed, bsize, vals, keys, task_base, journal, bar):
     return out
 
 
-def _frame(rows, names, outputs) -> pd.DataFrame:
+def parameter_columns(spec, names) -> dict:
+    """Each swept parameter's column: its name with its SI unit (``mass`` -> ``mass_kg``),
+    the naming rule of every table the project writes (:mod:`samara_nlp.core.names`)."""
+    from ...core.names import column
+
+    return {n: column(n, spec.parameter(n).unit) for n in names}
+
+
+def _frame(rows, names, outputs, spec=None) -> pd.DataFrame:
     recs = []
+    cname = parameter_columns(spec, names) if spec is not None else {n: n for n in names}
     for r in rows:
         rec = {"point": r["point"], "key": r["key"]}
-        rec.update({n: r["values"][n] for n in names})
+        rec.update({cname[n]: r["values"][n] for n in names})
         rec.update({k: r.get(k, _MISSING.get(k)) for k in STATUS_COLUMNS})
         o = r.get("outputs") or {}
         rec.update({k: o.get(k, float("nan")) for k in outputs})
         recs.append(rec)
-    cols = FIXED_COLUMNS + list(names) + STATUS_COLUMNS + list(outputs)
+    cols = FIXED_COLUMNS + [cname[n] for n in names] + STATUS_COLUMNS + list(outputs)
     df = pd.DataFrame(recs, columns=cols)
     df = df.sort_values("point", kind="stable").reset_index(drop=True)
     df["converged"] = df["converged"].astype(bool)
@@ -675,6 +678,6 @@ def _write_parquet(df, out: Path):
     os.replace(tmp, out)
 
 
-__all__ = ["sweep", "run_batch", "retry_batch", "case_hash", "case_overrides", "point_key", "parse_grid", "parse_range", "split_range",
+__all__ = ["sweep", "parameter_columns", "run_batch", "retry_batch", "case_hash", "case_overrides", "point_key", "parse_grid", "parse_range", "split_range",
            "latin_hypercube", "grid_frame", "serpentine_order", "nearest_neighbour_order", "FIXED_COLUMNS",
            "STATUS_COLUMNS", "JOURNAL_VERSION"]
