@@ -249,7 +249,7 @@ def test_failed_points_say_what_was_tried_and_retry_recovers_them(tmp_path, monk
     assert main(argv) == 3
     df = pd.read_parquet(out)
     bad = df[~df["converged"]]
-    assert list(bad["mass"]) == [pytest.approx(0.32e-3)]
+    assert list(bad["mass_kg"]) == [pytest.approx(0.32e-3)]
     assert "predictor+newton: converged" in bad["tried"].iloc[0]
     assert (df["tried"] != "").all() and (df["tolerance"] == 1e-10).all()
     capsys.readouterr()
@@ -257,11 +257,11 @@ def test_failed_points_say_what_was_tried_and_retry_recovers_them(tmp_path, monk
     assert "1 failed points, 1 now converged" in capsys.readouterr().out
     again = pd.read_parquet(out)
     assert again["converged"].all()
-    row = again[np.isclose(again["mass"], 0.32e-3)].iloc[0]
+    row = again[np.isclose(again["mass_kg"], 0.32e-3)].iloc[0]
     assert row["method"].startswith("retry: cold") and "retry cold auto: converged" in row["tried"]
     ref = samara_nlp.solve(samara_nlp.build(samara_nlp.load_case(PRINTED, {"mass": "0.32 g"})))
     assert row["sink_rate_m_s"] == pytest.approx(ref.outputs["sink_rate_m_s"], rel=1e-9)
-    ok = again[~np.isclose(again["mass"], 0.32e-3)]
+    ok = again[~np.isclose(again["mass_kg"], 0.32e-3)]
     pd.testing.assert_frame_equal(ok.reset_index(drop=True), df[df["converged"]].reset_index(drop=True))
 
 

@@ -168,7 +168,7 @@ def _known_field(k):
                  "start_objective", "ipopt", "wall_s", "x_units", "design_units", "parameter_units", "sd", "ci95",
                  "tolerance", "response", "fps", "start", "bound", "multiplier", "op", "coefficients",
                  "components", "search", "eigenvalues", "re", "im",
-                 "equilibrium", "integrator", "stats", "stages"} or \
+                 "equilibrium", "integrator", "stats", "stages", "final"} or \
         k.startswith("p") and k[1:].isdigit()
 
 

@@ -68,7 +68,7 @@ BOOKKEEPING = {
     "failures", "reused", "inside_bounds", "interrupted", "fit", "free", "region", "summary_input",
     "rows_without_response", "lost_front", "lost_bottom", "stage", "wake_state", "windmill_brake",
     "cd0_bound_violated", "jacobian", "jacobian_evaluations", "rhs_evaluations", "residual_evaluations", "steps",
-    "criterion", "settled",
+    "criterion", "settled", "tried", "retried", "recovered",
     # long tables (rule 5): values in the unit of the row's output (or response) and `unit`
     "computed", "reference_value", "value", "output_value", "mean", "sd", "measured", "sigma", "row",
 }

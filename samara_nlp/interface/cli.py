@@ -211,7 +211,10 @@ def cmd_plot(args):
                 if is_rotary_table(df):
                     plot_rotary_coefficients(_alphas(df, args.alpha, path), tmp, dpi=dpi)
                 else:
-                    plot_table(df, tmp, x=args.x, y=args.y, dpi=dpi, xunit=args.x_unit, yunit=args.y_unit)
+                    try:
+                        plot_table(df, tmp, x=args.x, y=args.y, dpi=dpi, xunit=args.x_unit, yunit=args.y_unit)
+                    except PlotError as exc:       # name the table the message is about
+                        raise PlotError(str(exc) if str(exc).startswith(str(path)) else f"{path}: {exc}") from None
             print(f"wrote {out}")
             return EXIT_OK
         from .. import build, solve
