@@ -23,6 +23,14 @@ TESTS = {  # Table 2: sublet lb, chord in, span in, tip wt lb, tip c.g. %c
     "5": (31, 4.75, 21.0, 0.155, 34.5), "6": (31, 7.20, 16.5, 0.282, 35.6), "8": (31, 4.75, 18.3, 0.315, 37.4),
     "9": (31, 7.20, 13.0, 0.282, 35.6),
 }
+# the structural options of every case: the model's defaults, written out (the seed's own discretisation is
+# fabric.membrane: cord_net with fabric.weights: seed)
+OPTIONS = {"section.table": "tn3361", "cp_law": "tn3361", "fabric.membrane": "woven",
+           "fabric.weights": "tributary", "tip_mass.inertia": "linear_density"}
+# [decelerator-FE] says the edges are hemmed and gives no width
+HEM = ("0.375 in", "[decelerator-FE] Formulations: the leading and trailing edges are hemmed; the width is not "
+       "given: a 3/8-in single-fold hem, about what the seed's equal weights add to the edges at its 5 chord "
+       "nodes (0.075 c: 0.36-0.54 in); range: a cut or sealed edge to a 3/4-in hem", ("0 in", "0.75 in"))
 TABLE3 = {  # spin Hz calc/meas, sink ft/s calc/meas, cone deg calc/meas
     "5": (11.09, 19.0, 121.7, 100.0, 12.1, 24), "8": (9.18, 9.36, 129.3, 116.0, 19.4, 27),
     "4": (9.37, 9.07, 98.3, 95.4, 20.1, 28), "6": (12.38, 10.8, 105.8, 105.0, 25.2, 30),
@@ -67,12 +75,16 @@ def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, gue
     ld = L / d
     chord, span, tipwt, tipcg, wsrc = wing
     a_rod = np.sqrt(tipwt * LB / (STEEL * np.pi * chord * IN))
-    lines = [f"# {header}", "model: decelerator", f"title: {title}", "options:", "  cp_law: tn3361",
-             "parameters:", "  centerbody:"]
+    lines = [f"# {header}", "model: decelerator", f"title: {title}", "options:"] + \
+        [f"  {k}: {v}" for k, v in OPTIONS.items()] + ["parameters:", "  centerbody:"]
     pad = lambda s: "  " + s  # noqa: E731
     lines += [pad(block("weight", f"{m / LB:g} lb", cbsrc)),
               pad(block("roll_inertia", f"{inertia[0]:g} slug*ft**2", cbsrc)),
               pad(block("pitch_inertia", f"{inertia[1]:g} slug*ft**2", cbsrc)),
+              pad(block("pitch_inertia_error", "0",
+                        "Table 1 as given; range: a pendulum measurement of a moment of inertia is good to about "
+                        "1 % (Table 1's three digits alone: +-0.1 %), and the coning moment depends on the "
+                        "pitch-roll difference, a few per cent of the pitch inertia", "assumed", rng=("-0.01", "0.01"))),
               pad(block("cg_height", f"{cg / IN:.3f} in", cgsrc, "source" if "Table" in cgsrc else "assumed",
                         rng=None if "Table" in cgsrc else rel(cg / IN, "in", 0.9, 1.1))),
               pad(block("diameter", f"{d / IN:.3f} in",
@@ -105,7 +117,19 @@ def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, gue
               pad(block("modulus", "2e6 lbf/ft", "[decelerator-FE] Results of Computations: 'estimated to be 2e6 lb/ft'")),
               pad(block("slack_strain_width", "1e-7",
                         "smoothing of the tension-only switch, well below the 1e-5..1e-4 equilibrium strains; "
-                        "tests show the result does not depend on it", "assumed", rng=("3e-8", "3e-7")))]
+                        "tests show the result does not depend on it", "assumed", rng=("3e-8", "3e-7"))),
+              pad(block("hem_width", HEM[0], HEM[1], "assumed", rng=HEM[2])),
+              pad(block("poisson_ratio", "0.3", "fabric.membrane: tension_field; the seed gives none: a typical "
+                        "value for polymer films and woven fabrics under biaxial tension; range: loosely woven "
+                        "cloth to a polyethylene film", "assumed", rng=("0.1", "0.45"))),
+              pad(block("shear_modulus_ratio", "1e-4", "fabric.membrane: woven; the seed's cord net has no shear "
+                        "stiffness and the seed gives none: the initial in-plane shear rigidity of woven fabrics "
+                        "is 1e-5..1e-3 of their tensile stiffness (Kawabata-type measurements, recalled, not "
+                        "checked); range: none to ten times that", "assumed", rng=("0", "1e-3"))),
+              pad(block("compressive_stiffness_ratio", "1e-3", "fabric.membrane: woven or tension_field; the residual "
+                        "stiffness of a wrinkled or slack membrane (Zhang & Kiendl 2024 use such a reduction "
+                        "factor); small enough not to carry load, tests show the result does not depend on it",
+                        "assumed", rng=("1e-4", "1e-2")))]
     lines += ["  tip_mass:", pad(block("weight", f"{tipwt} lb", wsrc)),
               pad(block("cg_chord_fraction", f"{tipcg} percent", tip.removeprefix("assumed: "),
                         "assumed" if tip.startswith("assumed: ") else "source")),

@@ -2,12 +2,17 @@
 model: decelerator
 title: Ref. 1 wind-tunnel article, 4.0 lb ([decelerator-FE] Figs. 8-10)
 options:
+  section.table: tn3361
   cp_law: tn3361
+  fabric.membrane: woven
+  fabric.weights: tributary
+  tip_mass.inertia: linear_density
 parameters:
   centerbody:
     weight:                            {value: 4 lb, source: "[decelerator-FE] Results of Computations: Ref. 1 articles"}
     roll_inertia:                      {value: 0.00334 slug*ft**2, source: "[decelerator-FE] Results of Computations: Ref. 1 articles"}
     pitch_inertia:                     {value: 0.00395 slug*ft**2, source: "[decelerator-FE] Results of Computations: Ref. 1 articles"}
+    pitch_inertia_error:               {value: 0, assumed: "Table 1 as given; range: a pendulum measurement of a moment of inertia is good to about 1 % (Table 1's three digits alone: +-0.1 %), and the coning moment depends on the pitch-roll difference, a few per cent of the pitch inertia", range: [-0.01, 0.01]}
     cg_height:                         {value: 2.815 in, assumed: "uniform solid cylinder: c.g. at mid-length (the text gives none)", range: [2.533 in, 3.096 in]}
     diameter:                          {value: 5.563 in, assumed: "uniform solid cylinder with the mass and both inertias of [decelerator-FE] Results of Computations: Ref. 1 articles: d = sqrt(8 I_roll/m); a real, non-uniform body: +-10 %", range: [5.007 in, 6.119 in]}
     length:                            {value: 5.629 in, assumed: "uniform solid cylinder with the mass and both inertias of [decelerator-FE] Results of Computations: Ref. 1 articles: L = sqrt(12 (I_pitch/m - d^2/16)); a real, non-uniform body: +-10 %", range: [5.066 in, 6.192 in]}
@@ -23,6 +28,10 @@ parameters:
     areal_mass:                        {value: 0.2 lb/ft^2, source: "[decelerator-FE] Results of Computations: Ref. 1 articles: Kevlar 'weighing 0.2 lb/ft^2'"}
     modulus:                           {value: 2e6 lbf/ft, source: "[decelerator-FE] Results of Computations: 'estimated to be 2e6 lb/ft'"}
     slack_strain_width:                {value: 1e-7, assumed: "smoothing of the tension-only switch, well below the 1e-5..1e-4 equilibrium strains; tests show the result does not depend on it", range: [3e-8, 3e-7]}
+    hem_width:                         {value: 0.375 in, assumed: "[decelerator-FE] Formulations: the leading and trailing edges are hemmed; the width is not given: a 3/8-in single-fold hem, about what the seed's equal weights add to the edges at its 5 chord nodes (0.075 c: 0.36-0.54 in); range: a cut or sealed edge to a 3/4-in hem", range: [0 in, 0.75 in]}
+    poisson_ratio:                     {value: 0.3, assumed: "fabric.membrane: tension_field; the seed gives none: a typical value for polymer films and woven fabrics under biaxial tension; range: loosely woven cloth to a polyethylene film", range: [0.1, 0.45]}
+    shear_modulus_ratio:               {value: 1e-4, assumed: "fabric.membrane: woven; the seed's cord net has no shear stiffness and the seed gives none: the initial in-plane shear rigidity of woven fabrics is 1e-5..1e-3 of their tensile stiffness (Kawabata-type measurements, recalled, not checked); range: none to ten times that", range: [0, 1e-3]}
+    compressive_stiffness_ratio:       {value: 1e-3, assumed: "fabric.membrane: woven or tension_field; the residual stiffness of a wrinkled or slack membrane (Zhang & Kiendl 2024 use such a reduction factor); small enough not to carry load, tests show the result does not depend on it", range: [1e-4, 1e-2]}
   tip_mass:
     weight:                            {value: 0.1 lb, source: "[decelerator-FE] Results of Computations: Ref. 1 articles"}
     cg_chord_fraction:                 {value: 35.0 percent, assumed: "the one tip c.g. the text names for Figs. 8-10 (its 35 % point); the figures' other values are not in the text; sweep it with --set"}

@@ -2,12 +2,17 @@
 model: decelerator
 title: Ref. 4 drop-test article, test 1a ([decelerator-FE] Tables 1-3)
 options:
+  section.table: tn3361
   cp_law: tn3361
+  fabric.membrane: woven
+  fabric.weights: tributary
+  tip_mass.inertia: linear_density
 parameters:
   centerbody:
     weight:                            {value: 20.1 lb, source: "[decelerator-FE] Table 1, second row (20.1-lb article)"}
     roll_inertia:                      {value: 0.0374 slug*ft**2, source: "[decelerator-FE] Table 1, second row (20.1-lb article)"}
     pitch_inertia:                     {value: 0.04 slug*ft**2, source: "[decelerator-FE] Table 1, second row (20.1-lb article)"}
+    pitch_inertia_error:               {value: 0, assumed: "Table 1 as given; range: a pendulum measurement of a moment of inertia is good to about 1 % (Table 1's three digits alone: +-0.1 %), and the coning moment depends on the pitch-roll difference, a few per cent of the pitch inertia", range: [-0.01, 0.01]}
     cg_height:                         {value: 3.310 in, source: "[decelerator-FE] Table 1, second row (20.1-lb article), axial c.g. from base"}
     diameter:                          {value: 8.305 in, assumed: "uniform solid cylinder with the mass and both inertias of [decelerator-FE] Table 1, second row (20.1-lb article): d = sqrt(8 I_roll/m); a real, non-uniform body: +-10 %", range: [7.474 in, 9.135 in]}
     length:                            {value: 7.676 in, assumed: "uniform solid cylinder with the mass and both inertias of [decelerator-FE] Table 1, second row (20.1-lb article): L = sqrt(12 (I_pitch/m - d^2/16)); a real, non-uniform body: +-10 %", range: [6.908 in, 8.443 in]}
@@ -23,6 +28,10 @@ parameters:
     areal_mass:                        {value: 0.05 lb/ft^2, source: "[decelerator-FE] Results of Computations: polyethylene 'approximately 0.05 lb/ft^2'"}
     modulus:                           {value: 2e6 lbf/ft, source: "[decelerator-FE] Results of Computations: 'estimated to be 2e6 lb/ft'"}
     slack_strain_width:                {value: 1e-7, assumed: "smoothing of the tension-only switch, well below the 1e-5..1e-4 equilibrium strains; tests show the result does not depend on it", range: [3e-8, 3e-7]}
+    hem_width:                         {value: 0.375 in, assumed: "[decelerator-FE] Formulations: the leading and trailing edges are hemmed; the width is not given: a 3/8-in single-fold hem, about what the seed's equal weights add to the edges at its 5 chord nodes (0.075 c: 0.36-0.54 in); range: a cut or sealed edge to a 3/4-in hem", range: [0 in, 0.75 in]}
+    poisson_ratio:                     {value: 0.3, assumed: "fabric.membrane: tension_field; the seed gives none: a typical value for polymer films and woven fabrics under biaxial tension; range: loosely woven cloth to a polyethylene film", range: [0.1, 0.45]}
+    shear_modulus_ratio:               {value: 1e-4, assumed: "fabric.membrane: woven; the seed's cord net has no shear stiffness and the seed gives none: the initial in-plane shear rigidity of woven fabrics is 1e-5..1e-3 of their tensile stiffness (Kawabata-type measurements, recalled, not checked); range: none to ten times that", range: [0, 1e-3]}
+    compressive_stiffness_ratio:       {value: 1e-3, assumed: "fabric.membrane: woven or tension_field; the residual stiffness of a wrinkled or slack membrane (Zhang & Kiendl 2024 use such a reduction factor); small enough not to carry load, tests show the result does not depend on it", range: [1e-4, 1e-2]}
   tip_mass:
     weight:                            {value: 0.238 lb, source: "[decelerator-FE] Table 2, test 1"}
     cg_chord_fraction:                 {value: 27.2 percent, source: "[decelerator-FE] Table 3 note a: tip c.g. at 27.2 % chord"}

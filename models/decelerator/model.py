@@ -69,12 +69,13 @@ import casadi as ca
 import numpy as np
 
 from samara_nlp.aero import interpolant, reversed_section, windmill_brake_inflow
-from samara_nlp.mechanics import centripetal_acceleration, cord_force, rot_x, rot_y, rot_z, steady_euler_residual
+from samara_nlp.mechanics import (centripetal_acceleration, cord_force, rot_x, rot_y, rot_z, steady_euler_residual,
+                                  triangle_forces_function)
 from samara_nlp.core import EquilibriumSystem, OptionSpec, ParamSpec, UnknownSpec
 
 from .. import DATA
 
-SECTION_TABLE = DATA / "naca0012_sheldahl_klimas.csv"
+SECTION_TABLES = {"tn3361": DATA / "naca0012_tn3361.csv", "sheldahl_klimas": DATA / "naca0012_sheldahl_klimas.csv"}
 CP_TABLE = DATA / "cp_naca0012_tn3361.csv"
 CENTERBODY_TABLE = DATA / "centerbody_flat_cylinder.csv"
 HOMOTOPY = ["homotopy.stiffness", "homotopy.aero", "homotopy.tension_only"]
@@ -83,6 +84,9 @@ PARAMETERS = [
     ParamSpec("centerbody.weight", "kg", "centerbody mass (Table 1 'weight', pounds as mass)", min=0),
     ParamSpec("centerbody.roll_inertia", "kg*m^2", "centerbody moment of inertia about its axis z1", min=0),
     ParamSpec("centerbody.pitch_inertia", "kg*m^2", "centerbody moment of inertia about the transverse axes", min=0),
+    ParamSpec("centerbody.pitch_inertia_error", "", "relative error of the pitch inertia (the model uses I_pitch "
+              "(1 + error)); the pitch-roll difference that drives the coning moment is a few per cent of it",
+              min=-0.5, max=0.5),
     ParamSpec("centerbody.cg_height", "m", "axial c.g. position above the base", min=0),
     ParamSpec("centerbody.diameter", "m", "cylinder diameter d", min=0),
     ParamSpec("centerbody.length", "m", "cylinder length L", min=0),
@@ -96,8 +100,20 @@ PARAMETERS = [
     ParamSpec("wing.attachment_height", "m", "z_w: axial offset of the wing root above the centerbody c.g."),
     ParamSpec("fabric.areal_mass", "kg/m^2", "M_f': fabric mass per unit area", min=0),
     ParamSpec("fabric.modulus", "N/m", "E_f: fabric modulus, force per unit length", min=0),
-    ParamSpec("fabric.slack_strain_width", "", "strain over which the tension-only switch of a cord is smoothed",
-              min=0),
+    ParamSpec("fabric.slack_strain_width", "", "strain over which the tension-only switch of a cord and the "
+              "wrinkling switches of the membrane are smoothed", min=0),
+    ParamSpec("fabric.hem_width", "m", "extra fabric width folded into each hemmed edge (leading and trailing): an "
+              "edge strip of that width's stiffness and mass (not used with fabric.weights: seed)", min=0,
+              min_inclusive=True, needed=lambda o: o.get("fabric.weights") != "seed"),
+    ParamSpec("fabric.poisson_ratio", "", "Poisson ratio of the taut membrane (fabric.membrane: tension_field)",
+              min=0, min_inclusive=True, max=0.5, max_inclusive=False,
+              needed=lambda o: o.get("fabric.membrane") == "tension_field"),
+    ParamSpec("fabric.shear_modulus_ratio", "", "in-plane (trellis) shear stiffness of the woven fabric, fraction of "
+              "E_f (fabric.membrane: woven)", min=0, min_inclusive=True, max=1,
+              needed=lambda o: o.get("fabric.membrane") == "woven"),
+    ParamSpec("fabric.compressive_stiffness_ratio", "", "residual stiffness of a wrinkled or slack membrane, "
+              "fraction of the taut one (fabric.membrane: woven or tension_field)", min=0, min_inclusive=True, max=1,
+              needed=lambda o: o.get("fabric.membrane") != "cord_net"),
     ParamSpec("tip_mass.weight", "kg", "tip mass (Table 2 'tip wt', pounds as mass)", min=0),
     ParamSpec("tip_mass.cg_chord_fraction", "", "tip mass c.g. behind the leading edge, fraction of chord",
               min=0, min_inclusive=True, max=1),
@@ -118,6 +134,19 @@ PARAMETERS = [
 OPTIONS = [
     OptionSpec("cp_law", ("tn3361", "khan_nahon"), "tn3361",
                "centre-of-pressure law: NACA 0012 turned round, from TN 3361 (the data the seed names), or the flat-plate law of Khan & Nahon (2015)"),
+    OptionSpec("section.table", ("tn3361", "sheldahl_klimas"), "tn3361",
+               "section lift and drag: NACA 0012 0-180 deg from TN 3361 (Critzos et al. 1955, the data the seed "
+               "names as its Ref. 11) or from Sheldahl & Klimas (SAND80-2114, 1981), turned round by 180 deg"),
+    OptionSpec("fabric.membrane", ("woven", "tension_field", "cord_net"), "woven",
+               "the fabric, in constant-strain triangles: a woven fabric (tension-only yarns along span and chord, "
+               "a small trellis shear stiffness) or an isotropic sheet that wrinkles (tension-field energy); or "
+               "the seed's net of tension-only cords"),
+    OptionSpec("fabric.weights", ("tributary", "seed"), "tributary",
+               "chordwise share of the fabric's stiffness (cord net), mass and load per node: trapezoidal "
+               "(tributary) weights with the hems as explicit edge strips, or the seed's equal weights 1/N_s"),
+    OptionSpec("tip_mass.inertia", ("linear_density", "uniform_rod"), "linear_density",
+               "tip rod inertia consistent with its c.g. (a linear density along the rod) or a uniform rod's "
+               "inertia about the given c.g. (inconsistent unless the c.g. is at mid-chord)"),
     OptionSpec("outer_unknowns", ("omega_components", "spin_cone_roll"), "omega_components",
                "the centerbody's rotation as the seed's body-axis rates (omega_x1, omega_y1, omega_z1) or as "
                "spin rate, cone angle and roll angle (the same three degrees of freedom)"),
@@ -134,7 +163,7 @@ UNKNOWNS = [
 
 OUTPUTS = [
     "spin_rate_hz", "spin_rate_rad_s", "sink_rate_m_s", "sink_rate_ft_s", "cone_angle_deg", "precession_radius_m",
-    "tip_flap_angle_deg", "tip_twist_angle_deg", "omega_x1_rad_s", "omega_y1_rad_s", "omega_z1_rad_s",
+    "tip_flap_angle_deg", "tip_twist_angle_deg", "tip_rod_roll_deg", "omega_x1_rad_s", "omega_y1_rad_s", "omega_z1_rad_s",
     "roll_angle_deg", "total_thrust_n", "wing_thrust_n", "centerbody_drag_n", "inflow_m_s", "total_weight_n",
     "tip_radius_m", "max_chordwise_strain", "min_chordwise_strain", "max_spanwise_strain", "aero_force_X_n", "aero_force_Y_n",
     "aero_force_Z_n", "mass_center_X_m", "mass_center_Y_m", "total_mass_kg", "spin_axis_X_m", "spin_axis_Y_m",
@@ -173,8 +202,35 @@ def _smooth_max(a, b, width):
 
 
 # ----------------------------------------------------------------------------
+def chord_weights(Ns: int, rule: str) -> np.ndarray:
+    """Share of a chord line's stiffness, mass and load carried by each of its ``Ns`` nodes (sums to 1).
+
+    ``tributary``: the trapezoidal (consistent) weights of nodes spaced c/(Ns-1): half a spacing at the
+    edges, one inside; ``seed``: [decelerator-FE]'s equal weights 1/Ns (its hemmed edges)."""
+    if rule == "seed":
+        return np.full(Ns, 1.0 / Ns)
+    w = np.full(Ns, 1.0 / (Ns - 1))
+    w[0] = w[-1] = 0.5 / (Ns - 1)
+    return w
+
+
+def rod_variance(xcg):
+    """Axial second moment about its c.g., over m c^2, of the tip rod (``tip_mass.inertia: linear_density``).
+
+    The rod spans the tip chord with a linear density placing its c.g. at ``xcg`` c from the leading
+    edge (1/3 <= xcg <= 2/3): variance xcg - 1/6 - xcg^2. Nearer an end than c/3, the density is a
+    triangle from that end over a length 3 xcg c (or 3 (1 - xcg) c): variance xcg^2/2 (or (1 - xcg)^2/2).
+    Continuous with its slope at 1/3 and 2/3; 1/12 (the uniform rod) at mid-chord."""
+    mid = xcg - 1.0 / 6.0 - xcg * xcg
+    lo = 0.5 * xcg * xcg
+    hi = 0.5 * (1 - xcg) * (1 - xcg)
+    return ca.if_else(xcg < 1.0 / 3.0, lo, ca.if_else(xcg > 2.0 / 3.0, hi, mid))
+
+
 @lru_cache(maxsize=None)
-def template(Nc: int, Ns: int, cp_law: str, outer: str = "omega_components") -> EquilibriumSystem:
+def template(Nc: int, Ns: int, cp_law: str = "tn3361", outer: str = "omega_components",
+             section: str = "tn3361", weights: str = "tributary", membrane: str = "tension_field",
+             rod: str = "linear_density") -> EquilibriumSystem:
     names = [p.name for p in PARAMETERS if not p.structural] + HOMOTOPY
     p = ca.SX.sym("p", len(names))
     P = {n: p[i] for i, n in enumerate(names)}
@@ -186,12 +242,14 @@ def template(Nc: int, Ns: int, cp_law: str, outer: str = "omega_components") -> 
     c, s = P["wing.chord"], P["wing.span"]
     yw, zw = P["wing.attachment_radius"], P["wing.attachment_height"]
     g, rho = P["gravity"], P["air_density"]
-    mf = P["fabric.areal_mass"] * s * c / (Ns * Nc)
     Ef = P["fabric.modulus"] * P["homotopy.stiffness"]
-    kc = Ef * s * (Ns - 1) / (c * Nc)
-    ks = Ef * c * Nc / (s * Ns)
     width, blend, aero_on = P["fabric.slack_strain_width"], P["homotopy.tension_only"], P["homotopy.aero"]
     xi = [k / (Ns - 1) for k in range(Ns)]
+    wk = chord_weights(Ns, weights)
+    # the hems: explicit edge strips of extra fabric (not with the seed's rule, which stands for them)
+    hem = 0 if weights == "seed" else P["fabric.hem_width"]
+    edge = [1.0 if k in (0, Ns - 1) else 0.0 for k in range(Ns)]
+    mf = [P["fabric.areal_mass"] * (s / Nc) * (c * wk[k] + hem * edge[k]) for k in range(Ns)]
 
     # unknowns (seed order)
     tip = x[0:3]
@@ -231,50 +289,83 @@ def template(Nc: int, Ns: int, cp_law: str, outer: str = "omega_components") -> 
     tip_local = [ca.vertcat((xi[k] - xcg) * c, -a_rod, 0) for k in range(Ns)]
     tip_att = [tip + ca.mtimes(R2, tip_local[k]) for k in range(Ns)]
 
+    # the fabric grid: row 0 the root attachments, rows 1..Nc the chord lines (at the strip mid-spans),
+    # row Nc + 1 the tip attachments; reference positions (span, chord) in the flat wing
+    grid = [root] + nodes + [tip_att]
+    span_ref = [0 * s] + [(j + 0.5) * s / Nc for j in range(Nc)] + [s]
+    F_grid = [[ca.SX.zeros(3) for _ in range(Ns)] for _ in range(Nc + 2)]
+
+    def add(r, k, f):
+        F_grid[r][k] = F_grid[r][k] + f
+
+    def cord(r0, k0, r1, k1, L0, stiffness):
+        f, T, L = cord_force(grid[r0][k0], grid[r1][k1], L0, stiffness, width, blend)
+        add(r0, k0, f)
+        add(r1, k1, -f)
+
+    if membrane == "cord_net":
+        # spanwise cords carry the chord's stiffness E_f c by the weights; chordwise cords E_f per strip
+        kc = Ef * (s / Nc) / (c / (Ns - 1))
+        for k in range(Ns):
+            for r in range(Nc + 1):
+                L0 = span_ref[r + 1] - span_ref[r]
+                cord(r, k, r + 1, k, L0, Ef * (c * wk[k] + hem * edge[k]) / L0)
+        for j in range(1, Nc + 1):
+            for k in range(Ns - 1):
+                cord(j, k, j, k + 1, c / (Ns - 1), kc)
+    else:
+        # constant-strain triangles, both diagonals of every cell (four triangles of half thickness:
+        # no diagonal bias); the hems as edge cords
+        tri = triangle_forces_function(membrane)
+        q = ca.vertcat(0.5 * Ef, P["fabric.poisson_ratio"], width, P["fabric.compressive_stiffness_ratio"], blend,
+                       P["fabric.shear_modulus_ratio"] if membrane == "woven" else 0)
+        cx = [xi[k] * c for k in range(Ns)]
+        for r in range(Nc + 1):
+            for k in range(Ns - 1):
+                cell = [(r, k), (r + 1, k), (r + 1, k + 1), (r, k + 1)]          # counter-clockwise in (span, chord)
+                for t in ((0, 1, 2), (0, 2, 3), (0, 1, 3), (1, 2, 3)):
+                    corners = [cell[i] for i in t]
+                    xs = ca.vertcat(*[grid[a][b] for a, b in corners])
+                    Xs = ca.vertcat(*[ca.vertcat(span_ref[a], cx[b]) for a, b in corners])
+                    f = tri(xs, Xs, q)
+                    for i, (a, b) in enumerate(corners):
+                        add(a, b, f[3 * i: 3 * i + 3])
+        for k in (0, Ns - 1):
+            for r in range(Nc + 1):
+                L0 = span_ref[r + 1] - span_ref[r]
+                cord(r, k, r + 1, k, L0, Ef * hem / L0)
+
     # forces
-    F_node = [[-mf * g * k_up for _ in range(Ns)] for _ in range(Nc)]
+    F_node = [[-mf[k] * g * k_up + F_grid[j + 1][k] for k in range(Ns)] for j in range(Nc)]
     F_cb = -m1 * g * k_up
     M_cb = ca.SX.zeros(3)
     F_tip = -m2 * g * k_up
     M_tip = ca.SX.zeros(3)                                  # tip axes
-    span_strain, chord_strain = [], []
     for k in range(Ns):
-        line = [root[k]] + [nodes[j][k] for j in range(Nc)] + [tip_att[k]]
-        for j in range(Nc + 1):
-            half = j == 0 or j == Nc
-            L0 = s / Nc / (2 if half else 1)
-            kk = ks * (2 if half else 1)
-            f, T, L = cord_force(line[j], line[j + 1], L0, kk, width, blend)
-            span_strain.append(L / L0 - 1)
-            if j == 0:
-                F_cb = F_cb + f
-                M_cb = M_cb + ca.cross(root[k], f)
-            else:
-                F_node[j - 1][k] = F_node[j - 1][k] + f
-            if j == Nc:
-                F_tip = F_tip - f
-                M_tip = M_tip + ca.cross(tip_local[k], ca.mtimes(R2.T, -f))
-            else:
-                F_node[j][k] = F_node[j][k] - f
-    L0c = c / (Ns - 1)
-    for j in range(Nc):
-        for k in range(Ns - 1):
-            f, T, L = cord_force(nodes[j][k], nodes[j][k + 1], L0c, kc, width, blend)
-            chord_strain.append(L / L0c - 1)
-            F_node[j][k] = F_node[j][k] + f
-            F_node[j][k + 1] = F_node[j][k + 1] - f
+        F_cb = F_cb + F_grid[0][k]
+        M_cb = M_cb + ca.cross(root[k], F_grid[0][k])
+        F_tip = F_tip + F_grid[Nc + 1][k]
+        M_tip = M_tip + ca.cross(tip_local[k], ca.mtimes(R2.T, F_grid[Nc + 1][k]))
+    # geometric strains of the chordwise and spanwise segments (outputs)
+    chord_strain = [ca.norm_2(grid[j][k + 1] - grid[j][k]) / (c / (Ns - 1)) - 1
+                    for j in range(1, Nc + 1) for k in range(Ns - 1)]
+    span_strain = [ca.norm_2(grid[r + 1][k] - grid[r][k]) / (span_ref[r + 1] - span_ref[r]) - 1
+                   for r in range(Nc + 1) for k in range(Ns)]
 
     # inflow
-    W_total = (m1 + m2 + mf * nf) * g
+    m_fab = sum(mf) * Nc
+    W_total = (m1 + m2 + m_fab) * g
     wi = windmill_brake_inflow(Vs, P["inflow.thrust_fraction"] * W_total, rho, yw + s)
     R_cb = ca.sqrt(yw ** 2 + zw ** 2)
     n_cb, lim = P["inflow.interference_exponent"], P["inflow.interference_limit"]
-    cl_f, cd_f = reversed_section(str(SECTION_TABLE))
+    cl_f, cd_f = reversed_section(str(SECTION_TABLES[section]))
     cp_f = cp_khan_nahon if cp_law == "khan_nahon" else _cp_tn3361()
 
     strip_rows = []
     wing_force = ca.SX.zeros(3)
-    dxi = np.array(xi) - np.mean(xi)
+    xbar = float(np.dot(wk, xi))
+    dxi = np.array(xi) - xbar
+    m2w = float(np.sum(wk * dxi ** 2))
     for j in range(Nc):
         le, te = nodes[j][0], nodes[j][Ns - 1]
         e_c = _unit(te - le)
@@ -300,9 +391,11 @@ def template(Nc: int, Ns: int, cp_law: str, outer: str = "omega_components") -> 
         wing_force = wing_force + Fs
         Fn, Fc = ca.dot(Fs, n_vec), ca.dot(Fs, e_c)
         xcp = cp_f(alpha)
-        slope = Fn * (xcp - np.mean(xi)) / float(np.sum(dxi ** 2))
+        # the normal load as a linear pressure over the chord, lumped by the weights, its resultant at the
+        # c.p.; the in-plane load uniform
+        slope = Fn * (xcp - xbar) / m2w
         for k in range(Ns):
-            F_node[j][k] = F_node[j][k] + (Fn / Ns + slope * dxi[k]) * n_vec + (Fc / Ns) * e_c
+            F_node[j][k] = F_node[j][k] + wk[k] * ((Fn + slope * dxi[k]) * n_vec + Fc * e_c)
         # per-strip table (Figs. 5-7): section velocity components in the section plane
         vs_p = velocity(mid)
         vs_p = vs_p - ca.dot(vs_p, e_3) * e_3
@@ -344,9 +437,12 @@ def template(Nc: int, Ns: int, cp_law: str, outer: str = "omega_components") -> 
     M_cb = M_cb + aero_on * ca.cross(arm, F_nm)
 
     # residuals G (eq. 13)
-    I1 = ca.diag(ca.vertcat(P["centerbody.pitch_inertia"], P["centerbody.pitch_inertia"],
-                            P["centerbody.roll_inertia"]))
-    I2 = ca.diag(ca.vertcat(m2 * a_rod ** 2 / 2, m2 * (c ** 2 / 12 + a_rod ** 2 / 4), m2 * (c ** 2 / 12 + a_rod ** 2 / 4)))
+    # the centerbody's transverse inertia: Table 1's pitch inertia, with the error the case allows for
+    Ip = P["centerbody.pitch_inertia"] * (1 + P["centerbody.pitch_inertia_error"])
+    I1 = ca.diag(ca.vertcat(Ip, Ip, P["centerbody.roll_inertia"]))
+    k2 = (1.0 / 12.0) if rod == "uniform_rod" else rod_variance(xcg)
+    I_tr = m2 * (k2 * c ** 2 + a_rod ** 2 / 4)
+    I2 = ca.diag(ca.vertcat(m2 * a_rod ** 2 / 2, I_tr, I_tr))
     w2 = ca.mtimes(R2.T, w)
     res, rnames = [], []
 
@@ -362,7 +458,7 @@ def template(Nc: int, Ns: int, cp_law: str, outer: str = "omega_components") -> 
     rnames.extend(["tip.moment_x2", "tip.moment_y2", "tip.moment_z2"])
     for j in range(Nc):
         for k in range(Ns):
-            force_res(F_node[j][k], mf, nodes[j][k], f"node[{j + 1},{k + 1}]")
+            force_res(F_node[j][k], mf[k], nodes[j][k], f"node[{j + 1},{k + 1}]")
     force_res(F_cb, m1, ca.SX.zeros(3), "centerbody")
     Mc = steady_euler_residual(I1, w, M_cb)
     res.extend([Mc[0], Mc[1], Mc[2]])
@@ -389,20 +485,24 @@ def template(Nc: int, Ns: int, cp_law: str, outer: str = "omega_components") -> 
         "spin_rate_hz": Om / (2 * np.pi), "spin_rate_rad_s": Om, "sink_rate_m_s": Vs, "sink_rate_ft_s": Vs / 0.3048,
         "cone_angle_deg": ca.atan2(wxy, w[2]) * 180 / np.pi,
         "precession_radius_m": ca.sqrt(dX ** 2 + dY ** 2),
-        "tip_flap_angle_deg": flap * 180 / np.pi, "tip_twist_angle_deg": twist * 180 / np.pi,
+        # [decelerator-FE]'s flap angle (believed): the wing's elevation from the root attachment to the tip
+        # mass c.g. above the centerbody's y1 axis, in centerbody axes
+        "tip_flap_angle_deg": ca.atan2(tip[2] - zw, tip[1] - yw) * 180 / np.pi,
+        "tip_twist_angle_deg": twist * 180 / np.pi,
+        "tip_rod_roll_deg": flap * 180 / np.pi,
         "omega_x1_rad_s": w[0], "omega_y1_rad_s": w[1], "omega_z1_rad_s": w[2],
         "roll_angle_deg": ca.atan2(w[0], w[1]) * 180 / np.pi,
         "total_thrust_n": T_up + aero_on * ca.dot(F_ax + F_nm, k_up), "wing_thrust_n": T_up,
         "centerbody_drag_n": aero_on * ca.dot(F_ax + F_nm, k_up), "inflow_m_s": wi, "total_weight_n": W_total,
         "tip_radius_m": ca.sqrt(ca.dot(tip - centre, tip - centre) - ca.dot(tip - centre, k_up) ** 2),
-        "max_chordwise_strain": ca.mmax(ca.vertcat(*chord_strain)) if chord_strain else 0,
-        "min_chordwise_strain": ca.mmin(ca.vertcat(*chord_strain)) if chord_strain else 0,   # < 0: slack
+        "max_chordwise_strain": ca.mmax(ca.vertcat(*chord_strain)),
+        "min_chordwise_strain": ca.mmin(ca.vertcat(*chord_strain)),   # < 0: shortened (slack or wrinkled)
         "max_spanwise_strain": ca.mmax(ca.vertcat(*span_strain)),
     }
     # global balance: external forces (inertial axes) and the mass centre, for checks
     F_aero = ca.mtimes(R1, aero_on * (wing_force + F_ax + F_nm + F_tip_aero))
-    m_tot = m1 + m2 + mf * nf
-    cm = (m2 * tip + mf * sum((nodes[j][k] for j in range(Nc) for k in range(Ns)), ca.SX.zeros(3))) / m_tot
+    m_tot = m1 + m2 + m_fab
+    cm = (m2 * tip + sum((mf[k] * nodes[j][k] for j in range(Nc) for k in range(Ns)), ca.SX.zeros(3))) / m_tot
     cm_I = ca.mtimes(R1, cm)
     outputs.update({"aero_force_X_n": F_aero[0], "aero_force_Y_n": F_aero[1], "aero_force_Z_n": F_aero[2],
                     "mass_center_X_m": cm_I[0], "mass_center_Y_m": cm_I[1], "total_mass_kg": m_tot,
@@ -410,12 +510,13 @@ def template(Nc: int, Ns: int, cp_law: str, outer: str = "omega_components") -> 
     node_rows = [ca.horzcat(j + 1, k + 1, nodes[j][k].T) for j in range(Nc) for k in range(Ns)]
     node_columns = ["strip", "chord_node", "x1_m", "y1_m", "z1_m"]     # centerbody axes
     system = EquilibriumSystem(
-        f"decelerator[{Nc}x{Ns},{cp_law},{outer}]", x, p, ca.vertcat(*res),
+        f"decelerator[{Nc}x{Ns},{cp_law},{outer},{section},{weights},{membrane},{rod}]", x, p, ca.vertcat(*res),
         x_names=xnames, p_names=names, r_names=rnames,
         y=ca.vertcat(*outputs.values()), y_names=list(outputs),
         x_scale=ca.vertcat(*xsc), r_scale=ca.vertcat(*rsc),
         x0=np.zeros(nx), p0=np.zeros(len(names)),
         profiles=ca.vertcat(*strip_rows), profile_columns=STRIP_COLUMNS,
         tables={"nodes": (ca.vertcat(*node_rows), node_columns)},
-        info={"Nc": Nc, "Ns": Ns, "cp_law": cp_law, "outer": outer})
+        info={"Nc": Nc, "Ns": Ns, "cp_law": cp_law, "outer": outer, "section": section, "weights": weights,
+              "membrane": membrane, "rod": rod})
     return system

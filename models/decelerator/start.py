@@ -70,9 +70,11 @@ def to_omega(x, outer):
 
 def build(case):
     Nc, Ns, cp = _structure(case)
-    outer = case.options["outer_unknowns"]
-    t = template(Nc, Ns, cp, outer)
-    values = {n: case[n] for n in t.p_names if n not in HOMOTOPY}
+    o = case.options
+    outer = o["outer_unknowns"]
+    t = template(Nc, Ns, cp, outer, o["section.table"], o["fabric.weights"], o["fabric.membrane"],
+                 o["tip_mass.inertia"])
+    values = {n: case.get(n, 0.0) for n in t.p_names if n not in HOMOTOPY}
     values.update({n: 1.0 for n in HOMOTOPY})
     p0 = np.array([values[n] for n in t.p_names])
     return t.replace(p0=p0, x0=to_outer(estimate(case), outer), case=case, hints=hints(outer))
