@@ -25,12 +25,17 @@ TESTS = {  # Table 2: sublet lb, chord in, span in, tip wt lb, tip c.g. %c
 }
 # the structural options of every case: the model's defaults, written out (the seed's own discretisation is
 # fabric.membrane: cord_net with fabric.weights: seed)
-OPTIONS = {"section.table": "tn3361", "cp_law": "tn3361", "fabric.membrane": "woven",
+OPTIONS = {"section.table": "tn3361", "cp_law": "tn3361", "fabric.membrane": "cord_net",
            "fabric.weights": "tributary", "tip_mass.inertia": "linear_density"}
 # [decelerator-FE] says the edges are hemmed and gives no width
 HEM = ("0.375 in", "[decelerator-FE] Formulations: the leading and trailing edges are hemmed; the width is not "
        "given: a 3/8-in single-fold hem, about what the seed's equal weights add to the edges at its 5 chord "
        "nodes (0.075 c: 0.36-0.54 in); range: a cut or sealed edge to a 3/4-in hem", ("0 in", "0.75 in"))
+# test 3b has no equilibrium the solver reaches (docs/decelerator.md): the chain stops after this
+TIME_LIMIT = (120, "the chain's budget for a case with no equilibrium on any branch the solver reaches "
+              "(docs/decelerator.md, tests 3b and 1a): Newton, inner/outer and the homotopy take under a "
+              "minute when they converge; the spin-rate scan is cut off here instead of walking for a "
+              "quarter of an hour")
 TABLE3 = {  # spin Hz calc/meas, sink ft/s calc/meas, cone deg calc/meas
     "5": (11.09, 19.0, 121.7, 100.0, 12.1, 24), "8": (9.18, 9.36, 129.3, 116.0, 19.4, 27),
     "4": (9.37, 9.07, 98.3, 95.4, 20.1, 28), "6": (12.38, 10.8, 105.8, 105.0, 25.2, 30),
@@ -70,7 +75,8 @@ def hoerner_ca0(ld):
     return float(np.interp(ld, tab[:, 0], tab[:, 1]))
 
 
-def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, guess=None):
+def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, guess=None, score=None,
+               time_limit=None):
     m, d, L, cg, cbsrc, cgsrc, inertia = cb
     ld = L / d
     chord, span, tipwt, tipcg, wsrc = wing
@@ -126,10 +132,11 @@ def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, gue
                         "stiffness and the seed gives none: the initial in-plane shear rigidity of woven fabrics "
                         "is 1e-5..1e-3 of their tensile stiffness (Kawabata-type measurements, recalled, not "
                         "checked); range: none to ten times that", "assumed", rng=("0", "1e-3"))),
-              pad(block("compressive_stiffness_ratio", "1e-3", "fabric.membrane: woven or tension_field; the residual "
-                        "stiffness of a wrinkled or slack membrane (Zhang & Kiendl 2024 use such a reduction "
-                        "factor); small enough not to carry load, tests show the result does not depend on it",
-                        "assumed", rng=("1e-4", "1e-2")))]
+              pad(block("compressive_stiffness_ratio", "1e-6", "the residual stiffness of a slack cord or a wrinkled "
+                        "or slack membrane (Zhang & Kiendl 2024 keep such a reduction factor); far below the "
+                        "ratio of taut strain (1e-4) to the chord lines' contraction (up to 0.1), so that it "
+                        "carries no load (1e-4 moves test 6's cone by 2 deg); tests show 0..1e-5 does not move "
+                        "the result", "assumed", rng=("0", "1e-5")))]
     lines += ["  tip_mass:", pad(block("weight", f"{tipwt} lb", wsrc)),
               pad(block("cg_chord_fraction", f"{tipcg} percent", tip.removeprefix("assumed: "),
                         "assumed" if tip.startswith("assumed: ") else "source")),
@@ -152,6 +159,10 @@ def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, gue
         lines += ["initial_guess:"] + [block(k, v, gsrc) for k, v, gsrc in guess]
     lines += ["numerics:", "  method: auto", "  tolerance: {value: 1e-9, assumed: \"forces to 1e-9 of the weight: "
               "the cords' stiffness (1e6 lbf/ft) times round-off in the node positions sets the floor\"}"]
+    if time_limit:
+        lines += [f"  time_limit: {{value: {time_limit[0]}, assumed: \"{time_limit[1]}\"}}"]
+    if score is not None:
+        lines += [f"# {score}", "score: false"]
     if reference:
         lines += ["reference:"] + reference
     (OUT / fname).write_text("\n".join(lines) + "\n")
@@ -183,9 +194,13 @@ def main():
             variants.append(("3b", 28.2, "[decelerator-FE] Table 3 note b: tip c.g. at 28.2 % chord"))
         for name, cgp, cgsrc in variants:
             wing = (chord, span, tipwt, cgp, f"[decelerator-FE] Table 2, test {test}")
+            shifted = name != test
             write_case(f"test{name}.yaml", f"Ref. 4 drop-test article, test {name} ([decelerator-FE] Tables 1-3)",
                        f"Samara-wing decelerator, Ref. 4 drop test {name}, as analysed in [decelerator-FE].",
-                       cb, wing, cgsrc, fabric, mesh, table3_reference(name))
+                       cb, wing, cgsrc, fabric, mesh, table3_reference(name),
+                       score=(f"the seed's tip c.g. shifted to match test {test}'s measurements: not an independent "
+                              "article, not scored") if shifted else None,
+                       time_limit=TIME_LIMIT if name == "3b" else None)
     # test 6 from the seed's own start (Method of Solution)
     w, cgi, roll, pitch, src = ARTICLES[31]
     m, d, L, cg = centerbody(w, roll, pitch, cgi)
@@ -203,7 +218,8 @@ def main():
     write_case("test6_seed_start.yaml", "Ref. 4 test 6 from the seed's own start ([decelerator-FE] Method of Solution)",
                "Samara-wing decelerator, Ref. 4 drop test 6, started from the values the seed quotes.",
                cb, (chord, span, tipwt, tipcg, "[decelerator-FE] Table 2, test 6"),
-               "[decelerator-FE] Table 2, test 6", fabric, mesh, ref, guess)
+               "[decelerator-FE] Table 2, test 6", fabric, mesh, ref, guess,
+               score="test 6 again, from the seed's start values: scored as test6")
     # Ref. 1 wind-tunnel articles
     m, d, L, cg = centerbody(4.0, 0.00334, 0.00395, None)
     src = "[decelerator-FE] Results of Computations: Ref. 1 articles"

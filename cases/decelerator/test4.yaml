@@ -4,7 +4,7 @@ title: Ref. 4 drop-test article, test 4 ([decelerator-FE] Tables 1-3)
 options:
   section.table: tn3361
   cp_law: tn3361
-  fabric.membrane: woven
+  fabric.membrane: cord_net
   fabric.weights: tributary
   tip_mass.inertia: linear_density
 parameters:
@@ -31,7 +31,7 @@ parameters:
     hem_width:                         {value: 0.375 in, assumed: "[decelerator-FE] Formulations: the leading and trailing edges are hemmed; the width is not given: a 3/8-in single-fold hem, about what the seed's equal weights add to the edges at its 5 chord nodes (0.075 c: 0.36-0.54 in); range: a cut or sealed edge to a 3/4-in hem", range: [0 in, 0.75 in]}
     poisson_ratio:                     {value: 0.3, assumed: "fabric.membrane: tension_field; the seed gives none: a typical value for polymer films and woven fabrics under biaxial tension; range: loosely woven cloth to a polyethylene film", range: [0.1, 0.45]}
     shear_modulus_ratio:               {value: 1e-4, assumed: "fabric.membrane: woven; the seed's cord net has no shear stiffness and the seed gives none: the initial in-plane shear rigidity of woven fabrics is 1e-5..1e-3 of their tensile stiffness (Kawabata-type measurements, recalled, not checked); range: none to ten times that", range: [0, 1e-3]}
-    compressive_stiffness_ratio:       {value: 1e-3, assumed: "fabric.membrane: woven or tension_field; the residual stiffness of a wrinkled or slack membrane (Zhang & Kiendl 2024 use such a reduction factor); small enough not to carry load, tests show the result does not depend on it", range: [1e-4, 1e-2]}
+    compressive_stiffness_ratio:       {value: 1e-6, assumed: "the residual stiffness of a slack cord or a wrinkled or slack membrane (Zhang & Kiendl 2024 keep such a reduction factor); far below the ratio of taut strain (1e-4) to the chord lines' contraction (up to 0.1), so that it carries no load (1e-4 moves test 6's cone by 2 deg); tests show 0..1e-5 does not move the result", range: [0, 1e-5]}
   tip_mass:
     weight:                            {value: 0.282 lb, source: "[decelerator-FE] Table 2, test 4"}
     cg_chord_fraction:                 {value: 35.6 percent, source: "[decelerator-FE] Table 2, test 4"}

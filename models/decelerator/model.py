@@ -111,9 +111,8 @@ PARAMETERS = [
     ParamSpec("fabric.shear_modulus_ratio", "", "in-plane (trellis) shear stiffness of the woven fabric, fraction of "
               "E_f (fabric.membrane: woven)", min=0, min_inclusive=True, max=1,
               needed=lambda o: o.get("fabric.membrane") == "woven"),
-    ParamSpec("fabric.compressive_stiffness_ratio", "", "residual stiffness of a wrinkled or slack membrane, "
-              "fraction of the taut one (fabric.membrane: woven or tension_field)", min=0, min_inclusive=True, max=1,
-              needed=lambda o: o.get("fabric.membrane") != "cord_net"),
+    ParamSpec("fabric.compressive_stiffness_ratio", "", "residual stiffness of a slack cord or a wrinkled or slack "
+              "membrane, fraction of the taut one", min=0, min_inclusive=True, max=1),
     ParamSpec("tip_mass.weight", "kg", "tip mass (Table 2 'tip wt', pounds as mass)", min=0),
     ParamSpec("tip_mass.cg_chord_fraction", "", "tip mass c.g. behind the leading edge, fraction of chord",
               min=0, min_inclusive=True, max=1),
@@ -214,6 +213,17 @@ def chord_weights(Ns: int, rule: str) -> np.ndarray:
     return w
 
 
+def normal_load_shares(weights, xi, xcp):
+    """Shares a_k of a chord line's normal load at its nodes (chord fractions ``xi``): a linear pressure
+    over the chord lumped by the ``weights``, sum a_k = 1 and its resultant at the c.p., sum a_k xi_k = xcp
+    ([decelerator-FE] "Force and Moment Evaluations"; with the seed's equal weights its own rule)."""
+    w = np.asarray(weights, float)
+    xi = np.asarray(xi, float)
+    xbar = float(w @ xi)
+    m2 = float(w @ (xi - xbar) ** 2)
+    return [w[k] * (1 + (xcp - xbar) * (xi[k] - xbar) / m2) for k in range(len(w))]
+
+
 def rod_variance(xcg):
     """Axial second moment about its c.g., over m c^2, of the tip rod (``tip_mass.inertia: linear_density``).
 
@@ -298,8 +308,10 @@ def template(Nc: int, Ns: int, cp_law: str = "tn3361", outer: str = "omega_compo
     def add(r, k, f):
         F_grid[r][k] = F_grid[r][k] + f
 
+    eta = P["fabric.compressive_stiffness_ratio"]
+
     def cord(r0, k0, r1, k1, L0, stiffness):
-        f, T, L = cord_force(grid[r0][k0], grid[r1][k1], L0, stiffness, width, blend)
+        f, T, L = cord_force(grid[r0][k0], grid[r1][k1], L0, stiffness, width, blend, eta)
         add(r0, k0, f)
         add(r1, k1, -f)
 
@@ -317,7 +329,7 @@ def template(Nc: int, Ns: int, cp_law: str = "tn3361", outer: str = "omega_compo
         # constant-strain triangles, both diagonals of every cell (four triangles of half thickness:
         # no diagonal bias); the hems as edge cords
         tri = triangle_forces_function(membrane)
-        q = ca.vertcat(0.5 * Ef, P["fabric.poisson_ratio"], width, P["fabric.compressive_stiffness_ratio"], blend,
+        q = ca.vertcat(0.5 * Ef, P["fabric.poisson_ratio"], width, eta, blend,
                        P["fabric.shear_modulus_ratio"] if membrane == "woven" else 0)
         cx = [xi[k] * c for k in range(Ns)]
         for r in range(Nc + 1):
@@ -363,9 +375,6 @@ def template(Nc: int, Ns: int, cp_law: str = "tn3361", outer: str = "omega_compo
 
     strip_rows = []
     wing_force = ca.SX.zeros(3)
-    xbar = float(np.dot(wk, xi))
-    dxi = np.array(xi) - xbar
-    m2w = float(np.sum(wk * dxi ** 2))
     for j in range(Nc):
         le, te = nodes[j][0], nodes[j][Ns - 1]
         e_c = _unit(te - le)
@@ -393,9 +402,9 @@ def template(Nc: int, Ns: int, cp_law: str = "tn3361", outer: str = "omega_compo
         xcp = cp_f(alpha)
         # the normal load as a linear pressure over the chord, lumped by the weights, its resultant at the
         # c.p.; the in-plane load uniform
-        slope = Fn * (xcp - xbar) / m2w
+        shares = normal_load_shares(wk, xi, xcp)
         for k in range(Ns):
-            F_node[j][k] = F_node[j][k] + wk[k] * ((Fn + slope * dxi[k]) * n_vec + Fc * e_c)
+            F_node[j][k] = F_node[j][k] + (Fn * shares[k]) * n_vec + (wk[k] * Fc) * e_c
         # per-strip table (Figs. 5-7): section velocity components in the section plane
         vs_p = velocity(mid)
         vs_p = vs_p - ca.dot(vs_p, e_3) * e_3

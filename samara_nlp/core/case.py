@@ -11,6 +11,7 @@ A case file names its model and gives every number with a unit and a
     initial_guess:
       descent_velocity: {value: 1 m/s, source: "[samara-flex] App. B vpasolve start"}
     numerics: {method: newton}
+    score: true            # counted by `samara validate --score` (false for a variant of another article)
     reference:
       report:
         source: "[samara-flex] Table 'First iteration results'"
@@ -33,12 +34,14 @@ import yaml
 from .spec import METHODS, ModelSpec, ParamSpec
 from .units import UnitError, to_si
 
-TOP_KEYS = {"model", "title", "description", "options", "parameters", "initial_guess", "numerics", "reference"}
+TOP_KEYS = {"model", "title", "description", "options", "parameters", "initial_guess", "numerics", "reference",
+            "score"}
 LEAF_KEYS = {"value", "source", "assumed", "range", "sd", "note"}
 NUMERICS = {
     "method": (str, METHODS),
     "tolerance": (float, None),
     "max_iterations": (int, None),
+    "time_limit": (float, None),     # seconds: the automatic chain starts no further method after it
 }
 
 
@@ -85,6 +88,7 @@ class Case:
     initial_guess: dict = field(default_factory=dict)   # name -> Param
     numerics: dict = field(default_factory=dict)
     reference: dict = field(default_factory=dict)       # label -> Reference
+    score: bool = True          # counted by `samara validate --score` (False: a variant of another article)
 
     def __getitem__(self, name: str) -> float:
         return self.parameters[name].value
@@ -191,6 +195,10 @@ def load_case(path, overrides: dict | None = None, *, origin: str = "overrides")
     case.initial_guess = _read_initial_guess(spec, doc.get("initial_guess"), where)
     case.numerics = _read_numerics(doc.get("numerics"), where)
     case.reference = _read_reference(spec, doc.get("reference"), where)
+    if "score" in doc:
+        if not isinstance(doc["score"], bool):
+            raise CaseError(where, "score", "true or false (whether `samara validate --score` counts the case)")
+        case.score = doc["score"]
     _check_complete(case, where)
     return case.with_overrides(overrides, origin=origin) if overrides else case
 

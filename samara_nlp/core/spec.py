@@ -228,6 +228,8 @@ class ModelSpec:
     citation: str = ""
     profile_x: str | None = None       # the station coordinate of the distributions table
     plot: Callable | None = None       # plot(case, system, solution, out): the model's own figure
+    # model variants `samara validate --score` compares with the case files as written: {label: overrides}
+    scores: dict = field(default_factory=dict)
 
     def parameter(self, name: str) -> ParamSpec | None:
         for p in self.parameters:

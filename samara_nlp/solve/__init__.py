@@ -5,6 +5,8 @@ numerics core.
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from ..core.spec import METHODS
@@ -17,7 +19,7 @@ from .scan import scan, scan_roots
 from .stages import Stage, homotopy
 from .start import initial_point, run_start
 
-DEFAULTS = {"method": "auto", "tolerance": 1e-10, "max_iterations": 50}
+DEFAULTS = {"method": "auto", "tolerance": 1e-10, "max_iterations": 50, "time_limit": None}
 WATCHDOG = 3   # relaxed full steps the full-system Newton may take before it must have reduced the residual
 LABELS = {"newton": "newton", "scan": "scan", "inner_outer": "inner/outer", "homotopy": "global homotopy",
           "ipopt": "IPOPT"}
@@ -35,8 +37,11 @@ def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, rais
     scheme, the global homotopy, IPOPT, each where the model's hints allow
     it), until one converges. Without ``x0`` the start is the model's
     (its start steps or mesh sequencing, :mod:`.start`). Defaults come from
-    the case's ``numerics:`` block, then from :data:`DEFAULTS`.
+    the case's ``numerics:`` block, then from :data:`DEFAULTS`; its
+    ``time_limit`` (seconds, from the call) bounds the automatic chain: no
+    further method is started after it and the scan stops walking.
     """
+    t_start = time.monotonic()
     numerics = dict(DEFAULTS)
     if system.case is not None:
         numerics.update(system.case.numerics)
@@ -60,25 +65,31 @@ def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, rais
             raise ValueError(f"{system.name}: the model names no inner problem for the inner/outer scheme")
         sol = inner_outer(system, x0, p, hold=list(hints.inner.hold), release=list(hints.inner.release), tol=tol)
     else:
-        sol = _chain(system, x0, pp, tol, max_iter)
+        limit = numerics.get("time_limit")
+        sol = _chain(system, x0, pp, tol, max_iter, None if limit is None else t_start + float(limit), limit)
     if raise_on_failure and not sol.converged:
         raise SolverError(sol)
     return sol
 
 
-def _chain(system, x0, p, tol, max_iter):
+def _chain(system, x0, p, tol, max_iter, deadline=None, limit=None):
     hints = system.hints
     failed, notes, sol = [], [], None
     for m in hints.chain:
         if m == "scan" and hints.scan is None or m == "inner_outer" and hints.inner is None:
             continue
+        if deadline is not None and time.monotonic() > deadline:
+            notes.append(f"the time limit of {limit:g} s (numerics.time_limit) was reached before {LABELS[m]}")
+            break
         if m == "newton":
             new = newton(system, x0, p, tol=tol, max_iter=max_iter, watchdog=WATCHDOG)
         elif m == "scan":
-            roots, table = scan_roots(system, hints.scan, x0, p, tol=tol, max_iter=max_iter)
+            roots, table = scan_roots(system, hints.scan, x0, p, tol=tol, max_iter=max_iter, deadline=deadline)
             new = roots[0] if roots else None
             if new is None:
-                notes.append(f"the scan in {hints.scan.hold} ({len(table)} points) bracketed no root")
+                late = deadline is not None and time.monotonic() > deadline
+                notes.append(f"the scan in {hints.scan.hold} ({len(table)} points) bracketed no root"
+                             + (f" before the time limit of {limit:g} s (numerics.time_limit)" if late else ""))
         elif m == "inner_outer":
             new = inner_outer(system, x0, p, hold=list(hints.inner.hold), release=list(hints.inner.release), tol=tol)
         elif m == "homotopy":

@@ -11,6 +11,8 @@ models whose held problem needs small steps.
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from .newton import newton
@@ -21,7 +23,8 @@ def _default_solver(held, x, p, tol, max_iter):
 
 
 def scan(system, x0=None, p=None, *, hold, release, values=None, bounds=None, step=None, min_step=None,
-         tol=1e-10, max_iter=50, solver=None, inner=None, max_points=400, full_solver=None, first_only=False):
+         tol=1e-10, max_iter=50, solver=None, inner=None, max_points=400, full_solver=None, first_only=False,
+         deadline=None):
     """Solutions of ``system`` found by scanning ``hold``.
 
     ``values``: a grid to walk in order; or ``bounds`` = (lo, hi) and
@@ -32,7 +35,11 @@ def scan(system, x0=None, p=None, *, hold, release, values=None, bounds=None, st
     system from a bracket (default Newton). Returns ``(solutions, table)``:
     converged full-system solutions (one per sign change, duplicates
     removed) and the scan table as ``(value, converged, released residual)``.
+    ``deadline`` (a ``time.monotonic()`` value): the walk stops there.
     """
+
+    def late():
+        return deadline is not None and time.monotonic() > deadline
     p = system.p0 if p is None else np.asarray(p, float)
     held = system.hold([hold], [release])
     if inner is not None:
@@ -51,6 +58,8 @@ def scan(system, x0=None, p=None, *, hold, release, values=None, bounds=None, st
     if values is not None:
         x = xstart[keep]
         for v in values:
+            if late():
+                break
             sol = at(float(v), x)
             if sol is not None:
                 x = sol.x_vec
@@ -75,7 +84,7 @@ def scan(system, x0=None, p=None, *, hold, release, values=None, bounds=None, st
         for direction in directions:
             walk, v, x, h = [], v0, sol.x_vec, step * direction
             last = first[2]
-            while lo <= v + h <= hi and abs(h) >= (min_step or step / 64) and len(walk) < max_points:
+            while lo <= v + h <= hi and abs(h) >= (min_step or step / 64) and len(walk) < max_points and not late():
                 s2 = at(v + h, x)
                 if s2 is None:
                     h /= 2
@@ -109,7 +118,7 @@ def scan(system, x0=None, p=None, *, hold, release, values=None, bounds=None, st
     return found, [(v, c, r) for v, c, r, _ in pts]
 
 
-def scan_roots(system, spec, x0=None, p=None, *, tol=1e-10, max_iter=50):
+def scan_roots(system, spec, x0=None, p=None, *, tol=1e-10, max_iter=50, deadline=None):
     """Roots of ``system`` bracketed by the scan a model declares (a :class:`~samara_nlp.core.spec.Scan` hint).
 
     The grid is in multiples of the model's estimate of the held unknown
@@ -151,7 +160,7 @@ def scan_roots(system, spec, x0=None, p=None, *, tol=1e-10, max_iter=50):
             return inner_outer(sysv, x, pp, hold=list(spec.full_inner.hold), release=list(spec.full_inner.release),
                                tol=tol_, max_outer=30)
     roots, table = scan(variant, xv, pv, hold=spec.hold, release=spec.release, tol=tol, max_iter=max_iter,
-                        solver=solver, full_solver=full_solver, **kw)
+                        solver=solver, full_solver=full_solver, deadline=deadline, **kw)
     if variant is not system:
         back = []
         for r in roots:
