@@ -53,7 +53,10 @@ def slack_fraction(system, sol):
 
 
 def _tag(case_path, overrides):
-    text = json.dumps(overrides, sort_keys=True) + Path(case_path).read_text()
+    """The cache key: every value (SI) and option of the case with the overrides, not its wording."""
+    case = samara_nlp.load_case(case_path, overrides=overrides)
+    values = {n: p.value for n, p in case.parameters.items() if not n.startswith("mesh.")}
+    text = json.dumps({"values": values, "options": case.options}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 

@@ -12,6 +12,10 @@ from conftest import CASES
 DIR = CASES / "decelerator"
 TEST6 = DIR / "test6.yaml"
 SLUG_FT2, LB, IN = 14.593902937 * 0.3048 ** 2, 0.45359237, 0.0254
+# the model before issue 16: the seed's equal weights and tension-only cords, Sheldahl & Klimas c_l and c_d,
+# the uniform-rod tip inertia (tests that pin its numbers run on it)
+PREVIOUS = {"fabric.membrane": "cord_net", "fabric.weights": "seed", "fabric.compressive_stiffness_ratio": 0,
+            "section.table": "sheldahl_klimas", "tip_mass.inertia": "uniform_rod"}
 
 
 @pytest.fixture(scope="module")
@@ -21,6 +25,26 @@ def test6():
     sol = samara_nlp.solve(system)
     assert sol.converged, sol.message
     return case, system, sol
+
+
+@pytest.fixture(scope="module")
+def previous6():
+    case = samara_nlp.load_case(TEST6, overrides=PREVIOUS)
+    system = samara_nlp.build(case)
+    sol = samara_nlp.solve(system)
+    assert sol.converged, sol.message
+    return case, system, sol
+
+
+def test_previous_model_numbers_are_reproduced(previous6):
+    """The options reproduce the model before issue 16 at the seed's mesh (README: 8.9447 Hz, 113.918 ft/s,
+    18.1721 deg, rod roll 14.2 deg) and the seed's flap angle of that state."""
+    o = previous6[2].outputs
+    assert o["spin_rate_hz"] == pytest.approx(8.9447, abs=1e-3)
+    assert o["sink_rate_ft_s"] == pytest.approx(113.918, abs=1e-2)
+    assert o["cone_angle_deg"] == pytest.approx(18.1721, abs=1e-3)
+    assert o["tip_rod_roll_deg"] == pytest.approx(14.24, abs=0.01)
+    assert o["tip_flap_angle_deg"] == pytest.approx(29.36, abs=0.01)      # the seed's 32.8 is this quantity
 
 
 def test_unknowns_and_residuals_follow_the_seed():
@@ -129,26 +153,71 @@ def test_smoothing_width_does_not_move_the_answer(test6):
         assert np.max(np.abs(other - base) / base) < 1e-3
 
 
+def test_residual_compressive_stiffness_does_not_move_the_answer(test6):
+    """The slack cords' residual stiffness over its range (0 .. 1e-5 of the taut one; the default 1e-6)."""
+    _, system, sol = test6
+    keys = ("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg")
+    for eta in (0.0, 1e-5):
+        alt = samara_nlp.solve(system.with_parameters({"fabric.compressive_stiffness_ratio": eta}), x0=sol.x_vec)
+        assert alt.converged
+        for k in keys[:2]:
+            assert alt.outputs[k] == pytest.approx(sol.outputs[k], rel=3e-3), (eta, k)
+        assert alt.outputs["cone_angle_deg"] == pytest.approx(sol.outputs["cone_angle_deg"], abs=0.3), eta
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("membrane", ["tension_field", "woven"])
+def test_membrane_smoothing_width_does_not_move_the_answer(membrane):
+    """The wrinkling membranes' switches (principal strains, slack, wrinkled) smoothed over 1e-7 of strain:
+    a tenth or ten times that gives the same equilibrium (6 x 4 mesh)."""
+    case = samara_nlp.load_case(TEST6, overrides={"fabric.membrane": membrane, "mesh.strips": 6,
+                                                  "mesh.chord_nodes": 4})
+    s = samara_nlp.build(case)
+    sol = samara_nlp.solve(s)
+    assert sol.converged, sol.message
+    keys = ("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg", "tip_twist_angle_deg")
+    for width in (1e-8, 1e-6):
+        alt = samara_nlp.solve(s.with_parameters({"fabric.slack_strain_width": width}), x0=sol.x_vec)
+        assert alt.converged, (width, alt.message)
+        for k in keys:
+            assert alt.outputs[k] == pytest.approx(sol.outputs[k], rel=1e-3, abs=1e-3), (width, k)
+
+
 def test_inner_outer_and_auto_agree(test6):
     _, system, sol = test6
     io = samara_nlp.solve(system, method="inner_outer")
     assert io.converged and np.allclose(io.x_vec, sol.x_vec, rtol=1e-6, atol=1e-9)
 
 
-def test_global_homotopy_reaches_the_same_root(test6):
-    _, system, sol = test6
+def test_global_homotopy_reaches_the_same_root(previous6):
+    _, system, sol = previous6
     gh = samara_nlp.solve(system, method="homotopy")
     assert gh.converged and np.allclose(gh.x_vec, sol.x_vec, rtol=1e-6, atol=1e-9)
 
 
-def test_outer_unknown_forms_agree(test6):
-    _, _, sol = test6
-    case = samara_nlp.load_case(TEST6, overrides={"outer_unknowns": "spin_cone_roll"})
-    s = samara_nlp.build(case)
-    alt = samara_nlp.solve(s)
+def test_global_homotopy_finds_a_second_equilibrium_of_the_default(test6):
+    """The default model has (at least) two equilibria for test 6: the homotopy's path reaches the other,
+    a real root (every residual re-checked), spinning faster with a larger cone."""
+    _, system, sol = test6
+    gh = samara_nlp.solve(system, method="homotopy")
+    assert gh.converged and gh.residual_norm <= 1e-9
+    assert not np.allclose(gh.x_vec, sol.x_vec, rtol=1e-3)
+    assert gh.outputs["spin_rate_hz"] > 1.5 * sol.outputs["spin_rate_hz"]
+
+
+@pytest.mark.parametrize("which", ["test6", "previous6"])
+def test_outer_unknown_forms_agree(which, request):
+    from samara_nlp.models.decelerator.start import to_outer
+
+    case, _, sol = request.getfixturevalue(which)
+    s = samara_nlp.build(case.with_overrides({"outer_unknowns": "spin_cone_roll"}))
+    alt = samara_nlp.solve(s, x0=to_outer(sol.x_vec, "spin_cone_roll"))        # the same point, other unknowns
     assert alt.converged
     for k in ("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg", "tip_twist_angle_deg"):
         assert alt.outputs[k] == pytest.approx(sol.outputs[k], rel=1e-6)
+    if which == "previous6":                 # and from the estimate alone, the same root
+        alt = samara_nlp.solve(s)
+        assert alt.converged and alt.outputs["spin_rate_hz"] == pytest.approx(sol.outputs["spin_rate_hz"], rel=1e-6)
 
 
 def test_structure_changes_rebuild_only_once():
@@ -215,16 +284,16 @@ def test_table2_articles_converge_from_the_estimate(name):
     assert sol.converged, sol.message
 
 
-def _mesh_solution(Nc, Ns):
+def _mesh_solution(Nc, Ns, over=PREVIOUS):
     # from the case alone: finer meshes are started from the halved mesh's solution (start.initialise)
-    case = samara_nlp.load_case(TEST6, overrides={"mesh.strips": Nc, "mesh.chord_nodes": Ns})
+    case = samara_nlp.load_case(TEST6, overrides={**over, "mesh.strips": Nc, "mesh.chord_nodes": Ns})
     return samara_nlp.solve(samara_nlp.build(case))
 
 
 def test_spanwise_refinement_from_the_seed_mesh(test6):
     """20 x 5 is started from the 10 x 5 solution; ten strips already resolve the span."""
     coarse = test6[2]
-    fine = _mesh_solution(20, 5)
+    fine = _mesh_solution(20, 5, {})
     assert fine.converged, fine.message
     for k in ("spin_rate_hz", "sink_rate_ft_s"):
         assert abs(fine.outputs[k] / coarse.outputs[k] - 1) < 0.005, k
@@ -235,10 +304,26 @@ def test_mesh_refinement_20x10():
     coarse = _mesh_solution(10, 5)
     fine = _mesh_solution(20, 10)
     assert coarse.converged and fine.converged, fine.message
-    # the 10 x 5 mesh the seed used is not converged: spin and sink move by several per cent
+    # with the seed's equal weights the 10 x 5 mesh is not converged: spin and sink move by several per cent
     for k in ("spin_rate_hz", "sink_rate_ft_s"):
         change = abs(fine.outputs[k] - coarse.outputs[k]) / coarse.outputs[k]
         assert 0.01 < change < 0.2, (k, change)
+
+
+@pytest.mark.slow
+def test_tributary_weights_converge_in_the_chord_nodes():
+    """The audit's finding 1, measured: with tributary weights (no hem, Sheldahl & Klimas, the uniform rod:
+    the previous model with only the weights changed) the spin rate is within 0.5 % from 5 chord nodes on
+    and the sink within 1.5 % from 10 (10 x 5 ... 10 x 20); with the seed's weights it moves by 7 %."""
+    trib = dict(PREVIOUS, **{"fabric.weights": "tributary", "fabric.hem_width": "0 in"})
+    sols = [_mesh_solution(10, n, trib) for n in (5, 10, 20)]
+    assert all(s.converged for s in sols)
+    spin = [s.outputs["spin_rate_hz"] for s in sols]
+    sink = [s.outputs["sink_rate_ft_s"] for s in sols]
+    assert max(spin) / min(spin) - 1 < 0.005
+    assert abs(sink[2] / sink[1] - 1) < 0.015
+    seed = [_mesh_solution(10, n) for n in (5, 20)]
+    assert seed[0].outputs["spin_rate_hz"] / seed[1].outputs["spin_rate_hz"] - 1 > 0.06
 
 
 @pytest.mark.slow

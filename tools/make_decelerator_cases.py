@@ -135,8 +135,8 @@ def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, gue
               pad(block("compressive_stiffness_ratio", "1e-6", "the residual stiffness of a slack cord or a wrinkled "
                         "or slack membrane (Zhang & Kiendl 2024 keep such a reduction factor); far below the "
                         "ratio of taut strain (1e-4) to the chord lines' contraction (up to 0.1), so that it "
-                        "carries no load (1e-4 moves test 6's cone by 2 deg); tests show 0..1e-5 does not move "
-                        "the result", "assumed", rng=("0", "1e-5")))]
+                        "carries no load (1e-4 moves test 6's cone by 2 deg); a test shows 0..1e-5 moves spin and sink by "
+                        "under 0.3 % and the cone by under 0.3 deg", "assumed", rng=("0", "1e-5")))]
     lines += ["  tip_mass:", pad(block("weight", f"{tipwt} lb", wsrc)),
               pad(block("cg_chord_fraction", f"{tipcg} percent", tip.removeprefix("assumed: "),
                         "assumed" if tip.startswith("assumed: ") else "source")),

@@ -9,12 +9,20 @@ from samara_nlp.core import ModelSpec
 from .model import OPTIONS, OUTPUTS, PARAMETERS, STRIP_COLUMNS, UNKNOWNS, template
 from .start import build, plot
 
+# `samara validate --score`: the seed's own formulation at its mesh (its equal weights, tension-only cords, no
+# hem), and this model's default at the mesh the mesh study calls converged (docs/decelerator.md)
+SEED_REPRODUCTION = {"fabric.membrane": "cord_net", "fabric.weights": "seed", "fabric.compressive_stiffness_ratio": 0,
+                     "mesh.strips": 10, "mesh.chord_nodes": 5}
+CONVERGED_MESH = {"mesh.strips": 40, "mesh.chord_nodes": 20}
+SCORES = {"seed reproduction (10x5, equal weights)": SEED_REPRODUCTION,
+          "default, converged mesh (40x20)": CONVERGED_MESH}
+
 MODEL = ModelSpec(
     name="decelerator",
     title="Samara-wing decelerator: finite-element fabric wing, centerbody and tip mass",
     parameters=PARAMETERS, options=OPTIONS, unknowns=UNKNOWNS, outputs=OUTPUTS, build=build,
     citation="[decelerator-FE] Formulations, Method of Solution, Results of Computations",
-    profile_x="span_position_m", plot=plot,
+    profile_x="span_position_m", plot=plot, scores=SCORES,
 )
 
-__all__ = ["MODEL", "template", "STRIP_COLUMNS"]
+__all__ = ["MODEL", "template", "STRIP_COLUMNS", "SCORES", "SEED_REPRODUCTION", "CONVERGED_MESH"]

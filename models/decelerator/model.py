@@ -2,15 +2,32 @@
 
 Bodies and wing
     A cylindrical centerbody (mass m1, roll inertia about its axis z1, pitch
-    inertia about x1 and y1) and a rod-shaped tip mass (m2, along the tip
-    chord) joined by a fabric wing of ``Nc`` chordwise strips, each with a
-    chord line of ``Ns`` nodal masses ``m_f = M_f' s c / (Ns Nc)``. Spanwise
-    cords run from the root attachment (along the root chord, at radial
-    offset y_w and axial offset z_w from the centerbody c.g.) through the
-    chord lines to the tip rod; chordwise cords join the nodes of a chord
-    line. ``k_c = E_f s (Ns-1)/(c Nc)``, ``k_s = E_f c Nc/(s Ns)``, the
-    root and tip spanwise cords half as long and twice as stiff. Cords
-    carry tension only (smoothed over ``fabric.slack_strain_width``).
+    inertia about x1 and y1, the latter with a relative error the case may
+    allow) and a rod-shaped tip mass (m2, along the tip chord) joined by a
+    fabric wing of ``Nc`` chordwise strips, each with a chord line of ``Ns``
+    nodes. Spanwise lines run from the root attachment (along the root
+    chord, at radial offset y_w and axial offset z_w from the centerbody
+    c.g.) through the chord lines to the tip rod; the first and last
+    segments are half a strip long.
+
+The fabric (``fabric.membrane``, ``fabric.weights``; docs/decelerator.md)
+    ``cord_net`` (default): the seed's net of cords. The spanwise line at
+    chord node k carries the stiffness E_f c w_k, the nodes the mass
+    M_f' (s/Nc) c w_k, the strips' loads are lumped with the same weights
+    w_k: ``tributary`` (default) the trapezoidal weights (half a spacing at
+    the edges), with the hems as explicit edge strips of width
+    ``fabric.hem_width`` (stiffness E_f h, mass M_f' h per span, whatever
+    N_s); ``seed`` the seed's equal weights 1/N_s (which it justifies by the
+    hems; no hem is added). Chordwise cords E_f (s/Nc)/(c/(Ns-1)). Cords
+    carry tension only, with a residual compressive stiffness
+    ``fabric.compressive_stiffness_ratio`` (the relaxed energy of an
+    elastic net), the switch smoothed over ``fabric.slack_strain_width``.
+    ``woven`` and ``tension_field``: a membrane of constant-strain
+    triangles (both diagonals of every cell, half thickness each) with a
+    wrinkling energy (:mod:`samara_nlp.mechanics.membranes`): tension-only
+    yarns along span and chord with a trellis shear stiffness, or an
+    isotropic sheet with the tension-field (relaxed) energy of Pipkin,
+    Steigmann and Zhang & Kiendl; the hems as edge cords.
 
 Steady lunar rotation ([decelerator-FE] "Method of Solution")
     The centerbody's body-axis angular velocity (omega_x1, omega_y1, omega_z1)
@@ -27,7 +44,10 @@ Unknowns q (N_T = 3 N_f + 12), in the seed's order
     the nodes: the same physics; body axes keep the cords unstrained when the
     attitude changes). The tip attitude replaces the seed's Euler angles
     (psi2, theta2, phi2) by flap-twist-yaw angles relative to the centerbody,
-    which are not singular for a flat wing.
+    which are not singular for a flat wing. The output ``tip_flap_angle_deg``
+    is the seed's flap angle as we read it (the wing's elevation from the
+    root attachment to the tip c.g., centerbody axes); the rod's own roll
+    is ``tip_rod_roll_deg``.
 
 Residuals G (eq. 13), one name each
     tip mass: force X, Y (minus m2 times its centripetal acceleration), Z;
@@ -44,12 +64,12 @@ Aerodynamics per strip ([decelerator-FE] "Force and Moment Evaluations")
     projected into the section plane; incidence alpha = the angle of that
     flow to the chord line (the seed's tau + atan((V_N - w_i + w_CB)/V_T));
     l, d = rho/2 V^2 c C_l, C_d per unit span on the nominal strip width
-    s/Nc. Normal load spread linearly over the chord nodes with its
-    resultant at the c.p., in-plane load equally.
-    Sections: NACA 0012 0-180 deg (Sheldahl & Klimas), turned round by
-    180 deg; c.p. law ``khan_nahon`` x_cp/c = 0.5 - 0.175 (1 - 2|alpha|/pi)
-    (Khan & Nahon 2015, flat plate) or ``tn3361`` (NACA 0012 reversed, from
-    Critzos et al. 1955).
+    s/Nc. Normal load as a linear pressure over the chord lumped by the
+    weights, its resultant at the c.p.; in-plane load uniform.
+    Sections (``section.table``): NACA 0012 0-180 deg from TN 3361
+    (Critzos et al. 1955, the seed's Ref. 11) or Sheldahl & Klimas, turned
+    round by 180 deg; c.p. law ``tn3361`` (the same TN 3361 rows) or
+    ``khan_nahon`` x_cp/c = 0.5 - 0.175 (1 - 2|alpha|/pi) (flat plate).
     Inflow: windmill-brake momentum inflow with T = 0.9 W on the disc of
     radius y_w + s; centerbody interference w_CB / V_s = (R/r)^1.7 for
     r/R >= 1.8, held at its 1.8 value inboard (switch smoothed over 0.01 R),
@@ -60,6 +80,13 @@ Aerodynamics per strip ([decelerator-FE] "Force and Moment Evaluations")
     C_N = eta C_dc (4/pi)(L/d) f_N(alpha), shapes from a table
     (``models/data/centerbody_flat_cylinder.csv``); the normal force acts at
     mid-length. The tip rod's own aerodynamic load is neglected.
+
+Tip rod inertia (``tip_mass.inertia``)
+    ``linear_density`` (default): a rod of the tip chord's length whose
+    density varies linearly so that its c.g. is where Table 2 puts it (a
+    triangle over 3 x_cg c from the nearer end when x_cg < 1/3);
+    ``uniform_rod``: a uniform rod's inertia about the given c.g. (which a
+    uniform rod cannot have unless it is at mid-chord).
 """
 from __future__ import annotations
 
