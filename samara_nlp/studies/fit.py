@@ -292,7 +292,7 @@ def fit(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s", "cone_an
         if x is not None:
             sol = solve(system, x0=np.asarray(x, float), p=m.p(th), method="newton")
         if sol is None or not sol.converged:
-            case_t = c.with_overrides({n: f"{v!r} {c.spec.parameter(n).unit}".strip()
+            case_t = c.with_overrides({n: f"{float(v)!r} {c.spec.parameter(n).unit}".strip()
                                        for n, v in zip(names, m.values(th))}, origin="fit start")
             s_t = build(case_t)
             sol = solve(s_t)
@@ -349,7 +349,7 @@ def predict(case, shared_values: dict, modes: dict, outputs, *, reference="measu
     for n, t in shared_values.items():
         v = c[n]
         val = v + t if modes[n] == "offset" else v * (1 + t) if modes[n] == "scale" else t
-        over[n] = f"{val!r} {c.spec.parameter(n).unit}".strip()
+        over[n] = f"{float(val)!r} {c.spec.parameter(n).unit}".strip()
     ct = c.with_overrides(over, origin="predict")
     system = build(ct)
     sol = solve(system, x0=x0) if x0 is not None else solve(system)
