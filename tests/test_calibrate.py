@@ -1,10 +1,10 @@
 """Fitting inputs shared by several cases: one reduced-space IPOPT problem over all the equilibria, and the
-leave-one-out score (samara_nlp.studies.fit)."""
+leave-one-out score (samara_nlp.studies.calibrate)."""
 import pytest
 
 import samara_nlp
 from samara_nlp.core.case import CaseError, Reference
-from samara_nlp.studies.fit import fit, leave_one_out
+from samara_nlp.studies.calibrate import calibrate, leave_one_out
 from samara_nlp.interface.commands.validate import score_table
 
 from conftest import CASES
@@ -17,9 +17,9 @@ OUTPUTS = ("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg")
 def test_fit_box_comes_from_every_cases_range():
     a = samara_nlp.load_case(DIR / "test6.yaml", overrides=MESH)
     with pytest.raises(CaseError, match="assumed value with a range"):
-        fit([a], {"wing.chord": "offset"})                       # a published value is not fitted
+        calibrate([a], {"wing.chord": "offset"})                       # a published value is not fitted
     with pytest.raises(CaseError, match="offset, scale, value"):
-        fit([a], {"wing.attachment_height": "shift"})
+        calibrate([a], {"wing.attachment_height": "shift"})
 
 
 @pytest.mark.slow
@@ -33,7 +33,7 @@ def test_fit_recovers_a_shared_offset_and_leave_one_out_predicts():
         sol = samara_nlp.solve(samara_nlp.build(shifted))
         assert sol.converged
         c.reference["measured"] = Reference("measured", "synthetic", {k: sol.outputs[k] for k in OUTPUTS})
-    res = fit(cases, {"wing.attachment_height": "offset"}, OUTPUTS)
+    res = calibrate(cases, {"wing.attachment_height": "offset"}, OUTPUTS)
     assert res.converged, res.message
     assert res.theta["wing.attachment_height"] == pytest.approx(true, abs=2e-5)
     assert res.objective < 1e-8 < res.start_objective

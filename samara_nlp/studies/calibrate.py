@@ -1,4 +1,4 @@
-"""Fitting inputs shared by several cases to their measurements: one IPOPT problem over all the equilibria.
+"""Calibrating inputs shared by several cases on their measurements: one IPOPT problem over all the equilibria.
 
     min_theta  1/2 sum_i sum_k w_k ((y_ik(x_i, p_i(theta)) - m_ik) / m_ik)^2
     s.t.       r_i(x_i, p_i(theta)) = 0        for every case i
@@ -18,6 +18,8 @@ the implicit function theorem on each case's own sparse Jacobian, a
 limited-memory Hessian. Because the residuals are few and the equilibria
 stiff and nearly singular, this is what converges where the full-space NLP
 (all unknowns of all cases as variables) does not (see :mod:`.optimize`).
+(:mod:`.fit` fits a model to many measured points of one case in the full
+space; this module shares inputs across different cases.)
 
 :func:`leave_one_out` refits without each case in turn and predicts it at
 the inputs fitted on the others: the honest score of a calibration.
@@ -44,7 +46,7 @@ IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "show_e
 
 
 @dataclass
-class FitResult:
+class CalibrationResult:
     """The fitted shared inputs ``theta`` and, per case, its parameters and outputs there."""
 
     converged: bool
@@ -266,8 +268,8 @@ def _read(cases, shared, overrides):
     return out, names, modes, box
 
 
-def fit(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg"), *,
-        reference="measured", weights=None, overrides=None, start=None, solutions=None, max_iter=60) -> FitResult:
+def calibrate(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg"), *,
+        reference="measured", weights=None, overrides=None, start=None, solutions=None, max_iter=60) -> CalibrationResult:
     """Fit the ``shared`` inputs ({parameter: "offset" | "scale" | "value"}) of ``cases`` (paths or
     Cases, ``overrides`` applied to each) to their ``reference`` values of ``outputs``, jointly (see the
     module docstring). ``start``: theta to start from (default: every case as written, clipped into the
@@ -331,7 +333,7 @@ def fit(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s", "cone_an
     msg = (f"fit {'converged' if ok else 'not converged'} (IPOPT: {st.get('return_status')}, "
            f"{st.get('iter_count')} iterations, {sum(m.solves for m in members)} equilibrium solves)")
     del obj
-    return FitResult(converged=ok, theta=dict(zip(names, map(float, theta))), box=box, modes=modes,
+    return CalibrationResult(converged=ok, theta=dict(zip(names, map(float, theta))), box=box, modes=modes,
                      objective=f, start_objective=f0, table=pd.DataFrame(rows), parameters=params, message=msg,
                      ipopt={"status": st.get("return_status"), "iterations": st.get("iter_count"),
                             "success": bool(st.get("success"))},
@@ -339,7 +341,8 @@ def fit(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s", "cone_an
 
 
 def predict(case, shared_values: dict, modes: dict, outputs, *, reference="measured", overrides=None, x0=None):
-    """The outputs of ``case`` with the shared inputs set (as a fit gives them): rows like a fit's table."""
+    """The outputs of ``case`` with the shared inputs set (as a fit gives them): rows like a fit's table.
+    From ``x0`` (an equilibrium at the case's own values) the branch is followed there, as in the fit."""
     from .. import build, solve
 
     c = case if isinstance(case, Case) else load_case(case, overrides=overrides, origin="predict")
@@ -352,8 +355,15 @@ def predict(case, shared_values: dict, modes: dict, outputs, *, reference="measu
         over[n] = f"{float(val)!r} {c.spec.parameter(n).unit}".strip()
     ct = c.with_overrides(over, origin="predict")
     system = build(ct)
-    sol = solve(system, x0=x0) if x0 is not None else solve(system)
-    if x0 is not None and not sol.converged:
+    sol = None
+    if x0 is not None:
+        own = build(c)
+        names = list(shared_values)
+        idx = [own.p_index(n) for n in names]
+        ctx = Neighbourhood(c, own, names, idx, np.ones(len(names)))
+        sol, _, _ = solve_near(ctx, np.array([system.p0[i] for i in idx]), [(own.p0, np.asarray(x0, float), False)],
+                               None, None)
+    if sol is None or not sol.converged:
         sol = solve(system)
     ref = c.reference.get(reference)
     rows = []
@@ -368,11 +378,12 @@ def predict(case, shared_values: dict, modes: dict, outputs, *, reference="measu
 
 
 def leave_one_out(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg"), *,
-                  reference="measured", weights=None, overrides=None, journal=None, progress=None):
+                  reference="measured", weights=None, overrides=None, journal=None, progress=None, solutions=None):
     """Each case predicted with the shared inputs fitted on the others.
 
-    Returns (table of predictions, {left-out case: FitResult}). ``journal``: a directory where each
-    left-out fit is written as it finishes (a rerun reuses them)."""
+    Returns (table of predictions, {left-out case: CalibrationResult}). ``journal``: a directory where each
+    left-out fit is written as it finishes (a rerun reuses them); ``solutions``: {case name: x} converged
+    equilibria at the cases' own values, the starts of every fit and prediction."""
     import json
     from pathlib import Path
 
@@ -385,9 +396,10 @@ def leave_one_out(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s"
             rec = json.loads(f.read_text())
         if rec is None:
             others = [o for j, o in enumerate(cases) if j != i]
-            res = fit(others, shared, outputs, reference=reference, weights=weights)
+            res = calibrate(others, shared, outputs, reference=reference, weights=weights, solutions=solutions)
             fits[c.name] = res
-            sol, pred = predict(c, res.theta, modes, outputs, reference=reference)
+            x0 = (solutions or {}).get(c.name)
+            sol, pred = predict(c, res.theta, modes, outputs, reference=reference, x0=x0)
             rec = {"theta": res.theta, "fit_converged": res.converged, "fit_message": res.message,
                    "predicted_converged": bool(sol.converged), "rows": pred}
             if f is not None:
@@ -402,4 +414,4 @@ def leave_one_out(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s"
     return pd.DataFrame(rows), fits
 
 
-__all__ = ["fit", "predict", "leave_one_out", "FitResult", "MODES"]
+__all__ = ["calibrate", "predict", "leave_one_out", "CalibrationResult", "MODES"]
