@@ -257,14 +257,22 @@ def test_node_and_strip_tables_from_the_cli(test6, cli, tmp_path):
 
 @pytest.mark.slow
 def test_no_equilibrium_is_reported_not_hidden():
-    """Test 3b (tip c.g. at 28.2 %): the estimate, the inner/outer scheme and the spin-rate scan find no
-    root; the failure names the worst equations (see README)."""
+    """Test 3b (tip c.g. at 28.2 %): the estimate, the inner/outer scheme, the homotopy and the spin-rate scan
+    find no root; the failure names the worst equations, and the case's time limit stops the chain (the scan
+    walked for a quarter of an hour without it; see docs/decelerator.md)."""
+    import time
+
     case = samara_nlp.load_case(DIR / "test3b.yaml")
+    limit = case.numerics["time_limit"]
+    t0 = time.monotonic()
     sol = samara_nlp.solve(samara_nlp.build(case))
+    elapsed = time.monotonic() - t0
     if sol.converged:          # a better solver may one day find it: then it must be a real root
         assert sol.residual_norm <= 1e-9
     else:
         assert "centerbody" in sol.message and "not converged" in sol.message
+        assert "numerics.time_limit" in sol.message or elapsed < limit
+    assert elapsed < limit + 180           # the cold start before the chain is not counted by the limit
 
 
 @pytest.mark.slow
