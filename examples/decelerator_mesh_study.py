@@ -147,7 +147,8 @@ def main():
         head = ["mesh", "unknowns", "converged", "spin [Hz]", "sink [ft/s]", "cone [deg]", "tip twist [deg]",
                 "spin change [%]", "sink change [%]", "cone change [deg]", "chordwise slack", "max chord contraction",
                 "solve s"]
-        rows = [[r.get(k) for k in cols] for r in df.to_dict("records")]
+        rows = [[None if isinstance(r.get(k), float) and math.isnan(r.get(k)) else r.get(k) for k in cols]
+                for r in df.to_dict("records")]
         print(f"\n{Path(c).stem}{' (' + args.label + ')' if args.label else ''}"
               f"{': ' + ', '.join(f'{k}={v}' for k, v in over.items()) if over else ''}")
         print(table(head, [[round(v, 4) if isinstance(v, float) else v for v in r] for r in rows],

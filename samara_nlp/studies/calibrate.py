@@ -42,7 +42,7 @@ from .neighbour import Neighbourhood, solve_near
 MODES = ("offset", "scale", "value")
 IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "show_eval_warnings": False,
          "ipopt.hessian_approximation": "limited-memory", "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6,
-         "ipopt.max_iter": 100}
+         "ipopt.max_iter": 100, "ipopt.bound_relax_factor": 0.0}
 
 
 @dataclass
@@ -311,7 +311,7 @@ def calibrate(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s", "c
     solver = ca.nlpsol("fit", "ipopt", {"x": Z, "f": obj(Z)}, dict(IPOPT, **{"ipopt.max_iter": max_iter}))
     res = solver(x0=z0, lbx=prob.lo / prob.width, ubx=prob.hi / prob.width)
     st = solver.stats()
-    z = np.asarray(res["x"], float).reshape(-1)
+    z = np.clip(np.asarray(res["x"], float).reshape(-1), prob.lo / prob.width, prob.hi / prob.width)
     theta = z * prob.width
     rows, params, eq = [], {}, {}
     ok = bool(st.get("success"))
@@ -352,6 +352,8 @@ def predict(case, shared_values: dict, modes: dict, outputs, *, reference="measu
     for n, t in shared_values.items():
         v = c[n]
         val = v + t if modes[n] == "offset" else v * (1 + t) if modes[n] == "scale" else t
+        lo, hi = c.parameters[n].range or (-math.inf, math.inf)
+        val = min(max(val, lo), hi)           # round-off at the box's edge
         over[n] = f"{float(val)!r} {c.spec.parameter(n).unit}".strip()
     ct = c.with_overrides(over, origin="predict")
     system = build(ct)
@@ -394,17 +396,20 @@ def leave_one_out(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s"
         f = Path(journal) / f"loo_{c.name}.json" if journal else None
         if f is not None and f.exists():
             rec = json.loads(f.read_text())
-        if rec is None:
-            others = [o for j, o in enumerate(cases) if j != i]
-            res = calibrate(others, shared, outputs, reference=reference, weights=weights, solutions=solutions)
-            fits[c.name] = res
+        if rec is None or "rows" not in rec:
+            from ..core.serialize import jsonable
+            if rec is None:
+                others = [o for j, o in enumerate(cases) if j != i]
+                res = calibrate(others, shared, outputs, reference=reference, weights=weights, solutions=solutions)
+                fits[c.name] = res
+                rec = {"theta": res.theta, "fit_converged": res.converged, "fit_message": res.message}
+                if f is not None:            # the fit is kept before the prediction is tried
+                    f.parent.mkdir(parents=True, exist_ok=True)
+                    f.write_text(json.dumps(jsonable(rec)))
             x0 = (solutions or {}).get(c.name)
-            sol, pred = predict(c, res.theta, modes, outputs, reference=reference, x0=x0)
-            rec = {"theta": res.theta, "fit_converged": res.converged, "fit_message": res.message,
-                   "predicted_converged": bool(sol.converged), "rows": pred}
+            sol, pred = predict(c, rec["theta"], modes, outputs, reference=reference, x0=x0)
+            rec.update({"predicted_converged": bool(sol.converged), "rows": pred})
             if f is not None:
-                f.parent.mkdir(parents=True, exist_ok=True)
-                from ..core.serialize import jsonable
                 f.write_text(json.dumps(jsonable(rec)))
         for r in rec["rows"]:
             rows.append(dict(r, **{f"theta.{k}": v for k, v in rec["theta"].items()},
