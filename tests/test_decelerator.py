@@ -286,6 +286,32 @@ def test_validate_command(cli):
 
 
 @pytest.mark.slow
+def test_validate_score(cli, tmp_path):
+    """--score: the seed reproduction and the converged-mesh default beside the case files and the seed's
+    calculated column, mean and worst |computed - measured| / measured, in the JSON under `score`."""
+    from samara_nlp.models.decelerator import SCORES
+
+    out = tmp_path / "score.json"
+    res = cli("validate", DIR / "test4.yaml", DIR / "test6.yaml", DIR / "test3b.yaml", "--score", "--json",
+              "--out", out)
+    d = json.loads(res.stdout)
+    sc = d["score"]
+    assert sc["cases"] == ["test4", "test6"]                      # 3b says score: false
+    assert set(sc["columns"]) == {"case files", "published: calculated", *SCORES}
+    calc = sc["columns"]["published: calculated"]["spin_rate_hz"]
+    # Table 3: test 4 9.37 / 9.07, test 6 12.38 / 10.8
+    errs = [abs(9.37 - 9.07) / 9.07, abs(12.38 - 10.8) / 10.8]
+    assert calc["mean_pct"] == pytest.approx(100 * np.mean(errs)) and calc["worst_case"] == "test6"
+    for label in SCORES:
+        col = sc["columns"][label]
+        assert all(col[o]["n"] == 2 for o in ("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg"))
+        rows = [r for r in d["results"] if r["variant"] == label and r["output"] == "sink_rate_ft_s"]
+        mine = [abs(r["computed"] - r["measured"]) / r["measured"] for r in rows]
+        assert col["sink_rate_ft_s"]["worst_pct"] == pytest.approx(100 * max(mine))
+    assert json.loads(out.read_text())["score"] == sc
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["test1", "test3", "test4", "test5", "test6", "test8", "test9"])
 def test_table2_articles_converge_from_the_estimate(name):
     sol = samara_nlp.solve(samara_nlp.build(samara_nlp.load_case(DIR / f"{name}.yaml")))
