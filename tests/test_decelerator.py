@@ -258,12 +258,12 @@ def test_node_and_strip_tables_from_the_cli(test6, cli, tmp_path):
 @pytest.mark.slow
 def test_no_equilibrium_is_reported_not_hidden():
     """Test 3b (tip c.g. at 28.2 %): the estimate, the inner/outer scheme, the homotopy and the spin-rate scan
-    find no root; the failure names the worst equations, and the case's time limit stops the chain (the scan
-    walked for a quarter of an hour without it; see docs/decelerator.md)."""
+    find no root; the failure names the worst equations, and the case's `numerics: time_budget` stops the chain
+    (the scan walked for a quarter of an hour without it; see docs/decelerator.md)."""
     import time
 
     case = samara_nlp.load_case(DIR / "test3b.yaml")
-    limit = case.numerics["time_limit"]
+    limit = case.numerics["time_budget"]
     t0 = time.monotonic()
     sol = samara_nlp.solve(samara_nlp.build(case))
     elapsed = time.monotonic() - t0
@@ -271,8 +271,8 @@ def test_no_equilibrium_is_reported_not_hidden():
         assert sol.residual_norm <= 1e-9
     else:
         assert "centerbody" in sol.message and "not converged" in sol.message
-        assert "numerics.time_limit" in sol.message or elapsed < limit
-    assert elapsed < limit + 180           # the cold start before the chain is not counted by the limit
+        assert "time budget" in sol.message or elapsed < limit
+    assert elapsed < limit + 60            # the budget covers the start point and the chain
 
 
 @pytest.mark.slow
@@ -281,8 +281,9 @@ def test_validate_command(cli):
     assert res.returncode == 0, res.stderr
     d = json.loads(res.stdout)
     assert {r["case"] for r in d["runs"]} == {"test4", "test6"} and all(r["converged"] for r in d["runs"])
-    row = next(r for r in d["results"] if r["case"] == "test6" and r["output"] == "spin_rate_hz")
-    assert row["calculated"] == 12.38 and row["measured"] == 10.8
+    rows = {r["reference"]: r for r in d["results"] if r["case"] == "test6" and r["output"] == "spin_rate_hz"}
+    assert rows["calculated"]["reference_value"] == 12.38 and rows["measured"]["reference_value"] == 10.8
+    assert rows["measured"]["unit"] == "Hz" and d["schema_version"] == 1
 
 
 @pytest.mark.slow
@@ -305,8 +306,9 @@ def test_validate_score(cli, tmp_path):
     for label in SCORES:
         col = sc["columns"][label]
         assert all(col[o]["n"] == 2 for o in ("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg"))
-        rows = [r for r in d["results"] if r["variant"] == label and r["output"] == "sink_rate_ft_s"]
-        mine = [abs(r["computed"] - r["measured"]) / r["measured"] for r in rows]
+        rows = [r for r in d["results"] if r["variant"] == label and r["output"] == "sink_rate_ft_s"
+                and r["reference"] == "measured"]
+        mine = [abs(r["computed"] - r["reference_value"]) / r["reference_value"] for r in rows]
         assert col["sink_rate_ft_s"]["worst_pct"] == pytest.approx(100 * max(mine))
     assert json.loads(out.read_text())["score"] == sc
 
@@ -400,8 +402,10 @@ def test_watchdog_newton_takes_the_full_steps(test6):
     assert watched.iterations < 10 and (not monotone.converged or monotone.iterations > 2 * watched.iterations)
 
 
+@pytest.mark.slow
 def test_validate_journal_survives_an_interrupt(tmp_path):
-    """An interrupted validate keeps the cases it solved; --resume reuses them."""
+    """An interrupted validate keeps the cases it solved; --resume reuses them (a real SIGINT to
+    a process; tests/test_interrupts.py interrupts each phase in process, in the fast suite)."""
     import signal
     import subprocess
     import sys

@@ -32,10 +32,10 @@ HEM = ("0.375 in", "[decelerator-FE] Formulations: the leading and trailing edge
        "given: a 3/8-in single-fold hem, about what the seed's equal weights add to the edges at its 5 chord "
        "nodes (0.075 c: 0.36-0.54 in); range: a cut or sealed edge to a 3/4-in hem", ("0 in", "0.75 in"))
 # test 3b has no equilibrium the solver reaches (docs/decelerator.md): the chain stops after this
-TIME_LIMIT = (120, "the chain's budget for a case with no equilibrium on any branch the solver reaches "
-              "(docs/decelerator.md, tests 3b and 1a): Newton, inner/outer and the homotopy take under a "
-              "minute when they converge; the spin-rate scan is cut off here instead of walking for a "
-              "quarter of an hour")
+TIME_BUDGET = ("2 min", "test 3b is known not to converge (docs/decelerator.md, tests 3b and 1a); its whole "
+               "solve chain took 96 s on a loaded two-core machine (measured) and a quarter of an hour on a "
+               "slower one (issue 12): two minutes bound the search, after which the chain reports what each "
+               "method reached")
 TABLE3 = {  # spin Hz calc/meas, sink ft/s calc/meas, cone deg calc/meas
     "5": (11.09, 19.0, 121.7, 100.0, 12.1, 24), "8": (9.18, 9.36, 129.3, 116.0, 19.4, 27),
     "4": (9.37, 9.07, 98.3, 95.4, 20.1, 28), "6": (12.38, 10.8, 105.8, 105.0, 25.2, 30),
@@ -76,7 +76,7 @@ def hoerner_ca0(ld):
 
 
 def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, guess=None, score=None,
-               time_limit=None):
+               time_budget=None):
     m, d, L, cg, cbsrc, cgsrc, inertia = cb
     ld = L / d
     chord, span, tipwt, tipcg, wsrc = wing
@@ -159,8 +159,8 @@ def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, gue
         lines += ["initial_guess:"] + [block(k, v, gsrc) for k, v, gsrc in guess]
     lines += ["numerics:", "  method: auto", "  tolerance: {value: 1e-9, assumed: \"forces to 1e-9 of the weight: "
               "the cords' stiffness (1e6 lbf/ft) times round-off in the node positions sets the floor\"}"]
-    if time_limit:
-        lines += [f"  time_limit: {{value: {time_limit[0]}, assumed: \"{time_limit[1]}\"}}"]
+    if time_budget:
+        lines += [f"  time_budget: {{value: {time_budget[0]}, assumed: \"{time_budget[1]}\"}}"]
     if score is not None:
         lines += [f"# {score}", "score: false"]
     if reference:
@@ -200,7 +200,7 @@ def main():
                        cb, wing, cgsrc, fabric, mesh, table3_reference(name),
                        score=(f"the seed's tip c.g. shifted to match test {test}'s measurements: not an independent "
                               "article, not scored") if shifted else None,
-                       time_limit=TIME_LIMIT if name == "3b" else None)
+                       time_budget=TIME_BUDGET if name == "3b" else None)
     # test 6 from the seed's own start (Method of Solution)
     w, cgi, roll, pitch, src = ARTICLES[31]
     m, d, L, cg = centerbody(w, roll, pitch, cgi)

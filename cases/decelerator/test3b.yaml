@@ -49,7 +49,7 @@ parameters:
 numerics:
   method: auto
   tolerance: {value: 1e-9, assumed: "forces to 1e-9 of the weight: the cords' stiffness (1e6 lbf/ft) times round-off in the node positions sets the floor"}
-  time_limit: {value: 120, assumed: "the chain's budget for a case with no equilibrium on any branch the solver reaches (docs/decelerator.md, tests 3b and 1a): Newton, inner/outer and the homotopy take under a minute when they converge; the spin-rate scan is cut off here instead of walking for a quarter of an hour"}
+  time_budget: {value: 2 min, assumed: "test 3b is known not to converge (docs/decelerator.md, tests 3b and 1a); its whole solve chain took 96 s on a loaded two-core machine (measured) and a quarter of an hour on a slower one (issue 12): two minutes bound the search, after which the chain reports what each method reached"}
 # the seed's tip c.g. shifted to match test 3's measurements: not an independent article, not scored
 score: false
 reference:

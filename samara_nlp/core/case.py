@@ -29,10 +29,11 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
-
+from .errors import CaseError
+from .limits import MAX_ITERATIONS, check_tolerance, whole_number
 from .spec import METHODS, ModelSpec, ParamSpec
 from .units import UnitError, to_si
+from .yamlread import load_yaml, read_text
 
 TOP_KEYS = {"model", "title", "description", "options", "parameters", "initial_guess", "numerics", "reference",
             "score"}
@@ -41,16 +42,9 @@ NUMERICS = {
     "method": (str, METHODS),
     "tolerance": (float, None),
     "max_iterations": (int, None),
-    "time_limit": (float, None),     # seconds: the automatic chain starts no further method after it
+    # wall-clock seconds the solve chain may spend before it gives up and reports (a case known not to converge)
+    "time_budget": ("s", None),
 }
-
-
-class CaseError(ValueError):
-    """Bad input: one line naming the file, the key and what was expected."""
-
-    def __init__(self, where: str, key: str | None, expected: str):
-        self.where, self.key, self.expected = where, key, expected
-        super().__init__(f"{where}: {key}: {expected}" if key else f"{where}: {expected}")
 
 
 @dataclass(frozen=True)
@@ -74,6 +68,7 @@ class Reference:
     label: str
     source: str
     values: dict
+    note: str = ""        # why computed and reference differ, where the case knows (shown beside the comparison)
 
 
 @dataclass
@@ -159,20 +154,10 @@ def load_case(path, overrides: dict | None = None, *, origin: str = "overrides")
 
     path = Path(path)
     where = str(path)
-    if not path.exists():
-        raise CaseError(where, None, "no such file")
-    if path.is_dir():
-        raise CaseError(where, None, "a case file, not a directory")
-    text = path.read_text(encoding="utf-8", errors="replace")
+    text = read_text(path, where, what="case file")
     if not text.strip():
         raise CaseError(where, None, "a YAML case file, but the file is empty")
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-        problem = getattr(exc, "problem", None) or "syntax error"
-        raise CaseError(where, None, f"valid YAML{at}: {problem}") from None
+    doc = load_yaml(text, where)
     if doc is None:
         raise CaseError(where, None, "a YAML case file, but it holds no data")
     if not isinstance(doc, dict):
@@ -215,6 +200,8 @@ def parse_assignments(items, where: str = "overrides") -> dict:
             v = v[1:-1]
         if not k:
             raise CaseError(where, item, "NAME=VALUE with a name")
+        if k in out:
+            raise CaseError(where, item, f"one value per name ({k} is given twice)")
         out[k] = v
     return out
 
@@ -369,13 +356,18 @@ def _read_numerics(block, where):
         if typ is str:
             if v not in choices:
                 raise CaseError(where, f"numerics.{k}", f"one of {', '.join(choices)}")
-        else:
+        elif k == "tolerance":
+            v = check_tolerance(v, where, f"numerics.{k}")
+        elif isinstance(typ, str):                          # a quantity with a unit, e.g. "10 min"
+            from .units import UnitError, to_si
             try:
-                v = typ(v)
-            except (TypeError, ValueError):
-                raise CaseError(where, f"numerics.{k}", f"a{'n integer' if typ is int else ' number'}") from None
-            if not v > 0 or (isinstance(v, float) and math.isnan(v)):
-                raise CaseError(where, f"numerics.{k}", "a positive number")
+                v = float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else to_si(v, typ)[0]
+            except UnitError as exc:
+                raise CaseError(where, f"numerics.{k}", f"a duration such as '10 min' or '600 s'; {exc}") from None
+            if not v > 0 or math.isnan(v):
+                raise CaseError(where, f"numerics.{k}", "a positive duration")
+        else:
+            v = whole_number(v, where, 1, MAX_ITERATIONS, key=f"numerics.{k}")
         out[k] = v
     return out
 
@@ -404,7 +396,10 @@ def _read_reference(spec, block, where):
             if isinstance(v, bool) or not isinstance(v, (int, float)) or math.isnan(float(v)):
                 raise CaseError(where, f"{key}.values.{name}", "a number in the unit the output's name gives")
             vals[name] = float(v)
-        out[str(label)] = Reference(str(label), src.strip(), vals)
+        note = entry.get("note", "")
+        if not isinstance(note, str):
+            raise CaseError(where, f"{key}.note", "a text saying how to read the comparison")
+        out[str(label)] = Reference(str(label), src.strip(), vals, " ".join(note.split()))
     return out
 
 

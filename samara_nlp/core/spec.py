@@ -143,6 +143,30 @@ class Scan:
 
 
 @dataclass(frozen=True)
+class Scan2D:
+    """Where a scan of two held unknowns finds every root of a rectangle
+    (:mod:`samara_nlp.solve.scan2d`): ``hold`` the two unknowns prescribed on
+    the ``grids`` (two increasing sequences of SI values), ``release`` the two
+    residuals they settle (their winding numbers count the roots); the other
+    unknowns are solved at every node. ``complete`` says the rectangle covers
+    every place a root can be (``roots`` then uses it)."""
+
+    hold: tuple
+    release: tuple
+    grids: tuple
+    complete: bool = True
+
+    def __post_init__(self):
+        object.__setattr__(self, "hold", tuple(self.hold))
+        object.__setattr__(self, "release", tuple(self.release))
+        object.__setattr__(self, "grids", tuple(tuple(float(v) for v in g) for g in self.grids))
+        if len(self.hold) != 2 or len(self.release) != 2 or len(self.grids) != 2:
+            raise ValueError("a 2-D scan holds two unknowns on two grids and releases two residuals")
+        if any(len(g) < 2 or any(b <= a for a, b in zip(g, g[1:])) for g in self.grids):
+            raise ValueError("a 2-D scan's grids are increasing, with two values at least")
+
+
+@dataclass(frozen=True)
 class StartStep:
     """One step of the way from a model's estimate to its first solution.
 
@@ -185,7 +209,7 @@ class Refinement:
     then: tuple = ()
 
 
-METHODS = ("auto", "newton", "homotopy", "inner_outer", "ipopt")
+from .methods import METHODS  # noqa: E402  (the one list; kept importable from here)
 CHAIN_METHODS = ("newton", "scan", "inner_outer", "homotopy", "ipopt")
 
 
@@ -202,6 +226,7 @@ class SolveHints:
     inner: InnerProblem | None = None
     spin: SpinBalance | None = None
     scan: Scan | None = None
+    scan2d: Scan2D | None = None
     start: tuple = ()
     refinement: Refinement | None = None
     chain: tuple = ("newton", "scan", "inner_outer", "homotopy", "ipopt")
@@ -230,6 +255,13 @@ class ModelSpec:
     plot: Callable | None = None       # plot(case, system, solution, out): the model's own figure
     # model variants `samara validate --score` compares with the case files as written: {label: overrides}
     scores: dict = field(default_factory=dict)
+    # rotary_coefficients(case) -> (Function(alpha, w, beta, p) -> (totals[6], parts[n x 6]), p, part names):
+    # a spinning airplane's six coefficients on a rotary balance (``samara coefficients``)
+    rotary_coefficients: Callable | None = None
+    shown_outputs: tuple = ()          # the outputs `samara roots` and `samara continue` show by default
+    # trajectory(table, dynamic_system, equilibrium_outputs or None) -> (table with added columns, summary dict):
+    # a model's reading of a simulated trajectory (flight stages, ...), used by `samara simulate`
+    trajectory: Callable | None = None
 
     def parameter(self, name: str) -> ParamSpec | None:
         for p in self.parameters:

@@ -50,3 +50,11 @@ def _is_num(v):
         return True
     except (TypeError, ValueError):
         return False
+
+
+def write_frame(df, out):
+    """Write a table (.parquet, else CSV) whole or not at all (:func:`outputs.write_table`)."""
+    from .outputs import write_table
+
+    write_table(df, out)
+    return out

@@ -24,9 +24,9 @@ import casadi as ca
 import numpy as np
 
 from ..continuation import trace
-from ..numerics.bridge import csc
-from ..numerics.linalg import lu as factor
+from ..core.case import Case
 from ..solve import DEFAULTS, solve
+from ..solve.derivatives import SingularJacobianError, solution_derivative
 
 @dataclass
 class Neighbourhood:
@@ -42,12 +42,11 @@ def _predict(system, xs, ps, p):
     dp = p - ps
     if not np.any(dp):
         return xs
-    rhs = np.asarray(system.jacobian_p(xs, ps) @ dp, float).reshape(-1)
-    f = factor(csc(system.jacobian(xs, ps)))
-    if f.singular:  # no prediction
+    try:
+        dx = solution_derivative(system, xs, ps, direction=dp)
+    except SingularJacobianError:  # no prediction
         return None
-    dx = f.solve(-rhs)
-    return xs + dx if np.all(np.isfinite(dx)) else None
+    return xs + dx
 
 
 def _continue(system, xs, ps, p, tol):
@@ -74,9 +73,11 @@ def _continue(system, xs, ps, p, tol):
     return None, f"continuation from the nearest converged point stopped at t = {t_max:.4g} ({br.stop_reason})"
 
 
-def solve_near(ctx: "Neighbourhood", values: np.ndarray, starts: list, method, tol_override):
-    """Solve one point; returns (Solution, how, extra reason)."""
+def solve_near(ctx: "Neighbourhood", values: np.ndarray, starts: list, method, tol_override, tried=None):
+    """Solve one point; returns (Solution, how, extra reason). ``tried``, a list,
+    receives each attempt and its outcome ("newton: failed", ...)."""
     system = ctx.system
+    tried = [] if tried is None else tried
     p = system.p0.copy()
     p[ctx.idx] = values
     notes = []
@@ -84,6 +85,7 @@ def solve_near(ctx: "Neighbourhood", values: np.ndarray, starts: list, method, t
 
     def keep(sol, how):
         nonlocal best
+        tried.append(f"{how}: {'converged' if sol.converged else 'failed'}")
         if best is None or (sol.converged and not best[0].converged) or \
                 (not best[0].converged and _norm(sol) < _norm(best[0])):
             best = (sol, how)
@@ -93,18 +95,19 @@ def solve_near(ctx: "Neighbourhood", values: np.ndarray, starts: list, method, t
     if near is not None:
         ps, xs, _ = near
         xp = _predict(system, xs, ps, p)
-        if xp is not None and keep(solve(system, x0=xp, p=p, method="newton", tol=tol_override), "predictor+newton"):
+        if xp is not None and keep(solve(system, x0=xp, p=p, method="newton", tol=tol_override, warm=True), "predictor+newton"):
             return best[0], best[1], ""
         if xp is None or np.any(ps != p):
-            if keep(solve(system, x0=xs, p=p, method="newton", tol=tol_override), "newton"):
+            if keep(solve(system, x0=xs, p=p, method="newton", tol=tol_override, warm=True), "newton"):
                 return best[0], best[1], ""
         if np.any(ps != p):
             xc, why = _continue(system, xs, ps, p, _tol(system, tol_override))
             if xc is not None:
-                if keep(solve(system, x0=xc, p=p, method="newton", tol=tol_override), "continuation+newton"):
+                if keep(solve(system, x0=xc, p=p, method="newton", tol=tol_override, warm=True), "continuation+newton"):
                     return best[0], best[1], ""
                 notes.append("continuation reached the point but Newton at the exact parameters did not converge")
             else:
+                tried.append("continuation: stopped")
                 notes.append(why)
     if near is None or near[2]:  # no converged neighbour: the case's own solver from its cold start
         over = {n: _si_text(v, ctx.case.spec.parameter(n).unit) for n, v in zip(ctx.names, values)}

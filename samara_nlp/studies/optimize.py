@@ -51,12 +51,19 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
+from ..numerics import interrupt as _interrupt
 from ..core.case import Case, CaseError, load_case, read_value
+from ..core.progress import report
 from ..core.serialize import jsonable
+from ..core.limits import MAX_EXPRESSION_CHARS, MAX_EXPRESSION_TERMS
 from ..core.units import UnitError, parse_quantity, ureg
-from ..numerics.bridge import csc, dense
-from ..numerics.linalg import lu as factor
+from ..solve.derivatives import SingularJacobianError, solution_derivative
+from .. import build
+from ..solve import solve
 from .neighbour import Neighbourhood, solve_near
+from .sampling import latin_hypercube
+from .sweep import parameter_columns, sweep
+from .sweep.grid import parse_range
 
 OPS = (">=", "<=", "==", "=", ">", "<")
 FUNCTIONS = {"sqrt": (ca.sqrt, np.sqrt), "exp": (ca.exp, np.exp), "log": (ca.log, np.log),
@@ -77,6 +84,23 @@ def output_unit(name: str) -> str:
     return ""
 
 
+def _check_size(text, where):
+    """Bounded expressions (docs/limits.md): the parser and the checks recurse over the tree."""
+    text = str(text)
+    short = text if len(text) <= 40 else text[:37] + "..."
+    if len(text) > MAX_EXPRESSION_CHARS:
+        raise CaseError(where, short, f"an expression of at most {MAX_EXPRESSION_CHARS} characters, not {len(text)}")
+    terms = len(re.findall(r"[A-Za-z_][\w.]*|\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+", text))
+    if terms > MAX_EXPRESSION_TERMS:
+        raise CaseError(where, short, f"an expression of at most {MAX_EXPRESSION_TERMS} names and numbers, not {terms}")
+    depth = level = 0
+    for ch in text:
+        level += (ch == "(") - (ch == ")")
+        depth = max(depth, level)
+    if depth > 20:
+        raise CaseError(where, short, "an expression nested at most 20 parentheses deep")
+
+
 class Expression:
     """A formula in output, parameter and unknown names (``+ - * / ** ^``,
     numbers, sqrt/exp/log/sin/cos/tan/abs, pi), parsed once with :mod:`ast`."""
@@ -84,6 +108,7 @@ class Expression:
     def __init__(self, text: str, names: dict, where: str):
         self.text = text.strip()
         self.where = where
+        _check_size(text, where)
         src = self.text.replace("^", "**")
         try:
             self.tree = ast.parse(src, mode="eval").body
@@ -203,6 +228,7 @@ def _expr_unit(expr: Expression, names: dict, case) -> str:
 
 def parse_constraint(text: str, system, case, where: str = "constraint") -> Constraint:
     """``"spin_rate_hz>=12.38"``, ``"cone_angle_deg <= 30"``, ``"mass/span^2 = 0.2585 kg/m^2"``."""
+    _check_size(text, where)
     m = re.match(r"^(.*?)(>=|<=|==|=|>|<)(.*)$", str(text).strip())
     if not m or not m.group(1).strip() or not m.group(3).strip() or m.group(3).strip()[0] in "<>=!":
         raise CaseError(where, str(text), "EXPRESSION>=VALUE, EXPRESSION<=VALUE or EXPRESSION==VALUE "
@@ -238,8 +264,6 @@ def parse_constraint(text: str, system, case, where: str = "constraint") -> Cons
 
 def parse_design(text: str, spec, where: str = "design"):
     """``"span=30 mm:45 mm"`` -> (name, (lo, hi)) in SI."""
-    from .sweep.grid import parse_range
-
     return parse_range(text, spec, where=where)
 
 
@@ -267,24 +291,35 @@ class OptimizationResult:
     starts: list = field(default_factory=list)
     equilibrium: object = None
     wall_s: float = 0.0
+    tolerance: float = float("nan")   # of the Newton re-check of the equilibrium at the optimum
+    interrupted: bool = False
+    design_units: dict = field(default_factory=dict)
+    x_units: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """The JSON contract of ``samara optimize --json`` (keep field names stable)."""
+        from ..core.names import SCHEMA_VERSION
+
         return _jsonable({
+            "schema_version": SCHEMA_VERSION,
             "converged": bool(self.converged),
+            "interrupted": bool(self.interrupted),
             "message": self.message,
             "objective": {"name": self.objective_name, "sense": self.sense, "value": self.objective,
                           "unit": output_unit(self.objective_name), "start": self.start_objective},
             "design": self.design,
+            "design_units": self.design_units,
             "start_design": self.start_design,
             "outputs": self.outputs,
             "x": self.x,
+            "x_units": self.x_units,
             "constraints": self.constraints,
             "active_constraints": self.active_constraints,
             "sensitivities": self.sensitivities,
             "ipopt": self.ipopt,
             "starts": self.starts,
             "wall_s": self.wall_s,
+            "tolerance": self.tolerance,
         })
 
     def table(self) -> pd.DataFrame:
@@ -439,13 +474,9 @@ class _Problem:
         # implicit function theorem in scaled variables, one sparse LU: dzx/dzd = -Rx^-1 Rd with
         # Rx = diag(1/rs) J diag(xs), Rd = diag(1/rs) Jp[:, design] diag(ds)
         p = self.p(np.asarray(zdv, float) * self.ds)
-        J = csc(self.system.jacobian(x, p))
-        Jd = dense(self.system.jacobian_p(x, p))[:, self.didx]
-        f = factor(J)
-        if f.singular:
-            return np.full((1, self.nd), np.nan), np.full((nc, self.nd), np.nan)
-        dzx = -f.solve(Jd * self.ds[None, :]) / self.xs[:, None]
-        if not np.all(np.isfinite(dzx)):
+        try:
+            dzx = solution_derivative(self.system, x, p, self.didx) * self.ds[None, :] / self.xs[:, None]
+        except SingularJacobianError:
             return np.full((1, self.nd), np.nan), np.full((nc, self.nd), np.nan)
         return Fd + Fx @ dzx, (Cd + Cx @ dzx) if nc else np.zeros((0, self.nd))
 
@@ -523,7 +554,8 @@ FORMULATIONS = ("full", "reduced", "auto")
 
 def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = "min", constraints=(), *,
              multistart: int = 0, starts=None, seed: int = 0, overrides: dict | None = None,
-             formulation: str = "full", active_tol: float = 1e-6, feas_tol: float = 1e-7) -> OptimizationResult:
+             formulation: str = "auto", active_tol: float = 1e-6, feas_tol: float = 1e-7,
+             progress=None) -> OptimizationResult:
     """Optimise ``objective`` over the ``design`` box subject to the equilibrium and ``constraints``.
 
     ``design``: ``{name: (lo, hi)}`` with SI numbers or strings with units,
@@ -539,11 +571,11 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
     gradients by the implicit function theorem, limited-memory Hessian: for
     models too stiff for the full-space NLP) or ``"auto"`` (full, then
     reduced from the same starts if no full-space run passes the re-check).
+    ``progress``: a callback ``(stage, done, total, note)`` told the start
+    designs' equilibria and each IPOPT run. An interrupt (a deferred Ctrl-C)
+    between runs keeps the best run so far (``interrupted`` is then set); one
+    before the first run raises ``KeyboardInterrupt``.
     """
-    from .. import build, solve
-    from .sampling import latin_hypercube
-    from .sweep import sweep
-
     t0 = time.perf_counter()
     if not isinstance(case, Case):
         case = load_case(case, overrides=overrides, origin="overrides")
@@ -579,7 +611,9 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
             if missing:
                 raise CaseError("starts", None, f"a value for every design parameter (missing: {', '.join(missing)})")
             designs.append({n: float(row[n]) for n in dnames})
-    eq = sweep(case, samples=pd.DataFrame(designs, columns=dnames), progress=False, with_x=True)
+    eq = sweep(case, samples=pd.DataFrame(designs, columns=dnames), progress=_starts_progress(progress),
+               with_x=True)
+    eq = eq.rename(columns={c: n for n, c in parameter_columns(case.spec, dnames).items()})
     ok = eq[eq["converged"]]
     if ok.empty:
         raise CaseError("optimize", None, "a converged equilibrium to start from; none of the "
@@ -593,12 +627,25 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
     def rank(o):
         return (not o["success"], prob.sign * o["f"] if math.isfinite(o["f"]) else math.inf)
 
+    stopped = []
+
     def attempt(kind):
         runs = []
-        for x0, d0 in start_list:
-            o = prob.full(x0, d0) if kind == "full" else prob.reduced(x0, d0)
+        for k, (x0, d0) in enumerate(start_list):
+            report(progress, "optimize", k, len(start_list), f"{kind} IPOPT from start {k + 1}")
+            try:
+                if runs and _interrupt.requested():
+                    raise KeyboardInterrupt
+                o = prob.full(x0, d0) if kind == "full" else prob.reduced(x0, d0)
+            except KeyboardInterrupt:
+                if not runs:
+                    raise
+                _interrupt.consume()        # the re-check of the best run below must run
+                stopped.append(f"interrupted after {len(runs)} of {len(start_list)} starts")
+                break
             o["start"] = {n: float(v) for n, v in zip(dnames, d0)}
             runs.append(o)
+        report(progress, "optimize", len(runs), len(start_list), f"{kind}: re-checking the best run")
         best = checked = None
         for o in sorted(runs, key=rank):  # the best successful run that passes the re-check
             sol = solve(system, x0=np.nan_to_num(o["x"]), p=prob.p(o["d"]), method="newton")
@@ -613,7 +660,7 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
 
     runs, best, (sol, feas) = attempt("reduced" if formulation == "reduced" else "full")
     notes = []
-    if formulation == "auto" and not (best["success"] and sol.converged and feas):
+    if formulation == "auto" and not stopped and not (best["success"] and sol.converged and feas):
         notes.append(f"the full-space NLP failed ({_why(best, sol, feas)}); solved in the reduced space")
         more, best, (sol, feas) = attempt("reduced")
         runs += more
@@ -625,6 +672,8 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
         message = f"not converged ({best['formulation']}): {_why(best, sol, feas)}"
     if notes:
         message = "; ".join(notes) + "; " + message
+    if stopped:
+        message = f"{stopped[0]}: the best of those; " + message
     x_fin = sol.x_vec if sol.converged else best["x"]
     f_val, c_val = prob.values(x_fin, best["d"])
     outputs = system.eval_outputs(x_fin, prob.p(best["d"]))
@@ -640,7 +689,16 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
         ipopt={k: best[k] for k in ("formulation", "status", "success", "iterations", "evaluations", "seconds")},
         starts=[{"design": o["start"], "formulation": o["formulation"], "status": o["status"],
                  "success": o["success"], "objective": o["f"], "recheck": o.get("recheck")} for o in runs],
-        equilibrium=sol, wall_s=time.perf_counter() - t0)
+        equilibrium=sol, wall_s=time.perf_counter() - t0, tolerance=float(sol.tolerance), interrupted=bool(stopped),
+        design_units={n: case.spec.parameter(n).unit if case.spec.parameter(n) else "" for n in dnames},
+        x_units={n: next((u.unit for u in case.spec.unknowns if u.name == n), "") for n in system.x_names})
+
+
+def _starts_progress(progress):
+    """The start designs' equilibria (a sweep) as the optimisation's first stage."""
+    if progress is None:
+        return None
+    return lambda stage, done, total, note="": progress("start designs", done, total, note)
 
 
 def _why(run, sol, feas):
@@ -718,8 +776,6 @@ def _read_box(design, case, system) -> dict:
         if name not in system.p_names:
             raise CaseError("design", name, f"a parameter the system takes ({', '.join(system.p_names)})")
         if isinstance(b, str):
-            from .sweep.grid import parse_range
-
             _, (lo, hi) = parse_range(f"{name}={b}", case.spec, where="design")
         else:
             if len(b) != 2:

@@ -11,8 +11,9 @@ still printed), 2 on bad input.
 from __future__ import annotations
 
 import json
+import sys
 
-from ...core.case import CaseError
+from ...core.errors import CaseError
 from ..cli import add_case_arguments
 
 
@@ -31,9 +32,9 @@ def register(subparsers):
     p.add_argument("--multistart", metavar="N", default="0",
                    help="Latin-hypercube start designs over the box, solved as equilibria first (default 0)")
     p.add_argument("--seed", metavar="S", default="0", help="seed of the multistart samples (default 0)")
-    p.add_argument("--formulation", choices=["full", "reduced", "auto"], default="full",
-                   help="full: one NLP in design and unknowns (default); reduced: IPOPT over the design with the "
-                   "equilibrium solved at each evaluation; auto: full, then reduced if it fails")
+    p.add_argument("--formulation", choices=["full", "reduced", "auto"], default="auto",
+                   help="full: one NLP in design and unknowns; reduced: IPOPT over the design with the equilibrium "
+                   "solved at each evaluation; auto (default): full, then reduced if that fails the re-check")
     p.add_argument("--json", action="store_true", help="print the result as JSON (a stable contract)")
     p.set_defaults(func=run)
 
@@ -72,10 +73,14 @@ def run(args) -> int:
     Expression(args.minimize or args.maximize, _names(system, case), "--minimize" if args.minimize else "--maximize")
     constraints = [parse_constraint(c, system, case, where="--constraint") for c in args.constraint or []]
     res = optimize(case, box, objective=args.minimize or args.maximize, sense=sense,
-                   constraints=constraints, multistart=multistart, seed=seed, formulation=args.formulation)
+                   constraints=constraints, multistart=multistart, seed=seed, formulation=args.formulation,
+                   progress=args.progress)
+    code = 130 if res.interrupted else (0 if res.converged else 3)
+    if res.interrupted:
+        print(f"samara optimize: {res.message.split(':')[0]}; the best of those is reported", file=sys.stderr)
     if args.json:
         print(json.dumps(res.to_dict(), indent=2))
-        return 0 if res.converged else 3
+        return code
     unit = output_unit(res.objective_name)
     print(f"{case.model}: {case.name}  {'minimise' if sense == 'min' else 'maximise'} {res.objective_name} "
           f"over {', '.join(box)}")
@@ -101,4 +106,4 @@ def run(args) -> int:
           "from the multipliers; positive means raising the bound raises the optimum, inactive bounds give 0.")
     print()
     print(table(["output at the optimum", "value"], [[k, v] for k, v in res.outputs.items()]))
-    return 0 if res.converged else 3
+    return code

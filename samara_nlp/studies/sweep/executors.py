@@ -10,41 +10,31 @@ point being solved); a second one interrupts at once.
 from __future__ import annotations
 
 import os
+import sys
 
 from ...core.case import CaseError
 
-INTERRUPT = {"flag": False}
+from ...numerics import interrupt as _interrupt
+
+INTERRUPT = _interrupt._STATE    # INTERRUPT["flag"]: Ctrl-C was pressed (the engine's one stop request)
 
 
 class CtrlC:
     """While a sweep runs, the first Ctrl-C only sets a flag, checked between points:
     raised inside CasADi it would surface as an error of the point being solved. A
-    second Ctrl-C interrupts at once."""
+    second Ctrl-C interrupts at once (:func:`samara_nlp.numerics.interrupt.deferred_interrupt`)."""
 
     def __enter__(self):
-        import signal
-        import threading
-
-        INTERRUPT["flag"] = False
-        self.old = None
-        if threading.current_thread() is threading.main_thread():
-            def handler(signum, frame):
-                INTERRUPT["flag"] = True
-                signal.signal(signal.SIGINT, self.old)
-            self.old = signal.signal(signal.SIGINT, handler)
+        self._cm = _interrupt.deferred_interrupt()
+        self._cm.__enter__()
         return self
 
     def __exit__(self, *exc):
-        import signal
-
-        if self.old is not None:
-            signal.signal(signal.SIGINT, self.old)
-        INTERRUPT["flag"] = False
-        return False
+        return self._cm.__exit__(*exc)
 
 
 def check_interrupt():
-    if INTERRUPT["flag"]:
+    if _interrupt.requested():
         raise KeyboardInterrupt
 
 
@@ -53,6 +43,43 @@ def ignore_sigint():
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def worker_init(parent_pid: int):
+    """A worker process's start: Ctrl-C left to the parent, and death with the parent.
+
+    A worker whose parent was killed (SIGKILL leaves no chance to shut the pool
+    down) would otherwise live on idle, and with it multiprocessing's resource
+    tracker, which waits for the workers to close their end of its pipe. On
+    Linux the kernel sends SIGKILL to the worker when the parent dies
+    (``prctl(PR_SET_PDEATHSIG)``); everywhere a watchdog thread checks once a
+    second that the parent is still the one that started it."""
+    import threading
+
+    ignore_sigint()
+    if os.getppid() != parent_pid:     # the parent died while this process started
+        os._exit(1)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            import signal
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)   # PR_SET_PDEATHSIG = 1
+            if os.getppid() != parent_pid:                  # died before prctl took effect
+                os._exit(1)
+        except (OSError, AttributeError):
+            pass
+
+    def watch():
+        import time
+
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="samara-parent-watchdog", daemon=True).start()
 
 
 class Serial:
@@ -92,7 +119,7 @@ class Processes:
         self.workers = int(workers)
         self._make = lambda: ProcessPoolExecutor(max_workers=self.workers,
                                                  mp_context=multiprocessing.get_context("spawn"),
-                                                 initializer=ignore_sigint)
+                                                 initializer=worker_init, initargs=(os.getpid(),))
         self.pool = self._make()
 
     def submit(self, fn, arg):
@@ -117,26 +144,55 @@ class Processes:
                 os.environ[k] = v
 
 
+def local_security():
+    """Temporary TLS credentials for a LocalCluster (Dask's ``Security.temporary()``): a
+    self-signed certificate and key made in memory for one run; the scheduler and the
+    workers require them of every connection."""
+    try:
+        from distributed.security import Security
+
+        return Security.temporary()
+    except ImportError as exc:   # Security.temporary needs the 'cryptography' package
+        raise CaseError("dask", "local", f"the 'cryptography' package for the local cluster's TLS ({exc})") from None
+
+
+def local_workers(text: str, where: str = "dask"):
+    """N of a ``local:N`` address (None for a scheduler address); CaseError naming ``where``."""
+    text = str(text)
+    if not text.startswith("local:"):
+        return None
+    try:
+        n = int(text.split(":", 1)[1])
+    except ValueError:
+        raise CaseError(where, text, "local:N with N the number of worker processes, "
+                        "or a scheduler address such as tls://host:8786") from None
+    if not 1 <= n <= 256:
+        raise CaseError(where, text, "local:N with 1 <= N <= 256")
+    return n
+
+
 class Dask:
     def __init__(self, address):
-        from dask.distributed import Client, LocalCluster
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError:
+            raise CaseError("dask", str(address), "the dask extra installed (pip install 'samara_nlp[dask]'); "
+                            "without it, sweep in local worker processes") from None
 
         self.cluster = None
         if hasattr(address, "submit"):  # a Client given by the caller
             self.client, self._own = address, False
         else:
             text = str(address)
-            if text.startswith("local:"):
-                try:
-                    n = int(text.split(":", 1)[1])
-                except ValueError:
-                    raise CaseError("dask", text, "local:N with N the number of worker processes, "
-                                    "or a scheduler address such as tcp://host:8786") from None
-                if n < 1:
-                    raise CaseError("dask", text, "local:N with N >= 1")
+            n = local_workers(text)
+            if n is not None:
+                # loopback only, and TLS with a certificate made for this run: another user of the
+                # machine can neither submit work to the cluster nor read its traffic
+                security = local_security()
                 self.cluster = LocalCluster(n_workers=n, processes=True, threads_per_worker=1,
-                                            host="127.0.0.1", protocol="tcp", dashboard_address=None)
-                self.client = Client(self.cluster)
+                                            host="127.0.0.1", protocol="tls", dashboard_address=None,
+                                            security=security)
+                self.client = Client(self.cluster, security=security)
             else:
                 try:
                     self.client = Client(text, timeout=30)
