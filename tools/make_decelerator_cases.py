@@ -23,6 +23,19 @@ TESTS = {  # Table 2: sublet lb, chord in, span in, tip wt lb, tip c.g. %c
     "5": (31, 4.75, 21.0, 0.155, 34.5), "6": (31, 7.20, 16.5, 0.282, 35.6), "8": (31, 4.75, 18.3, 0.315, 37.4),
     "9": (31, 7.20, 13.0, 0.282, 35.6),
 }
+# the structural options of every case: the model's defaults, written out (the seed's own discretisation is
+# fabric.membrane: cord_net with fabric.weights: seed)
+OPTIONS = {"section.table": "tn3361", "cp_law": "tn3361", "fabric.membrane": "cord_net",
+           "fabric.weights": "tributary", "tip_mass.inertia": "linear_density"}
+# [decelerator-FE] says the edges are hemmed and gives no width
+HEM = ("0.375 in", "[decelerator-FE] Formulations: the leading and trailing edges are hemmed; the width is not "
+       "given: a 3/8-in single-fold hem, about what the seed's equal weights add to the edges at its 5 chord "
+       "nodes (0.075 c: 0.36-0.54 in); range: a cut or sealed edge to a 3/4-in hem", ("0 in", "0.75 in"))
+# test 3b has no equilibrium the solver reaches (docs/decelerator.md): the chain stops after this
+TIME_BUDGET = ("2 min", "test 3b is known not to converge (docs/decelerator.md, tests 3b and 1a); its whole "
+               "solve chain took 96 s on a loaded two-core machine (measured) and a quarter of an hour on a "
+               "slower one (issue 12): two minutes bound the search, after which the chain reports what each "
+               "method reached")
 TABLE3 = {  # spin Hz calc/meas, sink ft/s calc/meas, cone deg calc/meas
     "5": (11.09, 19.0, 121.7, 100.0, 12.1, 24), "8": (9.18, 9.36, 129.3, 116.0, 19.4, 27),
     "4": (9.37, 9.07, 98.3, 95.4, 20.1, 28), "6": (12.38, 10.8, 105.8, 105.0, 25.2, 30),
@@ -62,17 +75,22 @@ def hoerner_ca0(ld):
     return float(np.interp(ld, tab[:, 0], tab[:, 1]))
 
 
-def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, guess=None):
+def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, guess=None, score=None,
+               time_budget=None):
     m, d, L, cg, cbsrc, cgsrc, inertia = cb
     ld = L / d
     chord, span, tipwt, tipcg, wsrc = wing
     a_rod = np.sqrt(tipwt * LB / (STEEL * np.pi * chord * IN))
-    lines = [f"# {header}", "model: decelerator", f"title: {title}", "options:", "  cp_law: tn3361",
-             "parameters:", "  centerbody:"]
+    lines = [f"# {header}", "model: decelerator", f"title: {title}", "options:"] + \
+        [f"  {k}: {v}" for k, v in OPTIONS.items()] + ["parameters:", "  centerbody:"]
     pad = lambda s: "  " + s  # noqa: E731
     lines += [pad(block("weight", f"{m / LB:g} lb", cbsrc)),
               pad(block("roll_inertia", f"{inertia[0]:g} slug*ft**2", cbsrc)),
               pad(block("pitch_inertia", f"{inertia[1]:g} slug*ft**2", cbsrc)),
+              pad(block("pitch_inertia_error", "0",
+                        "Table 1 as given; range: a pendulum measurement of a moment of inertia is good to about "
+                        "1 % (Table 1's three digits alone: +-0.1 %), and the coning moment depends on the "
+                        "pitch-roll difference, a few per cent of the pitch inertia", "assumed", rng=("-0.01", "0.01"))),
               pad(block("cg_height", f"{cg / IN:.3f} in", cgsrc, "source" if "Table" in cgsrc else "assumed",
                         rng=None if "Table" in cgsrc else rel(cg / IN, "in", 0.9, 1.1))),
               pad(block("diameter", f"{d / IN:.3f} in",
@@ -105,7 +123,20 @@ def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, gue
               pad(block("modulus", "2e6 lbf/ft", "[decelerator-FE] Results of Computations: 'estimated to be 2e6 lb/ft'")),
               pad(block("slack_strain_width", "1e-7",
                         "smoothing of the tension-only switch, well below the 1e-5..1e-4 equilibrium strains; "
-                        "tests show the result does not depend on it", "assumed", rng=("3e-8", "3e-7")))]
+                        "tests show the result does not depend on it", "assumed", rng=("3e-8", "3e-7"))),
+              pad(block("hem_width", HEM[0], HEM[1], "assumed", rng=HEM[2])),
+              pad(block("poisson_ratio", "0.3", "fabric.membrane: tension_field; the seed gives none: a typical "
+                        "value for polymer films and woven fabrics under biaxial tension; range: loosely woven "
+                        "cloth to a polyethylene film", "assumed", rng=("0.1", "0.45"))),
+              pad(block("shear_modulus_ratio", "1e-4", "fabric.membrane: woven; the seed's cord net has no shear "
+                        "stiffness and the seed gives none: the initial in-plane shear rigidity of woven fabrics "
+                        "is 1e-5..1e-3 of their tensile stiffness (Kawabata-type measurements, recalled, not "
+                        "checked); range: none to ten times that", "assumed", rng=("0", "1e-3"))),
+              pad(block("compressive_stiffness_ratio", "1e-6", "the residual stiffness of a slack cord or a wrinkled "
+                        "or slack membrane (Zhang & Kiendl 2024 keep such a reduction factor); far below the "
+                        "ratio of taut strain (1e-4) to the chord lines' contraction (up to 0.1), so that it "
+                        "carries no load (1e-4 moves test 6's cone by 2 deg); a test shows 0..1e-5 moves spin and sink by "
+                        "under 0.3 % and the cone by under 0.3 deg", "assumed", rng=("0", "1e-5")))]
     lines += ["  tip_mass:", pad(block("weight", f"{tipwt} lb", wsrc)),
               pad(block("cg_chord_fraction", f"{tipcg} percent", tip.removeprefix("assumed: "),
                         "assumed" if tip.startswith("assumed: ") else "source")),
@@ -128,6 +159,10 @@ def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, gue
         lines += ["initial_guess:"] + [block(k, v, gsrc) for k, v, gsrc in guess]
     lines += ["numerics:", "  method: auto", "  tolerance: {value: 1e-9, assumed: \"forces to 1e-9 of the weight: "
               "the cords' stiffness (1e6 lbf/ft) times round-off in the node positions sets the floor\"}"]
+    if time_budget:
+        lines += [f"  time_budget: {{value: {time_budget[0]}, assumed: \"{time_budget[1]}\"}}"]
+    if score is not None:
+        lines += [f"# {score}", "score: false"]
     if reference:
         lines += ["reference:"] + reference
     (OUT / fname).write_text("\n".join(lines) + "\n")
@@ -159,9 +194,13 @@ def main():
             variants.append(("3b", 28.2, "[decelerator-FE] Table 3 note b: tip c.g. at 28.2 % chord"))
         for name, cgp, cgsrc in variants:
             wing = (chord, span, tipwt, cgp, f"[decelerator-FE] Table 2, test {test}")
+            shifted = name != test
             write_case(f"test{name}.yaml", f"Ref. 4 drop-test article, test {name} ([decelerator-FE] Tables 1-3)",
                        f"Samara-wing decelerator, Ref. 4 drop test {name}, as analysed in [decelerator-FE].",
-                       cb, wing, cgsrc, fabric, mesh, table3_reference(name))
+                       cb, wing, cgsrc, fabric, mesh, table3_reference(name),
+                       score=(f"the seed's tip c.g. shifted to match test {test}'s measurements: not an independent "
+                              "article, not scored") if shifted else None,
+                       time_budget=TIME_BUDGET if name == "3b" else None)
     # test 6 from the seed's own start (Method of Solution)
     w, cgi, roll, pitch, src = ARTICLES[31]
     m, d, L, cg = centerbody(w, roll, pitch, cgi)
@@ -179,7 +218,8 @@ def main():
     write_case("test6_seed_start.yaml", "Ref. 4 test 6 from the seed's own start ([decelerator-FE] Method of Solution)",
                "Samara-wing decelerator, Ref. 4 drop test 6, started from the values the seed quotes.",
                cb, (chord, span, tipwt, tipcg, "[decelerator-FE] Table 2, test 6"),
-               "[decelerator-FE] Table 2, test 6", fabric, mesh, ref, guess)
+               "[decelerator-FE] Table 2, test 6", fabric, mesh, ref, guess,
+               score="test 6 again, from the seed's start values: scored as test6")
     # Ref. 1 wind-tunnel articles
     m, d, L, cg = centerbody(4.0, 0.00334, 0.00395, None)
     src = "[decelerator-FE] Results of Computations: Ref. 1 articles"

@@ -253,6 +253,8 @@ class ModelSpec:
     citation: str = ""
     profile_x: str | None = None       # the station coordinate of the distributions table
     plot: Callable | None = None       # plot(case, system, solution, out): the model's own figure
+    # model variants `samara validate --score` compares with the case files as written: {label: overrides}
+    scores: dict = field(default_factory=dict)
     # rotary_coefficients(case) -> (Function(alpha, w, beta, p) -> (totals[6], parts[n x 6]), p, part names):
     # a spinning airplane's six coefficients on a rotary balance (``samara coefficients``)
     rotary_coefficients: Callable | None = None

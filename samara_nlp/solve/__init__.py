@@ -53,6 +53,7 @@ def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, rais
     ``progress``: a callback ``(stage, done, total, note)`` told which method
     runs (:mod:`samara_nlp.core.progress`).
     """
+    t_start = time.monotonic()
     numerics = dict(DEFAULTS)
     if system.case is not None:
         numerics.update(system.case.numerics)

@@ -1,6 +1,15 @@
 """``samara validate DIR``: every case with a ``reference:`` solved and
 compared with its published values.
 
+With ``--score``, the cases counted for scoring (``score:`` not false) that
+have a ``measured`` reference are also solved with each model variant the
+model declares (``ModelSpec.scores``: the seed's own formulation, the
+converged mesh, ...), and for every column (the case files as written,
+each variant, each other published column such as ``calculated``) the mean
+and the worst ``|computed - measured| / measured`` of each measured output
+are printed and written under ``score`` in the JSON. A case a variant does
+not solve counts as missing in that column (its number of cases says so).
+
 With ``--out FILE.json`` each case's result is appended to the journal
 ``FILE.json.parts/cases.jsonl`` as soon as it is solved. ``--resume``
 reuses the results already there (the same file contents, overrides and
@@ -60,15 +69,23 @@ class _Journal:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
-def _key(path, overrides, method):
+SCORE_REFERENCE = "measured"
+AS_WRITTEN = "case files"
+
+
+def _key(path, overrides, method, variant=None):
     import hashlib
 
     digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
-    return f"{Path(path).resolve()}|{digest}|{json.dumps(overrides or {}, sort_keys=True, default=str)}|{method}"
+    return (f"{Path(path).resolve()}|{digest}|{json.dumps(overrides or {}, sort_keys=True, default=str)}|{method}"
+            + (f"|{variant}" if variant else ""))
 
 
-def validate(paths, overrides=None, method=None, journal=None, progress=None, done=None):
-    """Rows (one per case, output and reference, :mod:`samara_nlp.core.names` rule 5) and runs.
+def validate(paths, overrides=None, method=None, journal=None, progress=None, done=None, score=False):
+    """Rows (one per case, variant, output and reference, :mod:`samara_nlp.core.names` rule 5) and runs.
+
+    ``variant`` is empty for the case files as written; with ``score`` each
+    scored case is solved again with each of its model's ``scores`` variants.
 
     ``done`` (a list) receives each case's (rows, run) as it is solved, so an
     interrupted validation keeps what it did. ``progress``: a callback
@@ -82,17 +99,23 @@ def validate(paths, overrides=None, method=None, journal=None, progress=None, do
     files = _cases(paths)
     if not files:
         raise CaseError(" ".join(map(str, paths)), None, "a case file or a directory holding case files")
-    cases = [(f, load_case(f, overrides=overrides, origin="--set")) for f in files]
-    cases = [(f, c) for f, c in cases if c.reference]
-    for k, (f, case) in enumerate(cases):
-        key = _key(f, overrides, method)
+    cases = [(f, load_case(f, overrides=overrides, origin="--set"), "") for f in files]
+    cases = [(f, c, v) for f, c, v in cases if c.reference]
+    if score:
+        for f, case, _ in list(cases):
+            if case.score and SCORE_REFERENCE in case.reference:
+                for label, over in case.spec.scores.items():
+                    cases.append((f, case.with_overrides(dict(over), origin=f"score variant '{label}'"), label))
+    for k, (f, case, variant) in enumerate(cases):
+        key = _key(f, overrides, method, variant)
         if journal is not None and key in journal.done:
             rows += journal.done[key]["rows"]
             runs.append(journal.done[key]["run"])
             if done is not None:
                 done.append((journal.done[key]["rows"], journal.done[key]["run"]))
             continue
-        report(progress, "validate", k, len(cases), case.name)
+        label_ = case.name + (f" [{variant}]" if variant else "")
+        report(progress, "validate", k, len(cases), label_)
         n_rows = len(rows)
         t0 = time.perf_counter()
         system = build(case)
@@ -100,11 +123,11 @@ def validate(paths, overrides=None, method=None, journal=None, progress=None, do
             from ...solve import check_method
 
             check_method(system, method, "--method")
-        sol = solve(system, method=method, progress=nested(progress, "validate", k, len(cases), case.name + ":"))
+        sol = solve(system, method=method, progress=nested(progress, "validate", k, len(cases), label_ + ":"))
         runs.append({"case": case.name, "path": str(f), "converged": bool(sol.converged), "method": sol.method,
                      "tolerance": sol.tolerance,
                      "iterations": sol.iterations, "residual_norm": sol.residual_norm,
-                     "wall_time_s": time.perf_counter() - t0, "message": sol.message})
+                     "wall_time_s": time.perf_counter() - t0, "message": sol.message, "variant": variant})
         names = []
         for ref in case.reference.values():
             names += [n for n in ref.values if n not in names]
@@ -114,7 +137,7 @@ def validate(paths, overrides=None, method=None, journal=None, progress=None, do
                 if v is None:
                     continue
                 c = sol.outputs.get(name) if sol.converged else None
-                rows.append({"case": case.name, "output": name, "unit": unit_of(name) or "",
+                rows.append({"case": case.name, "variant": variant, "output": name, "unit": unit_of(name) or "",
                              "converged": bool(sol.converged), "computed": c, "reference": label,
                              "reference_value": v,
                              "deviation_pct": (100 * (c - v) / v) if (v != 0 and c is not None) else None,
@@ -127,10 +150,57 @@ def validate(paths, overrides=None, method=None, journal=None, progress=None, do
     return rows, runs
 
 
-def _document(rows, runs, complete):
+def score_table(rows, cases):
+    """{column: {output: {mean_pct, worst_pct, worst_case, n}}} over the scored ``cases``: the case files as
+    written, each variant, and each published column other than the measured one."""
+    measured = {(r["case"], r["output"]): r["reference_value"] for r in rows
+                if r["case"] in cases and r["reference"] == SCORE_REFERENCE and not r.get("variant")
+                and r["reference_value"] is not None}
+    columns = {}
+
+    def add(column, r, value):
+        m = measured.get((r["case"], r["output"]))
+        if value is None or m is None:
+            return
+        columns.setdefault(column, {}).setdefault(r["output"], []).append((abs(value - m) / abs(m), r["case"]))
+
+    for r in rows:
+        if r["case"] not in cases:
+            continue
+        if r["reference"] == SCORE_REFERENCE:
+            add(r.get("variant") or AS_WRITTEN, r, r["computed"])
+        elif not r.get("variant"):
+            add(f"published: {r['reference']}", r, r["reference_value"])
+    out = {}
+    for col, outs in columns.items():
+        out[col] = {}
+        for o, vals in outs.items():
+            errs = [e for e, _ in vals]
+            worst = max(vals)
+            out[col][o] = {"mean_pct": 100 * float(sum(errs) / len(errs)), "worst_pct": 100 * worst[0],
+                           "worst_case": worst[1], "n": len(vals)}
+    return {"reference": SCORE_REFERENCE, "cases": sorted(cases), "columns": out}
+
+
+def _print_score(sc, markdown):
+    print()
+    print(f"score: |computed - {sc['reference']}| / {sc['reference']} over {len(sc['cases'])} cases "
+          f"({', '.join(sc['cases'])}); mean / worst [%] (cases counted)")
+    outs = []
+    for col in sc["columns"].values():
+        outs += [o for o in col if o not in outs]
+    body = [[col] + [(f"{d[o]['mean_pct']:.1f} / {d[o]['worst_pct']:.1f} ({d[o]['n']})" if o in d else "")
+                     for o in outs] for col, d in sc["columns"].items()]
+    print(table(["column"] + outs, body, markdown=markdown))
+
+
+def _document(rows, runs, complete, score=False):
     from ...core.names import SCHEMA_VERSION
 
-    return {"schema_version": SCHEMA_VERSION, "complete": bool(complete), "results": rows, "runs": runs}
+    doc = {"schema_version": SCHEMA_VERSION, "complete": bool(complete), "results": rows, "runs": runs}
+    if score:
+        doc["score"] = score_table(rows, sorted({r["case"] for r in runs if r.get("variant")}))
+    return doc
 
 
 def _wide(rows):
@@ -139,9 +209,10 @@ def _wide(rows):
     for r in rows:
         if r["reference"] not in labels:
             labels.append(r["reference"])
-        k = (r["case"], r["output"])
+        k = (r["case"], r.get("variant", ""), r["output"])
         if k not in index:
-            index[k] = {"case": r["case"], "output": r["output"], "converged": r["converged"],
+            case = r["case"] + (f" [{r['variant']}]" if r.get("variant") else "")
+            index[k] = {"case": case, "output": r["output"], "converged": r["converged"],
                         "computed": r["computed"]}
             out.append(index[k])
         index[k][r["reference"]] = r["reference_value"]
@@ -169,7 +240,8 @@ def _print_table(rows, runs, markdown):
     print()
     for run in runs:
         state = "converged" if run["converged"] else "NOT CONVERGED"
-        print(f"{run['case']}: {state} ({run['method']}, {run['wall_time_s']:.1f} s)"
+        print(f"{run['case']}{' [' + run['variant'] + ']' if run.get('variant') else ''}: {state} "
+              f"({run['method']}, {run['wall_time_s']:.1f} s)"
               + ("" if run["converged"] else f": {run['message'][:300]}"))
 
 
@@ -195,7 +267,7 @@ def cmd_validate(args):
     done = []
     try:
         rows, runs = validate(args.paths, parse_assignments(args.set), args.method, journal, progress=args.progress,
-                              done=done)
+                              done=done, score=args.score)
         complete = not interrupt.interrupted()
     except KeyboardInterrupt:
         rows = [r for rs, _ in done for r in rs]
@@ -213,13 +285,16 @@ def cmd_validate(args):
             f"; the {len(runs)} cases solved so far are printed above"
         print(f"samara validate: interrupted{kept}", file=sys.stderr)
         return 130
+    doc = _document(rows, runs, True, args.score)
     if journal is not None:
-        _write_json(args.out, _document(rows, runs, True))
+        _write_json(args.out, doc)
         journal.remove()
     if args.json:
-        print(json.dumps(_jsonable(_document(rows, runs, True)), indent=2))
+        print(json.dumps(_jsonable(doc), indent=2))
     else:
         _print_table(rows, runs, args.markdown)
+        if args.score:
+            _print_score(doc["score"], args.markdown)
     return 0 if all(r["converged"] for r in runs) else 3
 
 
@@ -232,4 +307,7 @@ def register(sub):
     p.add_argument("--markdown", action="store_true", help="a markdown table (for the README)")
     p.add_argument("--out", metavar="FILE.json", help="write the results; each case is journalled as it is solved")
     p.add_argument("--resume", action="store_true", help="with --out: reuse the cases already in its journal")
+    p.add_argument("--score", action="store_true",
+                   help="also solve the model's score variants and print the mean and worst relative deviation "
+                        "from the measured values per column")
     p.set_defaults(func=cmd_validate)
