@@ -43,12 +43,12 @@ def test_fit_recovers_a_shared_offset_and_leave_one_out_predicts():
 
 
 def test_score_table_means_and_worst_cases():
-    rows = []
+    rows = []       # the long rows of samara validate: one per case, variant, output and reference
     for case, comp, calc, meas in (("a", 11.0, 12.0, 10.0), ("b", 9.0, 10.0, 10.0), ("c", 5.0, 5.0, 5.0)):
-        rows.append({"case": case, "output": "spin_rate_hz", "converged": True, "computed": comp, "variant": None,
-                     "calculated": calc, "measured": meas})
-        rows.append({"case": case, "output": "spin_rate_hz", "converged": True, "computed": meas * 1.3,
-                     "variant": "v", "calculated": calc, "measured": meas})
+        for variant, c in (("", comp), ("v", meas * 1.3)):
+            for ref, v in (("calculated", calc), ("measured", meas)):
+                rows.append({"case": case, "variant": variant, "output": "spin_rate_hz", "converged": True,
+                             "computed": c, "reference": ref, "reference_value": v})
     sc = score_table(rows, ["a", "b"])
     col = sc["columns"]
     assert col["case files"]["spin_rate_hz"]["mean_pct"] == pytest.approx(10.0)
