@@ -15,9 +15,20 @@ def single_threaded_blas():
     unknowns), where a second BLAS thread on a shared machine costs far more
     in synchronisation than it gains: a 0.2 ms 162 x 162 solve took 30-90 ms
     with two OpenBLAS threads. Parallel studies parallelise over processes.
+    Called by the command line before anything is imported and by
+    :mod:`.linalg` when it loads (library use); ``SAMARA_NLP_BLAS_THREADS``
+    set in the environment leaves the threads to the user.
     """
     if _BLAS_LIMITED:
         return
+    import os
+
+    # a BLAS loaded later (SciPy bundles its own OpenBLAS, loaded with scipy.linalg) reads these when it loads;
+    # threadpoolctl below limits only the libraries already loaded
+    if os.environ.get("SAMARA_NLP_BLAS_THREADS"):
+        return
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     try:
         from threadpoolctl import threadpool_limits
     except ImportError:  # without threadpoolctl: the environment decides

@@ -25,9 +25,12 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import get_lapack_funcs
 
+from . import single_threaded_blas
+
 DENSE_LIMIT = 200
 PIVOT_THRESHOLD = 1e-3
 _getrf, _getrs = get_lapack_funcs(("getrf", "getrs"), (np.zeros(1),))
+single_threaded_blas()     # the dense path: a second BLAS thread made a 162 x 162 LU 30-90 ms instead of 0.2
 
 
 def _sparse():
