@@ -5,7 +5,10 @@ import re
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+from samara_nlp.models import REGISTRY
 
 ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "samara_nlp"
@@ -108,3 +111,38 @@ def test_every_model_folder_is_registered():
     folders = {p.parent.name for p in (ROOT / "models").glob("*/__init__.py")}
     modules = {m.rsplit(".", 1)[1] for m in REGISTRY.values()}
     assert folders <= modules, f"model folders without a registration in models/__init__.py: {folders - modules}"
+
+
+def _one_case_per_model():
+    import yaml
+
+    seen = {}
+    for f in sorted((ROOT / "cases").rglob("*.yaml")):
+        try:
+            model = yaml.safe_load(f.read_text(encoding="utf-8")).get("model")
+        except Exception:
+            continue
+        seen.setdefault(model, f)
+    return seen
+
+
+@pytest.mark.parametrize("model", sorted(REGISTRY))
+def test_every_models_derivatives_match_finite_differences(model):
+    """Every registered model (a new one included, with no test of its own yet): dr/dx and dr/dp of its first
+    shipped case, from the graph, against central differences near the model's start point (moved off it by
+    1e-4 of each unknown's scale; with the model's `derivative_check` overrides, so its smoothed switches are
+    wide enough for difference quotients). A wrong
+    derivative is off by its own size; the bounds leave room for the differences' own error only."""
+    import samara_nlp
+    from samara_nlp.numerics.checks import check_jacobian
+
+    cases = _one_case_per_model()
+    assert model in cases, f"model {model!r} has no shipped case under cases/"
+    spec = samara_nlp.models.get_model(model)
+    system = samara_nlp.build(samara_nlp.load_case(cases[model], overrides=dict(spec.derivative_check)))
+    xs, _ = system.scales()
+    x = system.x0 + 1e-4 * xs * np.random.default_rng(0).standard_normal(system.nx)
+    for wrt, bound in (("x", 1e-5), ("p", 1e-4)):
+        err, exact, _ = check_jacobian(system, x, wrt=wrt)
+        assert np.all(np.isfinite(exact)), (model, wrt)
+        assert err < bound, (model, wrt, err)

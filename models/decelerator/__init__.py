@@ -23,6 +23,8 @@ MODEL = ModelSpec(
     parameters=PARAMETERS, options=OPTIONS, unknowns=UNKNOWNS, outputs=OUTPUTS, build=build,
     citation="[decelerator-FE] Formulations, Method of Solution, Results of Computations",
     profile_x="span_position_m", plot=plot, scores=SCORES,
+    # the tension-only switch smoothed over a strain of 1e-3 instead of 1e-7, which difference quotients cannot resolve
+    derivative_check={"mesh.strips": 3, "mesh.chord_nodes": 3, "fabric.slack_strain_width": 1e-3},
 )
 
 __all__ = ["MODEL", "template", "STRIP_COLUMNS", "SCORES", "SEED_REPRODUCTION", "CONVERGED_MESH"]

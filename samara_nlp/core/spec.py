@@ -255,6 +255,9 @@ class ModelSpec:
     plot: Callable | None = None       # plot(case, system, solution, out): the model's own figure
     # model variants `samara validate --score` compares with the case files as written: {label: overrides}
     scores: dict = field(default_factory=dict)
+    # overrides under which central differences resolve the model's smoothed switches (a wider smoothing, a
+    # small mesh): the generic derivative test of every model checks the graph's Jacobians there
+    derivative_check: dict = field(default_factory=dict)
     # rotary_coefficients(case) -> (Function(alpha, w, beta, p) -> (totals[6], parts[n x 6]), p, part names):
     # a spinning airplane's six coefficients on a rotary balance (``samara coefficients``)
     rotary_coefficients: Callable | None = None

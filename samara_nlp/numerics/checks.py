@@ -50,7 +50,9 @@ def check_jacobian(system, x=None, p=None, *, wrt="x", rel_step=(1e-4, 1e-5, 1e-
         approx = fd_jacobian(lambda v: system.eval_residual(v, p), x, scale=xs, rel_step=rel_step)
     else:
         exact = np.asarray(system.jacobian_p(x, p).full(), float)
-        approx = fd_jacobian(lambda v: system.eval_residual(x, v), p, rel_step=rel_step)
+        # steps relative to each parameter (a 1e-6 kg m^2 inertia needs one), absolute for a zero one
+        approx = fd_jacobian(lambda v: system.eval_residual(x, v), p, scale=np.where(p != 0, 0.0, 1.0),
+                             rel_step=rel_step)
     return _relative_error(system, exact, approx, p, wrt), exact, approx
 
 
@@ -59,5 +61,7 @@ def _relative_error(system, exact, approx, p, wrt):
     xs, rs = system.scales(p)
     col = xs if wrt == "x" else np.maximum(np.abs(p), 1e-12)
     se, sa = exact * col / rs[:, None], approx * col / rs[:, None]
-    row = np.maximum(np.max(np.abs(se), axis=1, keepdims=True), 1e-300)
+    # a row whose derivatives are all round-off (1e-10 of the largest scaled entry) is not compared relatively
+    floor = 1e-10 * float(np.max(np.abs(se))) if se.size else 0.0
+    row = np.maximum(np.max(np.abs(se), axis=1, keepdims=True), max(floor, 1e-300))
     return float(np.max(np.abs(se - sa) / row)) if se.size else 0.0
