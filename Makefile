@@ -22,6 +22,10 @@ demo: $(STAMP)
 	@echo
 	$(VENV)/bin/samara solve cases/decelerator/test6.yaml
 	@echo
+	$(VENV)/bin/samara roots cases/spinning_airplane/model_a_tail3.yaml
+	@echo
+	$(VENV)/bin/samara kinematics cases/seed002/rabault_double_wing_seed_drop_example_trajectory.csv --mass "2.16 g"
+	@echo
 	@echo "samara is installed in $(VENV)/bin: run '. $(VENV)/bin/activate' (or call $(VENV)/bin/samara)"
 	@echo "to use the README's examples; 'samara --help' lists the commands."
 
