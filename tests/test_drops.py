@@ -179,6 +179,102 @@ def test_render_track_kinematics_recovers_descent_spin_and_coning(rendered):
     assert k["transition_time_s"] is None                                   # steady from the first frame
 
 
+# ---------------------------------------------------------------------------- the loop closed on a simulated drop
+SIM_FPS, SIM_SCALE = 1500.0, 7.5e-4            # the slides' camera rate; 0.75 mm per px (the 36.8 mm span: 49 px)
+SIM_T0, SIM_DURATION = 4.0, 0.15               # s: 0.94 s into autorotation (from 3.06 s), 6 revolutions
+
+
+@pytest.fixture(scope="module")
+def simulated_drop(tmp_path_factory):
+    """The A. palmatum drop of cases/samara_drop simulated from rest, its
+    settled part rendered (seconds 4.00-4.15: 225 frame pairs, 124 x 371 px
+    front, 124 x 124 px bottom) and tracked."""
+    import casadi as ca
+
+    import samara_nlp
+    from conftest import CASES
+    from samara_nlp.models.samara_controls.blade import samara_flex_chord
+    from samara_nlp.simulate import simulate
+
+    case = samara_nlp.load_case(CASES / "samara_drop" / "acer_palmatum.yaml")
+    system = samara_nlp.build(case)
+    tb = simulate(system.dynamics, SIM_T0 + SIM_DURATION + 0.01, n_out=int((SIM_T0 + SIM_DURATION) * 2000))
+    assert tb.attrs["status"] == "completed"
+    P = {k: case.parameters[k].value for k in ("span", "root_chord", "roll_angle", "mass")}
+    chord = np.asarray(ca.evalf(samara_flex_chord(np.linspace(0, 1, 201), P["span"], P["root_chord"]))).ravel()
+    # the case's planform; the nut's size is not in the case (drawing only); the
+    # model's roll psi > 0 is leading edge down, the render's pitch > 0 is up
+    seed = R.Samara(span=P["span"], root_chord=P["root_chord"], max_chord=float(chord.max()),
+                    nut_radius=P["root_chord"] / 2, pitch=-P["roll_angle"])
+    motion = R.SimulatedMotion.from_table(tb, t_start=SIM_T0)
+    n = int(round(SIM_DURATION * SIM_FPS))
+    margin = 0.01                                                        # m above and below the fall
+    fall = float(motion.height(0.0) - motion.height((n - 1) / SIM_FPS))
+    width = int(2 * (P["span"] + seed.nut_radius) / SIM_SCALE) + 10
+    F, B, truth = R.render(seed, motion, fps=SIM_FPS, frames=n, scale=SIM_SCALE, z_top=margin,
+                           front=(width, int((fall + 2 * margin) / SIM_SCALE) + 10), bottom=(width, width))
+    d = tmp_path_factory.mktemp("simulated_drop")
+    # folders: OpenCV's MJPG/AVI writer drops frames at 1500 fps (its muxer's time base; measured)
+    R.write_frames(F, d / "front", kind="folder")
+    R.write_frames(B, d / "bottom", kind="folder")
+    df = track(d / "front", d / "bottom", fps=SIM_FPS, scale=SIM_SCALE, progress=False)
+    write_table(df, d / "traj.csv")
+    k = analyse(read_trajectory(d / "traj.csv"), P["mass"]).values
+    t = truth["t_s"]
+    sim = {"descent_speed_m_s": float(np.mean(motion.descent_speed_at(t))),
+           "spin_rate_rad_s": float(np.mean(motion.spin_rate_at(t))),
+           "cone_angle_deg": float(np.degrees(np.mean(motion.elevation(t)))),
+           "spin_spread": float(np.ptp(motion.spin_rate_at(t)) / np.mean(motion.spin_rate_at(t)))}
+    return seed, motion, df, k, sim
+
+
+def test_simulated_drop_render_track_kinematics_recovers_the_simulated_motion(simulated_drop):
+    """[samara-dyn] unsteady-BEM drop -> frames -> track -> kinematics. The
+    model's spin phi_dot > 0 is clockwise seen from above (its Z points
+    down); kinematics counts counter-clockwise positive, so the recovered
+    rotation rate is -phi_dot / 2 pi."""
+    seed, motion, df, k, sim = simulated_drop
+    print(f"\nrecovered vs simulated: descent {k['descent_speed_m_s']:.5f} vs {sim['descent_speed_m_s']:.5f} m/s, "
+          f"rotation {k['rotation_rate_hz']:.4f} +- {k['rotation_rate_sd_hz']:.4f} vs "
+          f"{-sim['spin_rate_rad_s'] / (2 * np.pi):.4f} Hz, cone {k['cone_angle_deg']:.3f} "
+          f"(frame sd {k['cone_angle_sd_deg']:.2f}) vs {sim['cone_angle_deg']:.3f} deg, precession radius "
+          f"{k['precession_radius_m'] * 1e3:.2f} vs {R.tracked_radius(seed, motion) * 1e3:.2f} mm, "
+          f"coning peak {k['coning_rate_hz']} Hz amplitude {k['coning_amplitude_deg']} deg")
+    assert sim["spin_spread"] < 0.002                        # settled: the spin varies < 0.2 % over the window
+    assert df["lost"].sum() == 0 and k["frames_used"] == 225
+    assert k["transition_time_s"] is None                   # the record starts in autorotation
+    # 0.5 %: the height is the front ellipse's centre, ~0.3 px of noise over a 335 px fall (measured 0.02 %)
+    assert k["descent_speed_m_s"] == pytest.approx(sim["descent_speed_m_s"], rel=0.005)
+    # 0.1 %: 20x the measured error (0.002 %); its sign is the direction of the spin
+    assert k["rotation_rate_hz"] == pytest.approx(-sim["spin_rate_rad_s"] / (2 * np.pi), rel=0.001)
+    # 0.75 deg: the front-view ellipse of a nearly flat wing (1.2 deg) is tilted by the
+    # pitched chord's projection, which depends on the azimuth (measured: frame sd 1 deg,
+    # a spurious peak at twice the spin; mean off by -0.2 deg here, -0.4..+0.4 deg at
+    # 0.5-1 mm per px). The pipeline cannot see the cone's sign (undirected axis, mean >= 0).
+    assert k["cone_angle_deg"] == pytest.approx(abs(sim["cone_angle_deg"]), abs=0.75)
+    # the tracked centre circles the axis at about half the wing (first order)
+    assert k["precession_radius_m"] == pytest.approx(R.tracked_radius(seed, motion), rel=0.1)
+    # steady: thrust carries the weight within the acceleration's uncertainty
+    assert k["thrust_n"] == pytest.approx(k["mass_kg"] * GRAVITY, abs=3 * k["thrust_sd_n"] + 1e-6)
+
+
+def test_simulated_motion_matches_the_table_it_integrates():
+    """Height and azimuth are the integrals of the interpolated rates; a constant table is a helix."""
+    t = np.linspace(0.0, 1.0, 11)
+    m = R.SimulatedMotion(t, 1.5 + 0 * t, 200.0 + 0 * t, np.radians(10) + 0 * t, t_start=0.2, phase=0.1, z0=0.3)
+    h = R.Helix(descent_speed=1.5, spin_rate=-200.0 / (2 * np.pi), cone=np.radians(10), coning_amplitude=0.0,
+                root_radius=0.0, phase=0.1, z0=0.3)
+    tt = np.linspace(0.0, 0.8, 17)
+    for f in ("height", "azimuth", "elevation", "descent_speed_at"):
+        np.testing.assert_allclose(getattr(m, f)(tt), getattr(h, f)(tt), rtol=1e-12, atol=1e-12)
+    assert m.leading_edge == -1.0                       # clockwise from above: the leading edge trails in azimuth
+    # a spin-up: the azimuth turned is the integral of the rate, t^2 here
+    m2 = R.SimulatedMotion(t, 0 * t, 2 * t, 0 * t)
+    np.testing.assert_allclose(m2.azimuth(tt) - 0.3, -tt ** 2, atol=1e-12)
+    with pytest.raises(ValueError, match="past the simulated"):
+        m.height(0.9)
+
+
 # ---------------------------------------------------------------------------- statistics
 def _drops(seed=0):
     rng = np.random.default_rng(seed)

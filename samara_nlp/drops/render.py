@@ -1,6 +1,8 @@
 """Synthetic drops: front and bottom orthographic views of a single-winged
-samara of known geometry on a prescribed helical autorotation, with blur
-and noise, for closed-loop tests of ``track`` and ``kinematics``.
+samara of known geometry on a prescribed helical autorotation (``Helix``) or
+on a simulated drop (``SimulatedMotion``, from the trajectory table of
+``samara_nlp.simulate.simulate``), with blur and noise, for closed-loop
+tests of ``track`` and ``kinematics``.
 
 Frames and views (the convention ``samara track`` inverts):
 world x, y horizontal, z up. The bottom view looks up the z axis: image
@@ -13,7 +15,9 @@ alpha = 2 pi f t + phase; the body axis x1 has elevation (coning angle)
 beta(t) = cone + coning_amplitude sin(2 pi coning_rate t); the axis falls
 as z(t) = z0 - V tau ln cosh(t / tau) (speed V tanh(t / tau): a transition
 of time scale tau from rest, steady when t >> tau; tau = 0 is steady from
-the start).
+the start). The leading edge is on the side the wing travels to
+(``motion.leading_edge`` = +1: toward increasing azimuth, the Helix's
+default; -1 for a seed turning clockwise seen from above).
 """
 from __future__ import annotations
 
@@ -61,6 +65,85 @@ class Helix:
         return self.cone + self.coning_amplitude * np.sin(2 * np.pi * self.coning_rate * np.asarray(t, float))
 
 
+class SimulatedMotion:
+    """The motion of a simulated drop ([samara-dyn] unsteady BEM, model
+    samara_drop) in the render's convention, from its trajectory table:
+    times ``t_s``, sink rate (m/s, down > 0), spin rate (rad/s) and coning
+    angle (rad). Render time 0 is simulation time ``t_start``.
+
+    Each rate is a cubic spline of the table; height and azimuth are the
+    splines' exact antiderivatives, so d(height)/dt and d(azimuth)/dt are
+    the interpolated rates themselves.
+
+    Conventions matched (models/samara_controls/blade.py against this
+    module's docstring):
+
+    * spin: the model yaws phi about its inertial Z, which points *down*;
+      a right-handed phi_dot > 0 turns the wing clockwise seen from above,
+      so the render azimuth (counter-clockwise from above) is
+      alpha = phase - integral phi_dot dt;
+    * leading edge: the model's chord axis y3 points to the leading edge,
+      the direction of travel at phi_dot > 0, so the leading edge is drawn
+      on the side of decreasing azimuth (``leading_edge`` = -sign phi_dot);
+    * coning: the model's theta > 0 lifts the tip; the render's elevation
+      of x1 > 0 lifts it too: elevation = theta;
+    * roll: the model's psi > 0 puts the leading edge down, the render's
+      ``Samara.pitch`` > 0 puts it up: draw with pitch = -psi;
+    * pivot: the model's spin axis passes through the blade root (blade
+      elements from r = 0): root_radius = 0 unless given.
+    """
+
+    def __init__(self, t_s, sink_rate, spin_rate, cone_angle, *, t_start: float | None = None,
+                 phase: float = 0.3, root_radius: float = 0.0, z0: float = 0.0):
+        from scipy.interpolate import CubicSpline
+
+        t = np.asarray(t_s, float)
+        if t.ndim != 1 or t.size < 4 or np.any(np.diff(t) <= 0):
+            raise ValueError("t_s: at least 4 strictly increasing times")
+        self.t_start = float(t[0] if t_start is None else t_start)
+        if not t[0] <= self.t_start < t[-1]:
+            raise ValueError(f"t_start = {self.t_start} s: inside the table's times [{t[0]}, {t[-1]}] s")
+        self.t_end = float(t[-1])
+        self._sink = CubicSpline(t, np.asarray(sink_rate, float))
+        self._spin = CubicSpline(t, np.asarray(spin_rate, float))
+        self._cone = CubicSpline(t, np.asarray(cone_angle, float))
+        self._fall = self._sink.antiderivative()
+        self._turn = self._spin.antiderivative()
+        self.phase, self.root_radius, self.z0 = float(phase), float(root_radius), float(z0)
+        tail = t >= self.t_start
+        spin_mean = float(np.mean(np.asarray(spin_rate, float)[tail]))
+        self.leading_edge = -1.0 if spin_mean > 0 else 1.0
+        self.cone = float(np.mean(np.asarray(cone_angle, float)[tail]))   # for tracked_radius
+
+    @classmethod
+    def from_table(cls, table, **kw):
+        """From a ``simulate`` trajectory table (t_s, sink_rate_m_s, spin_rate_rad_s, cone_angle_rad)."""
+        return cls(table["t_s"], table["sink_rate_m_s"], table["spin_rate_rad_s"], table["cone_angle_rad"], **kw)
+
+    def _sim_t(self, t):
+        ts = self.t_start + np.asarray(t, float)
+        if np.any(ts > self.t_end + 1e-12):
+            raise ValueError(f"render time {float(np.max(t)):.6g} s is past the simulated "
+                             f"{self.t_end - self.t_start:.6g} s after t_start")
+        return ts
+
+    def height(self, t):
+        return self.z0 - (self._fall(self._sim_t(t)) - self._fall(self.t_start))
+
+    def descent_speed_at(self, t):
+        return self._sink(self._sim_t(t))
+
+    def spin_rate_at(self, t):
+        """Model spin rate phi_dot (rad/s, > 0 clockwise seen from above)."""
+        return self._spin(self._sim_t(t))
+
+    def azimuth(self, t):
+        return self.phase - (self._turn(self._sim_t(t)) - self._turn(self.t_start))
+
+    def elevation(self, t):
+        return self._cone(self._sim_t(t))
+
+
 @dataclass(frozen=True)
 class View:
     width: int
@@ -80,27 +163,28 @@ def _outline(seed: Samara, n=12):
     return np.vstack([lead, trail])
 
 
-def body_points(seed: Samara, motion: Helix, t: float):
+def body_points(seed: Samara, motion: Helix | SimulatedMotion, t: float):
     """World coordinates of the wing outline and the nut centre at time t."""
     a, b = float(motion.azimuth(t)), float(motion.elevation(t))
     root = np.array([motion.root_radius * math.cos(a), motion.root_radius * math.sin(a), float(motion.height(t))])
     e1 = np.array([math.cos(b) * math.cos(a), math.cos(b) * math.sin(a), math.sin(b)])
     e3 = np.array([-math.sin(a), math.cos(a), 0.0])               # horizontal, normal to x1
-    e2 = np.cross(e1, e3)
-    ec = math.cos(seed.pitch) * e3 + math.sin(seed.pitch) * e2
+    e2 = np.cross(e1, e3)                                          # up, normal to the span
+    lead = getattr(motion, "leading_edge", 1.0)                    # the side the wing travels to
+    ec = lead * math.cos(seed.pitch) * e3 + math.sin(seed.pitch) * e2
     o = _outline(seed)
     pts = root + o[:, :1] * e1 + o[:, 1:] * ec
     return pts, root
 
 
-def tracked_radius(seed: Samara, motion: Helix) -> float:
+def tracked_radius(seed: Samara, motion: Helix | SimulatedMotion) -> float:
     """Radius of the circle described by the middle of the silhouette seen
     from below (nut edge to wing tip): what the ellipse centre follows, to
     first order."""
     return motion.root_radius + 0.5 * (seed.span * math.cos(motion.cone) - seed.nut_radius)
 
 
-def render(seed: Samara, motion: Helix, *, fps: float, frames: int, scale: float,
+def render(seed: Samara, motion: Helix | SimulatedMotion, *, fps: float, frames: int, scale: float,
            front=(160, 100), bottom=(160, 100), z_top: float | None = None, blur_px: float = 1.0,
            noise: float = 4.0, background: int = 200, ink: int = 60, rng=None):
     """Front and bottom frame stacks (uint8, frames x H x W) and the truth.
