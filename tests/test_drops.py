@@ -220,11 +220,11 @@ def simulated_drop(tmp_path_factory):
     df = track(d / "front", d / "bottom", fps=SIM_FPS, scale=SIM_SCALE, progress=False)
     write_table(df, d / "traj.csv")
     k = analyse(read_trajectory(d / "traj.csv"), P["mass"]).values
-    t = truth["t_s"]
-    sim = {"descent_speed_m_s": float(np.mean(motion.descent_speed_at(t))),
-           "spin_rate_rad_s": float(np.mean(motion.spin_rate_at(t))),
-           "cone_angle_deg": float(np.degrees(np.mean(motion.elevation(t)))),
-           "spin_spread": float(np.ptp(motion.spin_rate_at(t)) / np.mean(motion.spin_rate_at(t)))}
+    # the simulation's own values over the rendered window (the table's rows, not the motion's splines)
+    win = tb[(tb["t_s"] >= SIM_T0) & (tb["t_s"] <= SIM_T0 + truth["t_s"][-1])]
+    sim = {"descent_speed_m_s": float(win["sink_rate_m_s"].mean()), "spin_rate_rad_s": float(win["spin_rate_rad_s"].mean()),
+           "cone_angle_deg": float(win["cone_angle_deg"].mean()),
+           "spin_spread": float(np.ptp(win["spin_rate_rad_s"]) / win["spin_rate_rad_s"].mean())}
     return seed, motion, df, k, sim
 
 
