@@ -481,7 +481,7 @@ def _synthetic_drops(system, truth, masses, rel_sd, seed=0):
 
 @pytest.mark.slow
 def test_fit_recovers_known_parameters_within_their_intervals(seed001):
-    from samara_nlp.checks import fd_jacobian
+    from samara_nlp.numerics.checks import fd_jacobian
     from samara_nlp.studies.fit import fit
 
     case, system = seed001
