@@ -222,7 +222,8 @@ def simulated_drop(tmp_path_factory):
     k = analyse(read_trajectory(d / "traj.csv"), P["mass"]).values
     # the simulation's own values over the rendered window (the table's rows, not the motion's splines)
     win = tb[(tb["t_s"] >= SIM_T0) & (tb["t_s"] <= SIM_T0 + truth["t_s"][-1])]
-    sim = {"descent_speed_m_s": float(win["sink_rate_m_s"].mean()), "spin_rate_rad_s": float(win["spin_rate_rad_s"].mean()),
+    sim = {"descent_speed_m_s": float(win["sink_rate_m_s"].mean()),
+           "spin_rate_rad_s": float(win["spin_rate_rad_s"].mean()),
            "cone_angle_deg": float(win["cone_angle_deg"].mean()),
            "spin_spread": float(np.ptp(win["spin_rate_rad_s"]) / win["spin_rate_rad_s"].mean())}
     return seed, motion, df, k, sim
