@@ -357,6 +357,38 @@ def test_kinematics_many_files_then_stats(tmp_path, capsys):
     assert res[0]["test"] == "welch_t" and res[0]["n"] == [3, 3] and res[0]["p_value"] < 0.05
 
 
+def test_kinematics_batch_interrupted_keeps_its_drops_and_resumes(tmp_path, capsys, monkeypatch):
+    """Ctrl-C in the 4th of 6 drops: the 3 done are in the journal beside --out, nothing else is written; --resume
+    analyses only the other 3 and the table equals an uninterrupted run's."""
+    import samara_nlp.drops.kinematics as K
+
+    for i, V in enumerate([1.0, 1.1, 0.9, 1.2, 1.0, 1.15]):
+        t, z, _ = _terminal_fall(V=V, seed=i, T=1.0, wobble=2e-4)
+        pd.DataFrame({"t_s": t, "z_m": z}).to_csv(tmp_path / f"drop{i}.csv", index=False)
+    whole, out = tmp_path / "whole.parquet", tmp_path / "drops.parquet"
+    args = ["kinematics", str(tmp_path / "drop*.csv"), "--mass", "0.3 g"]
+    assert main(args + ["--out", str(whole)]) == 0
+    real, calls = K.analyse, []
+
+    def interrupted(*a, **kw):
+        calls.append(1)
+        if len(calls) == 4:
+            raise KeyboardInterrupt
+        return real(*a, **kw)
+
+    monkeypatch.setattr(K, "analyse", interrupted)
+    assert main(args + ["--out", str(out)]) == 130
+    journal = tmp_path / "drops.parquet.parts" / "drops.jsonl"
+    assert not out.exists() and len(journal.read_text().splitlines()) == 3
+    assert "rerun with --resume" in capsys.readouterr().err
+    calls.clear()
+    monkeypatch.setattr(K, "analyse", lambda *a, **kw: (calls.append(1), real(*a, **kw))[1])
+    assert main(args + ["--out", str(out), "--resume"]) == 0
+    assert len(calls) == 3 and not journal.parent.exists()
+    a, b = pd.read_parquet(whole), pd.read_parquet(out)
+    pd.testing.assert_frame_equal(a.drop(columns="file"), b.drop(columns="file"), check_dtype=False)
+
+
 def _write(p, text):
     p.write_text(text)
     return p

@@ -11,6 +11,7 @@ temporary file and renamed at the end: bad input (exit 2) leaves nothing.
 from __future__ import annotations
 
 import json
+import sys
 import math
 from pathlib import Path
 
@@ -42,6 +43,8 @@ def register(subparsers):
     p.add_argument("--out", metavar="F", help="one row per drop (.csv or .parquet)")
     p.add_argument("--series", metavar="F.csv", help="per-frame smoothed series of a single drop")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.add_argument("--resume", action="store_true",
+                   help="with --out and many drops: reuse the drops already in the journal OUT.parts/drops.jsonl")
     p.set_defaults(func=run_kinematics)
 
     p = subparsers.add_parser("stats", help="t-tests and one-way ANOVA of a drop response against factors",
@@ -159,6 +162,54 @@ def _mass_from(row, where):
     return None
 
 
+class _DropJournal:
+    """One JSON line per analysed drop beside ``--out`` (``OUT.parts/drops.jsonl``), flushed as it comes, so an
+    interrupted batch keeps its drops; ``--resume`` reuses those whose file (path, size, modification time), per-drop
+    facts and options are unchanged. Removed once the table is written."""
+
+    def __init__(self, out, resume, options):
+        import shutil
+
+        self.dir = Path(out).with_name(Path(out).name + ".parts")
+        self.path = self.dir / "drops.jsonl"
+        self.options = json.dumps([_json_ready(o) for o in options])
+        self.done = {}
+        if resume and self.path.exists():
+            for line in self.path.read_text(encoding="utf-8").splitlines():
+                try:
+                    rec = json.loads(line)
+                except json.JSONDecodeError:        # a line cut short by a kill
+                    continue
+                self.done[rec["key"]] = rec["row"]
+        elif self.dir.exists():
+            shutil.rmtree(self.dir)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self._fh = open(self.path, "a", encoding="utf-8")
+
+    def _key(self, f, extra):
+        st = Path(f).stat()
+        facts = json.dumps({str(k): _json_ready(v) for k, v in extra.items()}, sort_keys=True)
+        return f"{Path(f).resolve()}|{st.st_size}|{st.st_mtime_ns}|{facts}|{self.options}"
+
+    def get(self, f, extra):
+        return self.done.get(self._key(f, extra))
+
+    def add(self, f, extra, row):
+        self._fh.write(json.dumps({"key": self._key(f, extra), "row": {k: _json_ready(str(v) if isinstance(v, Path) else v)
+                                                                   for k, v in row.items()}})
+                       + "\n")
+        self._fh.flush()
+
+    def close(self):
+        self._fh.close()
+
+    def remove(self):
+        import shutil
+
+        self._fh.close()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
 def run_kinematics(args) -> int:
     import pandas as pd
     from ...drops.io import expand_inputs, read_trajectory, write_table
@@ -178,26 +229,48 @@ def run_kinematics(args) -> int:
         if out is not None:
             check_writable(out, flag, ok)
     meta = _meta_table(args.meta) if args.meta else None
-    rows, results = [], []
-    from ..progress import Ticker
-    for f in (Ticker(files, "kinematics", args.progress) if len(files) > 1 else files):
-        extra = {}
-        m = mass
-        if meta is not None:
+    if meta is not None:                     # every drop's row is checked before any work is done
+        for f in files:
             if f.name not in meta.index:
                 raise CaseError(str(args.meta), f.name, "a row for every trajectory (column 'file')")
-            r = meta.loc[f.name]
-            extra = {k: v for k, v in r.items() if k != "file"}
-            if m is None:
-                m = _mass_from(r, str(args.meta))
-        traj = read_trajectory(f, fps=fps, scale=scale)
-        k = analyse(traj, m, blades=blades)
-        results.append(k)
-        rows.append({**k.values, **extra})
+    if args.resume and not (args.out and many):
+        raise CaseError("--resume", None, "--out F and several trajectories (the journal is kept beside F)")
+    journal = _DropJournal(args.out, args.resume, (mass, blades, fps, scale)) if args.out and many else None
+    rows, results = [], []
+    from ..progress import Ticker
+    try:
+        for f in (Ticker(files, "kinematics", args.progress) if len(files) > 1 else files):
+            extra = {}
+            m = mass
+            if meta is not None:
+                r = meta.loc[f.name]
+                extra = {k: v for k, v in r.items() if k != "file"}
+                if m is None:
+                    m = _mass_from(r, str(args.meta))
+            done = journal.get(f, extra) if journal is not None else None
+            if done is not None:
+                rows.append(done)
+                continue
+            traj = read_trajectory(f, fps=fps, scale=scale)
+            k = analyse(traj, m, blades=blades)
+            results.append(k)
+            rows.append({**k.values, **extra})
+            if journal is not None:
+                journal.add(f, extra, rows[-1])
+    except KeyboardInterrupt:
+        if journal is not None:
+            journal.close()
+            print(f"samara kinematics: interrupted after {len(rows)} of {len(files)} drops; they are in "
+                  f"{journal.path}: rerun with --resume for the rest", file=sys.stderr)
+        else:
+            print(f"samara kinematics: interrupted after {len(rows)} of {len(files)} drops", file=sys.stderr)
+        return 130
     if args.out:
         df = pd.DataFrame(rows)
         df["file"] = df["file"].astype(str)
         write_table(df, args.out)
+        if journal is not None:
+            journal.remove()
     if args.series:
         write_table(results[0].series, args.series)
     if args.json:
