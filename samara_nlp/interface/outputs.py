@@ -105,3 +105,43 @@ def write_table(df, path, *, header_lines=()):
 def save_figure(fig, path, **kw):
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=Path(path).suffix.lstrip(".").lower() or "png", **kw)
+
+
+class Journal:
+    """One JSON line per finished piece of a long command (``OUT.parts/NAME``), flushed as it comes, so an
+    interrupted run keeps what it did. With ``resume`` the records already there are read back into ``done``
+    (keyed by their ``key``; a line cut short by a kill is skipped); otherwise an old journal is removed.
+    :meth:`remove` once the output is written."""
+
+    def __init__(self, out, name, resume):
+        import shutil
+
+        self.dir = Path(out).with_name(Path(out).name + ".parts")
+        self.path = self.dir / name
+        self.done = {}
+        if resume and self.path.exists():
+            for line in self.path.read_text(encoding="utf-8").splitlines():
+                try:
+                    rec = json.loads(line)
+                except json.JSONDecodeError:
+                    continue
+                self.done[rec["key"]] = rec
+        elif self.dir.exists():
+            shutil.rmtree(self.dir)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self._fh = open(self.path, "a", encoding="utf-8")
+
+    def add(self, rec):
+        """``rec``: a JSON-ready mapping with a ``key``."""
+        self._fh.write(json.dumps(rec) + "\n")
+        self._fh.flush()
+
+    def close(self):
+        self._fh.close()
+
+    def remove(self):
+        import shutil
+
+        self._fh.close()
+        shutil.rmtree(self.dir, ignore_errors=True)
+

@@ -163,28 +163,16 @@ def _mass_from(row, where):
 
 
 class _DropJournal:
-    """One JSON line per analysed drop beside ``--out`` (``OUT.parts/drops.jsonl``), flushed as it comes, so an
-    interrupted batch keeps its drops; ``--resume`` reuses those whose file (path, size, modification time), per-drop
-    facts and options are unchanged. Removed once the table is written."""
+    """One JSON line per analysed drop beside ``--out`` (``OUT.parts/drops.jsonl``), so an interrupted batch keeps
+    its drops; ``--resume`` reuses those whose file (path, size, modification time), per-drop facts and options are
+    unchanged. Removed once the table is written."""
 
     def __init__(self, out, resume, options):
-        import shutil
+        from ..outputs import Journal
 
-        self.dir = Path(out).with_name(Path(out).name + ".parts")
-        self.path = self.dir / "drops.jsonl"
+        self._j = Journal(out, "drops.jsonl", resume)
+        self.path = self._j.path
         self.options = json.dumps([_json_ready(o) for o in options])
-        self.done = {}
-        if resume and self.path.exists():
-            for line in self.path.read_text(encoding="utf-8").splitlines():
-                try:
-                    rec = json.loads(line)
-                except json.JSONDecodeError:        # a line cut short by a kill
-                    continue
-                self.done[rec["key"]] = rec["row"]
-        elif self.dir.exists():
-            shutil.rmtree(self.dir)
-        self.dir.mkdir(parents=True, exist_ok=True)
-        self._fh = open(self.path, "a", encoding="utf-8")
 
     def _key(self, f, extra):
         st = Path(f).stat()
@@ -192,22 +180,18 @@ class _DropJournal:
         return f"{Path(f).resolve()}|{st.st_size}|{st.st_mtime_ns}|{facts}|{self.options}"
 
     def get(self, f, extra):
-        return self.done.get(self._key(f, extra))
+        rec = self._j.done.get(self._key(f, extra))
+        return None if rec is None else rec["row"]
 
     def add(self, f, extra, row):
-        self._fh.write(json.dumps({"key": self._key(f, extra), "row": {k: _json_ready(str(v) if isinstance(v, Path) else v)
-                                                                   for k, v in row.items()}})
-                       + "\n")
-        self._fh.flush()
+        self._j.add({"key": self._key(f, extra),
+                     "row": {k: _json_ready(str(v) if isinstance(v, Path) else v) for k, v in row.items()}})
 
     def close(self):
-        self._fh.close()
+        self._j.close()
 
     def remove(self):
-        import shutil
-
-        self._fh.close()
-        shutil.rmtree(self.dir, ignore_errors=True)
+        self._j.remove()
 
 
 def run_kinematics(args) -> int:

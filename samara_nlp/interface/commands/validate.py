@@ -36,37 +36,21 @@ def _cases(paths):
 
 
 class _Journal:
-    """One JSON line per solved case, flushed as it comes."""
+    """One JSON line per solved case (``FILE.json.parts/cases.jsonl``), flushed as it comes."""
 
     def __init__(self, out, resume):
-        import shutil
+        from ..outputs import Journal
 
-        self.dir = Path(out).with_name(Path(out).name + ".parts")
-        self.path = self.dir / "cases.jsonl"
-        self.done = {}
-        if resume and self.path.exists():
-            for line in self.path.read_text(encoding="utf-8").splitlines():
-                try:
-                    rec = json.loads(line)
-                except json.JSONDecodeError:        # a line cut short by a kill
-                    continue
-                self.done[rec["key"]] = rec
-        elif self.dir.exists():
-            shutil.rmtree(self.dir)
-        self.dir.mkdir(parents=True, exist_ok=True)
-        self._fh = open(self.path, "a", encoding="utf-8")
+        self._j = Journal(out, "cases.jsonl", resume)
+        self.path, self.done = self._j.path, self._j.done
 
     def add(self, rec):
         from ..cli import _jsonable
 
-        self._fh.write(json.dumps(_jsonable(rec)) + "\n")
-        self._fh.flush()
+        self._j.add(_jsonable(rec))
 
     def remove(self):
-        import shutil
-
-        self._fh.close()
-        shutil.rmtree(self.dir, ignore_errors=True)
+        self._j.remove()
 
 
 SCORE_REFERENCE = "measured"
