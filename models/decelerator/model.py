@@ -165,10 +165,10 @@ OPTIONS = [
     OptionSpec("section.table", ("tn3361", "sheldahl_klimas"), "tn3361",
                "section lift and drag: NACA 0012 0-180 deg from TN 3361 (Critzos et al. 1955, the data the seed "
                "names as its Ref. 11) or from Sheldahl & Klimas (SAND80-2114, 1981), turned round by 180 deg"),
-    OptionSpec("fabric.membrane", ("woven", "tension_field", "cord_net"), "woven",
-               "the fabric, in constant-strain triangles: a woven fabric (tension-only yarns along span and chord, "
-               "a small trellis shear stiffness) or an isotropic sheet that wrinkles (tension-field energy); or "
-               "the seed's net of tension-only cords"),
+    OptionSpec("fabric.membrane", ("cord_net", "woven", "tension_field"), "cord_net",
+               "the fabric: the seed's net of tension-only cords (default; docs/decelerator.md says why), or, in "
+               "constant-strain triangles, a woven fabric (tension-only yarns along span and chord, a small "
+               "trellis shear stiffness) or an isotropic sheet that wrinkles (tension-field energy)"),
     OptionSpec("fabric.weights", ("tributary", "seed"), "tributary",
                "chordwise share of the fabric's stiffness (cord net), mass and load per node: trapezoidal "
                "(tributary) weights with the hems as explicit edge strips, or the seed's equal weights 1/N_s"),
