@@ -561,3 +561,12 @@ def test_fit_command_json_and_unreachable_data(seed001, tmp_path, capsys):
     assert rc == 3
     assert main(["fit", str(CASES / "seed001" / "acer_palmatum.yaml"), "--data", str(q), "--free", "C_D0"]) == 2
     assert "--free: C_D0: a parameter of model samara_seed" in capsys.readouterr().err
+
+
+def test_video_writer_never_drops_frames_silently(tmp_path):
+    """OpenCV's AVI writer loses frames at 1500 fps (non-increasing timestamps): the renderer says so instead."""
+    F = np.random.default_rng(0).integers(0, 255, (40, 30, 40), dtype=np.uint8)
+    assert R.write_frames(F, tmp_path / "ok.avi", fps=300, kind="video").exists()
+    with pytest.raises(RuntimeError, match="of 40 frames"):
+        R.write_frames(F, tmp_path / "fast.avi", fps=1500, kind="video")
+    assert not (tmp_path / "fast.avi").exists()

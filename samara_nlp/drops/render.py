@@ -250,4 +250,11 @@ def write_frames(frames, path, *, fps: float = 30.0, kind: str = "folder"):
     for f in frames:
         vw.write(f)
     vw.release()
+    cap = cv2.VideoCapture(str(path))      # the AVI writer drops frames silently at some rates (seen at 1500 fps)
+    n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+    cap.release()
+    if n != len(frames):
+        path.unlink(missing_ok=True)
+        raise RuntimeError(f"{path}: OpenCV wrote {n} of {len(frames)} frames at {fps:g} fps; write a folder of "
+                           "images instead (kind='folder')")
     return path
