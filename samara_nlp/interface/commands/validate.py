@@ -168,6 +168,10 @@ def score_table(rows, cases):
 
 def _print_score(sc, markdown):
     print()
+    if not sc["cases"]:
+        print(f"score: nothing to score (no case here has a '{sc['reference']}' reference and a model that "
+              "declares score variants)")
+        return
     print(f"score: |computed - {sc['reference']}| / {sc['reference']} over {len(sc['cases'])} cases "
           f"({', '.join(sc['cases'])}); mean / worst [%] (cases counted)")
     outs = []
