@@ -131,6 +131,8 @@ def test_every_shipped_number_has_provenance():
         case = samara_nlp.load_case(path)
         for p in list(case.parameters.values()) + list(case.initial_guess.values()):
             assert p.kind in ("source", "assumed") and p.provenance, (path, p.name)
+            if p.kind == "assumed":      # an assumed number says how far it may be off
+                assert p.range is not None or p.sd is not None, (path, p.name, "an assumed value without range:")
         for ref in case.reference.values():
             assert ref.source.strip()
 

@@ -139,7 +139,8 @@ def write_case(fname, title, header, cb, wing, tip, fabric, mesh, reference, gue
                         "under 0.3 % and the cone by under 0.3 deg", "assumed", rng=("0", "1e-5")))]
     lines += ["  tip_mass:", pad(block("weight", f"{tipwt} lb", wsrc)),
               pad(block("cg_chord_fraction", f"{tipcg} percent", tip.removeprefix("assumed: "),
-                        "assumed" if tip.startswith("assumed: ") else "source")),
+                        "assumed" if tip.startswith("assumed: ") else "source",
+                        rng=("30 percent", "40 percent") if tip.startswith("assumed: ") else None)),
               pad(block("rod_radius", f"{a_rod * 1000:.3f} mm",
                         "solid steel rod (7850 kg/m^3) as long as the tip chord, radius from its weight; range: "
                         "brass to a hollow or aluminium rod", "assumed", rng=rel(a_rod * 1000, "mm", 0.85, 1.3))),
@@ -228,7 +229,7 @@ def main():
                "Samara-wing decelerator, Ref. 1 subscale wind-tunnel article; the tip c.g. is the swept parameter.",
                cb, (3, 5, 0.1, 35.0, src),
                "assumed: the one tip c.g. the text names for Figs. 8-10 (its 35 % point); the figures' other values "
-               "are not in the text; sweep it with --set",
+               "are not in the text; sweep it with --set; range: the tip c.g.s of Table 2 widened to 30-40 %",
                ("0.2 lb/ft^2", src + ": Kevlar 'weighing 0.2 lb/ft^2'"),
                (6, 5, src + ": six chordwise elements, five spanwise"), None)
 

@@ -34,7 +34,7 @@ parameters:
     compressive_stiffness_ratio:       {value: 1e-6, assumed: "the residual stiffness of a slack cord or a wrinkled or slack membrane (Zhang & Kiendl 2024 keep such a reduction factor); far below the ratio of taut strain (1e-4) to the chord lines' contraction (up to 0.1), so that it carries no load (1e-4 moves test 6's cone by 2 deg); a test shows 0..1e-5 moves spin and sink by under 0.3 % and the cone by under 0.3 deg", range: [0, 1e-5]}
   tip_mass:
     weight:                            {value: 0.1 lb, source: "[decelerator-FE] Results of Computations: Ref. 1 articles"}
-    cg_chord_fraction:                 {value: 35.0 percent, assumed: "the one tip c.g. the text names for Figs. 8-10 (its 35 % point); the figures' other values are not in the text; sweep it with --set"}
+    cg_chord_fraction:                 {value: 35.0 percent, assumed: "the one tip c.g. the text names for Figs. 8-10 (its 35 % point); the figures' other values are not in the text; sweep it with --set; range: the tip c.g.s of Table 2 widened to 30-40 %", range: [30 percent, 40 percent]}
     rod_radius:                        {value: 4.913 mm, assumed: "solid steel rod (7850 kg/m^3) as long as the tip chord, radius from its weight; range: brass to a hollow or aluminium rod", range: [4.176 mm, 6.387 mm]}
     crossflow_drag_coefficient:        {value: 0, assumed: "the seed gives the tip rod no aerodynamic load; 1.2 (a circular cylinder in subcritical cross-flow) adds its drag", range: [0, 1.2]}
   inflow:

@@ -20,7 +20,7 @@ parameters:
   gravity:        {value: 9.81 m/s^2,    assumed: "standard gravity (the slides give none)", range: [9.78 m/s^2, 9.83 m/s^2]}
   release:
     cone_angle:   {value: 0 deg,         assumed: "released with the wing level (the slides' rig releases from a tether at a single angle it does not give)", range: [-30 deg, 60 deg]}
-    spin_rate:    {value: 0 rad/s,       assumed: "dropped from rest"}
-    sink_rate:    {value: 0 m/s,         assumed: "dropped from rest"}
+    spin_rate:    {value: 0 rad/s,       assumed: "dropped from rest; a hand release may start a slow spin", range: [0 rad/s, 10 rad/s]}
+    sink_rate:    {value: 0 m/s,         assumed: "dropped from rest; a hand release may start a slow fall", range: [0 m/s, 0.5 m/s]}
 numerics:
   method: auto
