@@ -570,3 +570,26 @@ def test_video_writer_never_drops_frames_silently(tmp_path):
     with pytest.raises(RuntimeError, match="of 40 frames"):
         R.write_frames(F, tmp_path / "fast.avi", fps=1500, kind="video")
     assert not (tmp_path / "fast.avi").exists()
+
+
+def test_fit_the_controls_model_to_synthetic_drops(tmp_path, capsys):
+    """[samara-dyn]'s 'extract C_D' on its own controls model: drops of the A41 samara at four masses, made with
+    C_D0 = 0.04 and 1 % noise, fitted from the case's 0.027: the truth lies in the 95 % interval."""
+    import samara_nlp
+    from conftest import CASES
+
+    case = CASES / "samara_controls" / "A41.yaml"
+    rng = np.random.default_rng(1)
+    rows = []
+    for m_g in (4.5, 5.26, 6.0, 7.0):
+        sol = samara_nlp.solve(samara_nlp.build(samara_nlp.load_case(case, overrides={"mass": f"{m_g} g",
+                                                                                      "profile_drag": 0.04})))
+        assert sol.converged
+        rows.append({"mass_g": m_g, "sink_rate_m_s": sol.outputs["sink_rate_m_s"] * (1 + 0.01 * rng.standard_normal()),
+                     "spin_rate_rad_s": sol.outputs["spin_rate_rad_s"] * (1 + 0.01 * rng.standard_normal())})
+    data = tmp_path / "a41.csv"
+    pd.DataFrame(rows).to_csv(data, index=False)
+    assert main(["fit", str(case), "--data", str(data), "--free", "profile_drag", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    lo, hi = res["ci95"]["profile_drag"]
+    assert res["converged"] and lo < 0.04 < hi and hi - lo < 0.005
