@@ -36,7 +36,7 @@ import casadi as ca
 import numpy as np
 
 from .spec import SolveHints
-from .system import EquilibriumSystem, _as_expr
+from .system import EquilibriumSystem, NamedParameters, _as_expr
 
 METHODS = ("auto", "cvodes", "idas")
 JACOBIANS = ("exact", "fd")
@@ -137,7 +137,7 @@ class _DynGraph:
         return ca.integrator("integrator_fd", method, oracle, 0.0, tau, opts)
 
 
-class DynamicSystem:
+class DynamicSystem(NamedParameters):
     """``xd' = f(xd, z, p)``, ``0 = g(xd, z, p)`` with names, scales, bounds and outputs.
 
     ``xd``, ``z``, ``p`` are CasADi symbols (column vectors; ``z`` may be
@@ -233,12 +233,6 @@ class DynamicSystem:
     def unit(self, name: str) -> str:
         return self.units.get(name, "")
 
-    def p_index(self, name: str) -> int:
-        try:
-            return self.p_names.index(name)
-        except ValueError:
-            raise KeyError(f"{self.name}: no parameter {name!r} (known: {', '.join(self.p_names)})") from None
-
     # -- copies ----------------------------------------------------------------
     def replace(self, *, p0=None, initial=None, z_initial=None, guess=None, case=None, hints=None) -> "DynamicSystem":
         new = object.__new__(DynamicSystem)
@@ -251,12 +245,6 @@ class DynamicSystem:
         if hints is not None:
             new.hints = hints
         return new
-
-    def with_parameters(self, values: dict) -> "DynamicSystem":
-        p = self.p0.copy()
-        for k, v in values.items():
-            p[self.p_index(k)] = float(v)
-        return self.replace(p0=p)
 
     # -- evaluation ------------------------------------------------------------
     def rhs(self, xd, z=None, p=None):

@@ -117,7 +117,25 @@ class _Graph:
         return cache[name]
 
 
-class EquilibriumSystem:
+
+class NamedParameters:
+    """Parameters by name, shared by the equilibrium and the dynamic system: ``p_names``, ``p0``, ``replace``."""
+
+    def with_parameters(self, values: dict):
+        """A copy with some parameters set (SI values by name)."""
+        p = self.p0.copy()
+        for k, v in values.items():
+            p[self.p_index(k)] = float(v)
+        return self.replace(p0=p)
+
+    def p_index(self, name: str) -> int:
+        try:
+            return self.p_names.index(name)
+        except ValueError:
+            raise KeyError(f"{self.name}: no parameter {name!r} (known: {', '.join(self.p_names)})") from None
+
+
+class EquilibriumSystem(NamedParameters):
     """Steady equilibrium ``r(x, p) = 0`` with names, scales and bounds.
 
     Parameters are CasADi symbols (SX or MX column vectors) and expressions:
@@ -209,19 +227,6 @@ class EquilibriumSystem:
         if hints is not None:
             new.hints = hints
         return new
-
-    def with_parameters(self, values: dict) -> "EquilibriumSystem":
-        """A copy with some parameters set (SI values by name)."""
-        p = self.p0.copy()
-        for k, v in values.items():
-            p[self.p_index(k)] = float(v)
-        return self.replace(p0=p)
-
-    def p_index(self, name: str) -> int:
-        try:
-            return self.p_names.index(name)
-        except ValueError:
-            raise KeyError(f"{self.name}: no parameter {name!r} (known: {', '.join(self.p_names)})") from None
 
     def x_index(self, name: str) -> int:
         try:
