@@ -36,8 +36,7 @@ import casadi as ca
 import numpy as np
 
 from samara_nlp.aero import annulus_apparent_mass, momentum_thrust_annulus, prandtl_tip_loss_sin
-from samara_nlp.core import (DynamicSystem, EquilibriumSystem, ModelSpec, OptionSpec, ParamSpec, Scan, SolveHints,
-                             SpinBalance, UnknownSpec)
+from samara_nlp.core import DynamicSystem, EquilibriumSystem, ModelSpec, OptionSpec, ParamSpec, UnknownSpec
 
 from . import model as controls
 from .blade import OUTPUTS as BLADE_OUTPUTS
@@ -265,10 +264,7 @@ def summarize(table, system, equilibrium=None):
     return out, summary
 
 
-HINTS = SolveHints(spin=SpinBalance("spin_rate", "d/dt spin_rate"),
-                   scan=Scan(hold="spin_rate", release="d/dt spin_rate", grid=tuple(np.geomspace(0.05, 20.0, 49)),
-                             complete=False),
-                   chain=("newton", "scan", "homotopy"))
+HINTS = controls.HINTS      # the same spin balance, scan and chain as the controls model
 
 MODEL = ModelSpec(
     name="samara_drop",
