@@ -12,7 +12,8 @@ import pytest
 from samara_nlp.interface.cli import main
 from samara_nlp.drops import analyse, read_trajectory
 from samara_nlp.drops import render as R
-from samara_nlp.drops.io import DropDataError, write_table
+from samara_nlp.drops.io import DropDataError
+from samara_nlp.interface.outputs import write_table
 from samara_nlp.drops.kinematics import GRAVITY, kalman_smooth, spectral_peak
 from samara_nlp.drops.statistics import Data, anova, compare, t_test
 from samara_nlp.drops.tracking import orientation, track

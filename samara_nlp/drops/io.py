@@ -25,10 +25,7 @@ convention are ignored.
 from __future__ import annotations
 
 import logging
-import os
 import re
-import tempfile
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -48,37 +45,6 @@ _ANGLE = re.compile(r"^(?P<name>alpha|beta)_(?P<unit>rad|deg)$")
 
 class DropDataError(CaseError):
     """A drop record (frames or trajectory) that cannot be used as it is."""
-
-
-# ============================================================================ atomic output
-@contextmanager
-def atomic_path(path):
-    """Yield a temporary path beside ``path``; rename it onto ``path`` only
-    when the block finishes, so a failure or interrupt leaves nothing
-    half-written."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
-def write_table(df: pd.DataFrame, path, *, header_lines=()):
-    """CSV (with ``#`` comment lines first) or Parquet by suffix, atomically."""
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        if path.suffix == ".parquet":
-            df.to_parquet(tmp, index=False)
-        else:
-            with open(tmp, "w", encoding="utf-8", newline="") as fh:
-                for line in header_lines:
-                    fh.write(f"# {line}\n")
-                df.to_csv(fh, index=False)
 
 
 def read_table(path) -> pd.DataFrame:

@@ -112,7 +112,8 @@ def _json_ready(v):
 
 # ---------------------------------------------------------------------------- track
 def run_track(args) -> int:
-    from ...drops.io import FrameSource, write_table
+    from ...drops.io import FrameSource
+    from ..outputs import write_table
     from ...drops.tracking import track
 
     fps = _fps(args.fps)
@@ -196,7 +197,8 @@ class _DropJournal:
 
 def run_kinematics(args) -> int:
     import pandas as pd
-    from ...drops.io import expand_inputs, read_trajectory, write_table
+    from ...drops.io import expand_inputs, read_trajectory
+    from ..outputs import write_table
     from ...drops.kinematics import analyse
 
     mass = _quantity(args.mass, "kg", "--mass") if args.mass is not None else None
@@ -316,7 +318,8 @@ def _where(text):
 
 def run_stats(args) -> int:
     import pandas as pd
-    from ...drops.io import read_table, write_table
+    from ...drops.io import read_table
+    from ..outputs import write_table
     from ...drops.statistics import compare, filter_rows
 
     factors = [f.strip() for f in args.by.split(",") if f.strip()]
@@ -337,10 +340,9 @@ def run_stats(args) -> int:
     if args.out:
         out = Path(args.out)
         if out.suffix == ".json":
-            from ...drops.io import atomic_path
+            from ..outputs import write_json
 
-            with atomic_path(out) as tmp:
-                tmp.write_text(json.dumps(_json_ready(doc), indent=2))
+            write_json(out, _json_ready(doc))
         else:
             write_table(pd.DataFrame([{k: (json.dumps(v) if isinstance(v, list) else v) for k, v in r.items()}
                                       for r in rows]), out)
