@@ -2,12 +2,36 @@
 
 Inside the engine every number is SI. Case files and reports convert through
 this module, so `"16.5 in"` becomes 0.4191 (m) and `"7 deg"` 0.12217 (rad).
+
+pint is the authority, but importing it and building its registry costs
+0.5-0.8 s, more than a seed-001 solve. So :func:`to_si` first looks the two
+unit texts up in ``unit_table.json``, a table pint itself wrote
+(``tools/unit_table.py``; a test re-derives every row with pint): when both
+are there and reduce to the same root units, the factor is theirs. Anything
+else (an unknown unit, differing root units, any error) goes to pint, which
+then also words the message. ``benchmarks/startup.py`` measures the saving.
 """
 from __future__ import annotations
 
+import json
 import math
 import re
 import sys
+from pathlib import Path
+
+_TABLE_PATH = Path(__file__).with_name("unit_table.json")
+_TABLE: dict | None = None
+
+
+def _table() -> dict:
+    """unit text -> {"factor": to root units, "root": {root unit: exponent}, "abbrev": pint's ~ form}."""
+    global _TABLE
+    if _TABLE is None:
+        try:
+            _TABLE = json.loads(_TABLE_PATH.read_text())["units"]
+        except (OSError, ValueError, KeyError):   # no table: every conversion through pint
+            _TABLE = {}
+    return _TABLE
 
 
 def _import_pint():
@@ -25,17 +49,26 @@ def _import_pint():
     return pint
 
 
-pint = _import_pint()
-try:   # pint caches its parsed definitions on disk: 0.07 s instead of 0.45 s for the registry
-    ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True, cache_folder=":auto:")
-except Exception:  # an unwritable cache folder: parse the definitions every time
-    ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
-Quantity = ureg.Quantity
+_PINT: dict = {}
 
-# Units the engine uses, by the dimension a parameter declares. The key is the
-# unit a model writes in its parameter table; the value is the SI unit used
-# inside, which is the same except for names pint spells differently.
-_ANGLE = ureg.radian
+
+def _registry():
+    """(pint, its registry), made on first use."""
+    if not _PINT:
+        pint = _import_pint()
+        try:   # pint caches its parsed definitions on disk: 0.07 s instead of 0.45 s for the registry
+            ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True, cache_folder=":auto:")
+        except Exception:  # an unwritable cache folder: parse the definitions every time
+            ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+        _PINT.update(pint=pint, ureg=ureg, Quantity=ureg.Quantity, _ANGLE=ureg.radian)
+    return _PINT
+
+
+def __getattr__(name):
+    """``pint``, ``ureg`` and ``Quantity`` are loaded when first asked for."""
+    if name in ("pint", "ureg", "Quantity", "_ANGLE"):
+        return _registry()[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class UnitError(ValueError):
@@ -82,20 +115,8 @@ def _first_stray(text: str) -> str:
     return "a unit that is not NAME, NAME^N, NAME*NAME or NAME/NAME"
 
 
-def parse_quantity(value) -> Quantity:
-    """Read a number or a string such as ``"0.35 g"`` as a pint Quantity.
-
-    A string is one number (``350``, ``3.5e2``, ``.35``) and, optionally, one
-    unit (``g``, ``kg/m^3``, ``slug*ft**2``, ``/rad``); anything else (two
-    numbers, a bare unit, invisible characters, expressions) is refused."""
-    if isinstance(value, Quantity):
-        return value
-    if isinstance(value, bool):
-        raise UnitError("a number, not a true/false value")
-    if isinstance(value, (int, float)):
-        return Quantity(float(value), ureg.dimensionless)
-    if not isinstance(value, str):
-        raise UnitError(f"a number with a unit, not {type(value).__name__}")
+def _split(value) -> tuple[float, str]:
+    """A string checked to be one number and at most one unit: (number, unit text)."""
     if len(value) > MAX_VALUE_CHARS:
         raise UnitError(f"a number with a unit of at most {MAX_VALUE_CHARS} characters, "
                         f"not {len(value)} characters ({value[:20]!r}...)")
@@ -110,6 +131,26 @@ def parse_quantity(value) -> Quantity:
     if unit[:1] in ("e", "E") and text[m.end("number")] in "eE":  # "3e g": an exponent without digits
         raise UnitError(f"one number and one unit, not {value!r}: an exponent needs its digits (3e2), "
                         "a unit needs a space before it if it starts with e")
+    return number, unit
+
+
+def parse_quantity(value):
+    """Read a number or a string such as ``"0.35 g"`` as a pint Quantity.
+
+    A string is one number (``350``, ``3.5e2``, ``.35``) and, optionally, one
+    unit (``g``, ``kg/m^3``, ``slug*ft**2``, ``/rad``); anything else (two
+    numbers, a bare unit, invisible characters, expressions) is refused."""
+    P = _registry()
+    pint, ureg, Quantity = P["pint"], P["ureg"], P["Quantity"]
+    if isinstance(value, Quantity):
+        return value
+    if isinstance(value, bool):
+        raise UnitError("a number, not a true/false value")
+    if isinstance(value, (int, float)):
+        return Quantity(float(value), ureg.dimensionless)
+    if not isinstance(value, str):
+        raise UnitError(f"a number with a unit, not {type(value).__name__}")
+    number, unit = _split(value)
     if not unit:
         return Quantity(number, ureg.dimensionless)
     if unit.startswith("/"):
@@ -123,16 +164,48 @@ def parse_quantity(value) -> Quantity:
     return Quantity(number, u)
 
 
-def has_unit(q: Quantity) -> bool:
+def has_unit(q) -> bool:
     return not q.unitless
 
 
-def is_angle(q: Quantity) -> bool:
+def is_angle(q) -> bool:
     """True when the quantity's unit reduces to radians (deg, rad, turn, ...)."""
     if q.unitless:
         return False
-    root = ureg.get_root_units(q.units)[1]
-    return root == _ANGLE
+    P = _registry()
+    return P["ureg"].get_root_units(q.units)[1] == P["_ANGLE"]
+
+
+def pint_row(text: str) -> dict | None:
+    """The table row pint gives a unit text (None for a unit that is not a pure factor, e.g. degC)."""
+    P = _registry()
+    ureg = P["ureg"]
+    u = ureg.parse_units("1" + text if text.startswith("/") else text)
+    factor, root = ureg.get_root_units(u)
+    if ureg.Quantity(0.0, u).to_root_units().magnitude != 0.0:   # an offset unit
+        return None
+    return {"factor": float(factor), "root": {str(k): float(v) for k, v in sorted(root._units.items())},
+            "abbrev": "" if u == ureg.dimensionless else f"{u:~}"}
+
+
+def _from_table(value, unit: str):
+    """(SI value, unit as written) when the table settles the conversion; None leaves it to pint."""
+    if isinstance(value, bool) or not isinstance(value, (str, int, float)):
+        return None
+    if not isinstance(value, str):
+        v = float(value)
+        return (v, "") if unit == "" and math.isfinite(v) else None
+    number, text = _split(value)
+    if not math.isfinite(number):
+        return None
+    if not text:
+        return (number, "") if unit == "" else None
+    table = _table()
+    a = table.get(text)
+    b = table.get(unit) if unit else {"factor": 1.0, "root": {}}
+    if a is None or b is None or a["root"] != b["root"]:
+        return None
+    return number * a["factor"] / b["factor"], a["abbrev"]
 
 
 def to_si(value, unit: str, *, what: str = "value") -> tuple[float, str]:
@@ -143,6 +216,11 @@ def to_si(value, unit: str, *, what: str = "value") -> tuple[float, str]:
     bare. Any other unit must be written out; an angle must be written as an
     angle (``deg`` or ``rad``), since pint treats angles as dimensionless.
     """
+    hit = _from_table(value, unit)
+    if hit is not None:
+        return hit
+    P = _registry()
+    pint, ureg = P["pint"], P["ureg"]
     q = parse_quantity(value)
     mag = float(q.magnitude)
     if math.isnan(mag) or math.isinf(mag):
@@ -156,7 +234,7 @@ def to_si(value, unit: str, *, what: str = "value") -> tuple[float, str]:
             raise UnitError(f"a dimensionless number, not {value!r}") from None
     if q.units == ureg.dimensionless or q.unitless:
         raise UnitError(f"a number with a unit of {_describe(unit)} (e.g. '{mag:g} {unit}'), not a bare number")
-    wants_angle = ureg.get_root_units(target)[1] == _ANGLE
+    wants_angle = ureg.get_root_units(target)[1] == P["_ANGLE"]
     if wants_angle and not is_angle(q):
         raise UnitError(f"an angle (deg or rad), not {value!r}")
     try:
@@ -167,13 +245,15 @@ def to_si(value, unit: str, *, what: str = "value") -> tuple[float, str]:
 
 
 def _describe(unit: str) -> str:
+    P = _registry()
+    ureg, angle = P["ureg"], P["_ANGLE"]
     u = ureg.Unit(unit)
     dim = str(u.dimensionality)
     if u.dimensionless:
         root = ureg.get_root_units(u)[1]
-        if root == _ANGLE:
+        if root == angle:
             return "angle"
-        if root == 1 / _ANGLE:
+        if root == 1 / angle:
             return "per angle (1/rad or 1/deg)"
         return "dimensionless number"
     names = {
@@ -189,4 +269,4 @@ def _describe(unit: str) -> str:
 
 def convert(value: float, from_unit: str, to_unit: str) -> float:
     """Convert a magnitude between two units (for reports)."""
-    return float(Quantity(value, from_unit).to(to_unit).magnitude)
+    return float(_registry()["Quantity"](value, from_unit).to(to_unit).magnitude)

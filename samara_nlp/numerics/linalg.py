@@ -3,7 +3,10 @@
 Policy (everything that factorises a Jacobian comes here):
 
 * ``n <= DENSE_LIMIT``: LAPACK ``getrf``/``getrs`` called directly (small
-  systems are bound by call overhead, not flops);
+  systems are bound by call overhead, not flops); up to ``NUMPY_LIMIT``
+  NumPy's ``solve``/``slogdet`` instead, which refactor on every solve but
+  spare a small one-shot command importing scipy.linalg (0.2-0.3 s, more
+  than the whole seed-001 solve; ``benchmarks/startup.py``);
 * larger: SuperLU with a fill-reducing minimum-degree ordering on A + A^T,
   computed once per sparsity pattern where the pattern repeats
   (:class:`SparseFactory`), and partial pivoting only where a diagonal pivot
@@ -23,14 +26,23 @@ branch-point test of continuation).
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import get_lapack_funcs
 
 from . import single_threaded_blas
 
 DENSE_LIMIT = 200
+NUMPY_LIMIT = 24
 PIVOT_THRESHOLD = 1e-3
-_getrf, _getrs = get_lapack_funcs(("getrf", "getrs"), (np.zeros(1),))
+_LAPACK = []
 single_threaded_blas()     # the dense path: a second BLAS thread made a 162 x 162 LU 30-90 ms instead of 0.2
+
+
+def _lapack():
+    """LAPACK getrf/getrs through scipy.linalg, imported on the first dense LU above NUMPY_LIMIT."""
+    if not _LAPACK:
+        from scipy.linalg import get_lapack_funcs
+
+        _LAPACK.extend(get_lapack_funcs(("getrf", "getrs"), (np.zeros(1),)))
+    return _LAPACK
 
 
 def _sparse():
@@ -79,21 +91,45 @@ class _Factors:
 
 
 class DenseLU(_Factors):
-    """LAPACK LU of a dense square matrix (overwritten)."""
+    """LAPACK LU of a dense square matrix (overwritten); up to NUMPY_LIMIT, NumPy's LAPACK."""
 
     def __init__(self, A):
         A = np.array(A, dtype=float, order="F")
         self.n = A.shape[0]
-        lu, piv, info = _getrf(A, overwrite_a=1)
+        if self.n <= NUMPY_LIMIT:
+            self._A = A
+            sign, logdet = np.linalg.slogdet(A) if self.n else (1.0, 0.0)
+            self._sign, self._logdet = float(sign), float(logdet)
+            self.singular = not (sign != 0.0 and np.isfinite(logdet) and np.all(np.isfinite(A)))
+            return
+        self._A = None
+        getrf, _ = _lapack()
+        lu, piv, info = getrf(A, overwrite_a=1)
         self._lu, self._piv = lu, piv
         self._diag = np.diag(lu)
         self._perm_sign = -1 if int(np.count_nonzero(piv != np.arange(piv.size))) % 2 else 1
         self._check()
 
+    @property
+    def sign(self) -> float:
+        if self._A is None or self.singular:
+            return _Factors.sign.fget(self)
+        return self._sign
+
+    @property
+    def logabsdet(self) -> float:
+        if self._A is None or self.singular:
+            return _Factors.logabsdet.fget(self)
+        return self._logdet
+
     def solve(self, b, trans: bool = False):
         if self.singular:
             raise np.linalg.LinAlgError("singular matrix")
-        x, info = _getrs(self._lu, self._piv, np.asarray(b, float), trans=1 if trans else 0)
+        b = np.asarray(b, float)
+        if self._A is not None:
+            return np.linalg.solve(self._A.T if trans else self._A, b)
+        _, getrs = _lapack()
+        x, info = getrs(self._lu, self._piv, b, trans=1 if trans else 0)
         return x
 
 
@@ -218,4 +254,4 @@ class SparseFactory:
         return _PermutedLU(SparseLU(Ap, ordered=True), self.q, d)
 
 
-__all__ = ["DENSE_LIMIT", "PIVOT_THRESHOLD", "DenseLU", "SparseLU", "SparseFactory", "lu"]
+__all__ = ["DENSE_LIMIT", "NUMPY_LIMIT", "PIVOT_THRESHOLD", "DenseLU", "SparseLU", "SparseFactory", "lu"]
