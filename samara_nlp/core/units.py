@@ -9,12 +9,14 @@ unit texts up in ``unit_table.json``, a table pint itself wrote
 (``tools/unit_table.py``; a test re-derives every row with pint): when both
 are there and reduce to the same root units, the factor is theirs. Anything
 else (an unknown unit, differing root units, any error) goes to pint, which
-then also words the message. ``benchmarks/startup.py`` measures the saving.
+then also words the message. ``benchmarks/startup.py`` measures the saving
+(``SAMARA_NLP_UNIT_TABLE=off`` sends every conversion to pint).
 """
 from __future__ import annotations
 
 import json
 import math
+import os
 import re
 import sys
 from pathlib import Path
@@ -27,6 +29,9 @@ def _table() -> dict:
     """unit text -> {"factor": to root units, "root": {root unit: exponent}, "abbrev": pint's ~ form}."""
     global _TABLE
     if _TABLE is None:
+        if os.environ.get("SAMARA_NLP_UNIT_TABLE") == "off":   # every conversion through pint (benchmarks)
+            _TABLE = {}
+            return _TABLE
         try:
             _TABLE = json.loads(_TABLE_PATH.read_text())["units"]
         except (OSError, ValueError, KeyError):   # no table: every conversion through pint

@@ -261,7 +261,12 @@ def add_case_arguments(p, *, case_help="case file (YAML)"):
                    help='override a parameter or option, e.g. --set mass="0.45 g" (repeatable)')
 
 
-def parser() -> argparse.ArgumentParser:
+_OWN = ("solve", "show", "plot")
+
+
+def parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The whole command line; for ``command`` one of solve/show/plot, without the other commands'
+    modules (importing and registering them is a tenth of a seed-001 solve)."""
     from .. import __version__
 
     ap = argparse.ArgumentParser(prog="samara", description=__doc__.split("\n\n")[0], epilog=EPILOG,
@@ -303,8 +308,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--method", choices=METHODS, help="solver (default: the case's, else auto)")
     p.set_defaults(func=cmd_plot)
 
-    from .commands import register_all
-    register_all(sub)
+    if command not in _OWN:
+        from .commands import register_all
+        register_all(sub)
     for p in sub.choices.values():       # every command: progress on a terminal unless told not to
         if not any("--no-progress" in a.option_strings for a in p._actions):
             p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
@@ -371,8 +377,9 @@ def _negative_values(argv):
 
 
 def main(argv=None) -> int:
-    ap = parser()
-    args = ap.parse_args(_negative_values(sys.argv[1:] if argv is None else list(argv)))
+    argv = _negative_values(sys.argv[1:] if argv is None else list(argv))
+    ap = parser(argv[0] if argv else None)
+    args = ap.parse_args(argv)
     from contextlib import redirect_stdout
 
     from ..core.case import CaseError
