@@ -256,6 +256,8 @@ def run_one(mesh, method, cache):
         nz_fd = coloured_fd(residual, x0, p, pattern, groups, h, True)
         nz_ex = jac_only(x0, p)[0]
         out["fd_rel_error"] = float(np.linalg.norm(nz_fd - nz_ex) / np.linalg.norm(nz_ex))
+        out["r_instr"] = int(g.residual.n_instructions())          # the graph's operation counts: what bounds
+        out["j_instr"] = int(g.jacobian.n_instructions())          # the exact / FD ratio for any evaluator
         if system.nx <= FD_LIMIT:
             t0 = time.perf_counter()
             fd_jacobian(system, x0, p, [0, 0])
@@ -265,6 +267,7 @@ def run_one(mesh, method, cache):
         jac_cse = FastFunction(g.jacobian)
         out["cse_build_s"] = time.perf_counter() - t0
         out["exact_jac_cse_ms"] = _median_ms(lambda: jac_cse(x0, p))
+        out["j_cse_instr"] = int(g.jacobian.n_instructions())
         out["nnz"] = int(pattern.nnz)
     elif method in ("rootfinder_newton", "rootfinder_kinsol", "scipy_hybr"):
         import casadi as ca
@@ -369,6 +372,16 @@ def main():
                   f"{(r['newton_step_ms'] / r['nodes']) / (j0['newton_step_ms'] / j0['nodes']):.2f}",
                   f"{r['build_s']:.1f}"] for r in jac],
                 markdown=args.markdown))
+    print(table(["mesh", "residual instructions", "J instructions", "J (CSE) instructions", "J / residual",
+                 "J (CSE) / residual", "(colours + 1) x residual / J (CSE)", "J nonzeros / residual instructions"],
+                [[r["mesh"], r["r_instr"], r["j_instr"], r["j_cse_instr"], f"{r['j_instr'] / r['r_instr']:.1f}",
+                  f"{r['j_cse_instr'] / r['r_instr']:.1f}",
+                  f"{(r['colours'] + 1) * r['r_instr'] / r['j_cse_instr']:.1f}", f"{r['nnz'] / r['r_instr']:.2f}"]
+                 for r in jac if "r_instr" in r],
+                markdown=args.markdown))
+    print("(CasADi's instruction counts: coloured forward FD costs (colours + 1) residuals, so the fifth column is "
+          "the exact/FD time ratio if every instruction cost the same)")
+    print()
     if len(jac) >= 2:
         n = np.array([r["n"] for r in jac], float)
         t = np.array([r["newton_step_ms"] for r in jac], float)
