@@ -374,13 +374,13 @@ def main():
                 markdown=args.markdown))
     print(table(["mesh", "residual instructions", "J instructions", "J (CSE) instructions", "J / residual",
                  "J (CSE) / residual", "(colours + 1) x residual / J (CSE)", "J nonzeros / residual instructions"],
-                [[r["mesh"], r["r_instr"], r["j_instr"], r["j_cse_instr"], f"{r['j_instr'] / r['r_instr']:.1f}",
+                [[r["mesh"], str(r["r_instr"]), str(r["j_instr"]), str(r["j_cse_instr"]), f"{r['j_instr'] / r['r_instr']:.1f}",
                   f"{r['j_cse_instr'] / r['r_instr']:.1f}",
                   f"{(r['colours'] + 1) * r['r_instr'] / r['j_cse_instr']:.1f}", f"{r['nnz'] / r['r_instr']:.2f}"]
                  for r in jac if "r_instr" in r],
                 markdown=args.markdown))
-    print("(CasADi's instruction counts: coloured forward FD costs (colours + 1) residuals, so the fifth column is "
-          "the exact/FD time ratio if every instruction cost the same)")
+    print("(CasADi's instruction counts: coloured forward FD costs (colours + 1) residuals, so the seventh column is "
+          "the FD / exact (CSE) time ratio if every instruction cost the same)")
     print()
     if len(jac) >= 2:
         n = np.array([r["n"] for r in jac], float)
