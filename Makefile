@@ -36,6 +36,7 @@ test-all: $(STAMP)
 	$(PY) -m pytest -q -m ""
 
 bench: $(STAMP)
+	$(PY) benchmarks/startup.py --markdown
 	$(PY) benchmarks/solve_seed001.py --markdown
 	$(PY) benchmarks/solve_decelerator.py --markdown
 	$(PY) benchmarks/continuation.py
