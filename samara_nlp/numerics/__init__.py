@@ -29,6 +29,11 @@ def single_threaded_blas():
         return
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
+    import sys
+
+    if "numpy" not in sys.modules:   # no BLAS loaded yet: the variables suffice (threadpoolctl costs 0.01 s)
+        _BLAS_LIMITED.append(None)
+        return
     try:
         from threadpoolctl import threadpool_limits
     except ImportError:  # without threadpoolctl: the environment decides
