@@ -2,11 +2,11 @@
 
 Policy (everything that factorises a Jacobian comes here):
 
-* ``n <= DENSE_LIMIT``: LAPACK ``getrf``/``getrs`` called directly (small
-  systems are bound by call overhead, not flops); up to ``NUMPY_LIMIT``
-  NumPy's ``solve``/``slogdet`` instead, which refactor on every solve but
-  spare a small one-shot command importing scipy.linalg (0.2-0.3 s, more
-  than the whole seed-001 solve; ``benchmarks/startup.py``);
+* ``n <= DENSE_LIMIT``: NumPy's LAPACK, one ``gesv`` per solve (small
+  systems are bound by call overhead, not flops, and a Newton step solves
+  once per Jacobian), the determinant by ``slogdet`` when asked; so a small
+  problem never imports scipy (0.3 s with scipy.sparse.linalg, more than a
+  seed-001 solve; ``benchmarks/startup.py``);
 * larger: SuperLU with a fill-reducing minimum-degree ordering on A + A^T,
   computed once per sparsity pattern where the pattern repeats
   (:class:`SparseFactory`), and partial pivoting only where a diagonal pivot
@@ -30,19 +30,8 @@ import numpy as np
 from . import single_threaded_blas
 
 DENSE_LIMIT = 200
-NUMPY_LIMIT = 24
 PIVOT_THRESHOLD = 1e-3
-_LAPACK = []
 single_threaded_blas()     # the dense path: a second BLAS thread made a 162 x 162 LU 30-90 ms instead of 0.2
-
-
-def _lapack():
-    """LAPACK getrf/getrs through scipy.linalg, imported on the first dense LU above NUMPY_LIMIT."""
-    if not _LAPACK:
-        from scipy.linalg import get_lapack_funcs
-
-        _LAPACK.extend(get_lapack_funcs(("getrf", "getrs"), (np.zeros(1),)))
-    return _LAPACK
 
 
 def _sparse():
@@ -91,46 +80,46 @@ class _Factors:
 
 
 class DenseLU(_Factors):
-    """LAPACK LU of a dense square matrix (overwritten); up to NUMPY_LIMIT, NumPy's LAPACK."""
+    """A dense square matrix, solved by NumPy's LAPACK (``gesv``: LU with partial pivoting) per solve;
+    the determinant's sign and size by ``slogdet`` only when asked. The engine's dense systems get one
+    solve per factorisation (Newton), so nothing is refactorised twice there, and a dense command
+    needs no scipy.linalg (0.2-0.3 s to import, more than a seed-001 solve)."""
 
     def __init__(self, A):
-        A = np.array(A, dtype=float, order="F")
-        self.n = A.shape[0]
-        if self.n <= NUMPY_LIMIT:
-            self._A = A
-            sign, logdet = np.linalg.slogdet(A) if self.n else (1.0, 0.0)
-            self._sign, self._logdet = float(sign), float(logdet)
-            self.singular = not (sign != 0.0 and np.isfinite(logdet) and np.all(np.isfinite(A)))
-            return
-        self._A = None
-        getrf, _ = _lapack()
-        lu, piv, info = getrf(A, overwrite_a=1)
-        self._lu, self._piv = lu, piv
-        self._diag = np.diag(lu)
-        self._perm_sign = -1 if int(np.count_nonzero(piv != np.arange(piv.size))) % 2 else 1
-        self._check()
+        self._A = np.array(A, dtype=float)
+        self.n = self._A.shape[0]
+        self._finite = bool(np.all(np.isfinite(self._A)))
+        self._sd = None
+
+    def _slogdet(self):
+        if self._sd is None:
+            if self.n == 0:
+                self._sd = (1.0, 0.0)
+            elif not self._finite:
+                self._sd = (0.0, -np.inf)
+            else:
+                sign, logdet = np.linalg.slogdet(self._A)
+                self._sd = (float(sign), float(logdet))
+        return self._sd
+
+    @property
+    def singular(self) -> bool:
+        sign, logdet = self._slogdet()
+        return not (sign != 0.0 and np.isfinite(logdet))
 
     @property
     def sign(self) -> float:
-        if self._A is None or self.singular:
-            return _Factors.sign.fget(self)
-        return self._sign
+        return 0.0 if self.singular else self._slogdet()[0]
 
     @property
     def logabsdet(self) -> float:
-        if self._A is None or self.singular:
-            return _Factors.logabsdet.fget(self)
-        return self._logdet
+        return -np.inf if self.singular else self._slogdet()[1]
 
     def solve(self, b, trans: bool = False):
-        if self.singular:
+        """Raises LinAlgError for a matrix exactly singular to the factorisation (or not finite)."""
+        if not self._finite:
             raise np.linalg.LinAlgError("singular matrix")
-        b = np.asarray(b, float)
-        if self._A is not None:
-            return np.linalg.solve(self._A.T if trans else self._A, b)
-        _, getrs = _lapack()
-        x, info = getrs(self._lu, self._piv, b, trans=1 if trans else 0)
-        return x
+        return np.linalg.solve(self._A.T if trans else self._A, np.asarray(b, float))
 
 
 class SparseLU(_Factors):
@@ -254,4 +243,4 @@ class SparseFactory:
         return _PermutedLU(SparseLU(Ap, ordered=True), self.q, d)
 
 
-__all__ = ["DENSE_LIMIT", "NUMPY_LIMIT", "PIVOT_THRESHOLD", "DenseLU", "SparseLU", "SparseFactory", "lu"]
+__all__ = ["DENSE_LIMIT", "PIVOT_THRESHOLD", "DenseLU", "SparseLU", "SparseFactory", "lu"]

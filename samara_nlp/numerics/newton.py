@@ -77,7 +77,7 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
     """Newton's method on ``problem`` from ``x0``.
 
     ``problem.linearize(x) -> (f, lu, extra)`` with ``lu.solve(b)`` and
-    ``lu.singular``; ``problem.residual(x) -> f`` for the line search.
+    ``lu.solve`` raising LinAlgError when singular; ``problem.residual(x) -> f`` for the line search.
     ``measure(f)`` is the convergence norm (default ``|f|_inf``);
     ``step(x, d)`` may transform the update (``None``: give up).
     """
@@ -121,12 +121,16 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
         if m0 < best[0]:
             best = (m0, x.copy())
         log.debug("%s %3d  |f| = %.3e", opts.label, it, norm)
-        singular = lu is None or lu.singular
+        singular = lu is None
         d = None
         if not singular:
-            d = -np.asarray(lu.solve(f), float).reshape(-1)
-            if not np.all(np.isfinite(d)):
-                singular, d = True, None
+            try:    # a singular factorisation refuses to solve (asking first would cost a dense LU twice)
+                d = -np.asarray(lu.solve(f), float).reshape(-1)
+            except np.linalg.LinAlgError:
+                singular = True
+            else:
+                if not np.all(np.isfinite(d)):
+                    singular, d = True, None
         if norm <= opts.tol:
             if d is not None and (opts.step_tol is None
                                   or _inf(d) <= opts.step_tol * (1.0 + _inf(x))):

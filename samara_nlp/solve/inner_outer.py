@@ -22,7 +22,7 @@ import logging
 
 import numpy as np
 
-from ..numerics.linalg import SparseLU
+from ..numerics.linalg import DENSE_LIMIT, SparseLU
 from ..numerics.linalg import lu as factor
 from .newton import finish, newton
 
@@ -76,12 +76,18 @@ def inner_outer(system, x0=None, p=None, *, hold, release, tol=1e-10, max_outer=
         if it >= max_outer:
             message = f"no convergence in {max_outer} outer iterations"
             break
-        Js = system.graph.fast_newton.patterns[1].csc(nz)
-        A = Js[rk][:, keep].tocsc()
-        B = Js[rk][:, hi].toarray()
-        C = Js[ri][:, keep]
-        D = Js[ri][:, hi].toarray()
-        lu = SparseLU(A)
+        pattern = system.graph.fast_newton.patterns[1]
+        if system.nx > DENSE_LIMIT:
+            Js = pattern.csc(nz)
+            A = Js[rk][:, keep].tocsc()
+            B = Js[rk][:, hi].toarray()
+            C = Js[ri][:, keep]
+            D = Js[ri][:, hi].toarray()
+            lu = SparseLU(A)
+        else:       # the engine's dense policy (no scipy.sparse for a small problem)
+            Js = pattern.dense(nz)
+            A, B, C, D = Js[np.ix_(rk, keep)], Js[np.ix_(rk, hi)], Js[np.ix_(ri, keep)], Js[np.ix_(ri, hi)]
+            lu = factor(A)
         if lu.singular:
             message = "the inner Jacobian is singular"
             break

@@ -20,10 +20,14 @@ from .result import Solution
 class _Unscaled:
     """Solves J d = -r for the scaled residual f = r / r_scale: J is factorised as it is."""
 
-    __slots__ = ("lu", "rs", "singular")
+    __slots__ = ("lu", "rs")
 
     def __init__(self, lu, rs):
-        self.lu, self.rs, self.singular = lu, rs, lu.singular
+        self.lu, self.rs = lu, rs
+
+    @property
+    def singular(self):
+        return self.lu.singular
 
     def solve(self, f, trans=False):
         return self.lu.solve(f * self.rs)
