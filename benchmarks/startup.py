@@ -7,8 +7,8 @@ same minutes (medians of --repeats; the machine is shared and noisy):
   samara           this checkout
   pint-only        the same with SAMARA_NLP_UNIT_TABLE=off: every unit through pint, as before
                    the unit table (core/unit_table.json) was kept; the reason the table exists
-  import floor     a Python that only imports what the command cannot do without:
-                   numpy + casadi (seed 001), + scipy.sparse.linalg (the decelerator's sparse LU)
+  import floor     a Python that only imports what the command cannot do without: numpy + casadi
+                   (up to 200 unknowns the engine's LU is NumPy's, so neither needs scipy)
 
 The ratio is samara / import floor: how much of the command is not its dependencies'
 import. Peak resident memory (ru_maxrss of the child) beside each time. Byte-compiled
@@ -32,8 +32,7 @@ SAMARA = [sys.executable, "-c", "import sys; from samara_nlp.interface.cli impor
 ROWS = {
     "samara --help": (["--help"], "import argparse"),
     "solve seed 001 printed (n=4)": (["solve", "cases/seed001/acer_palmatum_printed.yaml"], "import numpy, casadi"),
-    "solve decelerator test 6 (10x5)": (["solve", "cases/decelerator/test6.yaml"],
-                                        "import numpy, casadi, scipy.sparse.linalg"),
+    "solve decelerator test 6 (10x5)": (["solve", "cases/decelerator/test6.yaml"], "import numpy, casadi"),
 }
 
 

@@ -2,11 +2,12 @@
 
 Policy (everything that factorises a Jacobian comes here):
 
-* ``n <= DENSE_LIMIT``: NumPy's LAPACK, one ``gesv`` per solve (small
-  systems are bound by call overhead, not flops, and a Newton step solves
-  once per Jacobian), the determinant by ``slogdet`` when asked; so a small
-  problem never imports scipy (0.3 s with scipy.sparse.linalg, more than a
-  seed-001 solve; ``benchmarks/startup.py``);
+* ``n <= DENSE_LIMIT``: LAPACK ``getrf``/``getrs`` called directly (small
+  systems are bound by call overhead, not flops), or, for a matrix solved
+  once without its determinant (a Newton step), NumPy's ``gesv``
+  (:class:`DenseSolve`): a small solve then never imports scipy (0.3 s with
+  scipy.sparse.linalg, more than a seed-001 solve; ``benchmarks/startup.py``),
+  while continuation keeps the factors for its determinant and its solves;
 * larger: SuperLU with a fill-reducing minimum-degree ordering on A + A^T,
   computed once per sparsity pattern where the pattern repeats
   (:class:`SparseFactory`), and partial pivoting only where a diagonal pivot
@@ -32,6 +33,18 @@ from . import single_threaded_blas
 DENSE_LIMIT = 200
 PIVOT_THRESHOLD = 1e-3
 single_threaded_blas()     # the dense path: a second BLAS thread made a 162 x 162 LU 30-90 ms instead of 0.2
+
+
+_LAPACK = []
+
+
+def _lapack():
+    """LAPACK getrf/getrs through scipy.linalg, imported on the first :class:`DenseLU`."""
+    if not _LAPACK:
+        from scipy.linalg import get_lapack_funcs
+
+        _LAPACK.extend(get_lapack_funcs(("getrf", "getrs"), (np.zeros(1),)))
+    return _LAPACK
 
 
 def _sparse():
@@ -79,11 +92,10 @@ class _Factors:
             self.singular = True
 
 
-class DenseLU(_Factors):
-    """A dense square matrix, solved by NumPy's LAPACK (``gesv``: LU with partial pivoting) per solve;
-    the determinant's sign and size by ``slogdet`` only when asked. The engine's dense systems get one
-    solve per factorisation (Newton), so nothing is refactorised twice there, and a dense command
-    needs no scipy.linalg (0.2-0.3 s to import, more than a seed-001 solve)."""
+class DenseSolve(_Factors):
+    """A dense square matrix to be solved once (a Newton step): NumPy's LAPACK ``gesv`` (LU with partial
+    pivoting) at the solve, the determinant by ``slogdet`` only when asked. Needs no scipy.linalg (0.2-0.3 s
+    to import, more than a seed-001 solve); a second solve or the determinant refactorises."""
 
     def __init__(self, A):
         self._A = np.array(A, dtype=float)
@@ -120,6 +132,28 @@ class DenseLU(_Factors):
         if not self._finite:
             raise np.linalg.LinAlgError("singular matrix")
         return np.linalg.solve(self._A.T if trans else self._A, np.asarray(b, float))
+
+
+class DenseLU(_Factors):
+    """LAPACK LU of a dense square matrix (``getrf`` once, ``getrs`` per solve, the determinant from the
+    factors): for continuation, which needs the determinant's sign at every point and several solves."""
+
+    def __init__(self, A):
+        A = np.array(A, dtype=float, order="F")
+        self.n = A.shape[0]
+        getrf, _ = _lapack()
+        lu, piv, info = getrf(A, overwrite_a=1)
+        self._lu, self._piv = lu, piv
+        self._diag = np.diag(lu)
+        self._perm_sign = -1 if int(np.count_nonzero(piv != np.arange(piv.size))) % 2 else 1
+        self._check()
+
+    def solve(self, b, trans: bool = False):
+        if self.singular:
+            raise np.linalg.LinAlgError("singular matrix")
+        _, getrs = _lapack()
+        x, info = getrs(self._lu, self._piv, np.asarray(b, float), trans=1 if trans else 0)
+        return x
 
 
 class SparseLU(_Factors):
@@ -162,13 +196,15 @@ class SparseLU(_Factors):
         return x
 
 
-def lu(A):
-    """The factorisation of one square matrix (dense array or SciPy sparse) by the policy."""
+def lu(A, once: bool = False):
+    """The factorisation of one square matrix (dense array or SciPy sparse) by the policy; ``once``: a
+    dense matrix will be solved once and its determinant is not needed (:class:`DenseSolve`)."""
+    dense = DenseSolve if once else DenseLU
     if hasattr(A, "tocsc"):     # a SciPy sparse matrix
         if A.shape[0] <= DENSE_LIMIT:
-            return DenseLU(A.toarray())
+            return dense(A.toarray())
         return SparseLU(A)
-    return DenseLU(A)
+    return dense(A)
 
 
 class _PermutedLU:
@@ -243,4 +279,4 @@ class SparseFactory:
         return _PermutedLU(SparseLU(Ap, ordered=True), self.q, d)
 
 
-__all__ = ["DENSE_LIMIT", "PIVOT_THRESHOLD", "DenseLU", "SparseLU", "SparseFactory", "lu"]
+__all__ = ["DENSE_LIMIT", "PIVOT_THRESHOLD", "DenseLU", "DenseSolve", "SparseLU", "SparseFactory", "lu"]

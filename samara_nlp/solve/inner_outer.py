@@ -87,7 +87,7 @@ def inner_outer(system, x0=None, p=None, *, hold, release, tol=1e-10, max_outer=
         else:       # the engine's dense policy (no scipy.sparse for a small problem)
             Js = pattern.dense(nz)
             A, B, C, D = Js[np.ix_(rk, keep)], Js[np.ix_(rk, hi)], Js[np.ix_(ri, keep)], Js[np.ix_(ri, hi)]
-            lu = factor(A)
+            lu = factor(A, once=True)
         if lu.singular:
             message = "the inner Jacobian is singular"
             break
@@ -100,7 +100,7 @@ def inner_outer(system, x0=None, p=None, *, hold, release, tol=1e-10, max_outer=
         m0 = float(R @ R)
         accepted = False
         while lam < 1e8:
-            du = -factor(H + lam * dH).solve(g) * xs[hi]
+            du = -factor(H + lam * dH, once=True).solve(g) * xs[hi]
             xt = x.copy()
             xt[hi] += du
             xt[keep] -= AiB @ du

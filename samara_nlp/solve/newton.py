@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..numerics.linalg import DENSE_LIMIT, DenseLU, SparseFactory
+from ..numerics.linalg import DENSE_LIMIT, DenseSolve, SparseFactory
 from ..numerics.newton import NewtonOptions
 from ..numerics.newton import newton as newton_kernel
 from .result import Solution
@@ -57,7 +57,7 @@ class SystemNewton:
     def jacobian_lu(self, nz):
         if self.sparse:
             return self.factory.factor(nz)
-        return DenseLU(self.jpat.dense(nz))
+        return DenseSolve(self.jpat.dense(nz))
 
     def linearize(self, x):
         r, nz = self.fast(x, self.p)
