@@ -20,7 +20,7 @@ import numpy as np
 
 import samara_nlp
 from samara_nlp.continuation import deflate, trace_fold
-from samara_nlp.continuation.systems import continue_parameter
+from samara_nlp.continuation.systems import continue_parameter, two_parameter_function
 from samara_nlp.core.serialize import jsonable
 from samara_nlp.interface.tables import table
 from samara_nlp.solve.scan import scan_roots
@@ -65,14 +65,9 @@ def roots_at(system, starts, tol):
 
 def fold_curve(system, fold, lo, hi):
     """The fold of the c.g. branch traced in (c.g., pitch-inertia error) over the error's range."""
-    g = system.graph
-    ic, ie = system.p_index(CG), system.p_index("centerbody.pitch_inertia_error")
-    X, P, Q = ca.MX.sym("x", system.nx), ca.MX.sym("cg"), ca.MX.sym("e")
-    p0 = ca.DM(system.p0)
-    pp = ca.vertcat(*[P if k == ic else (Q if k == ie else p0[k]) for k in range(system.p0.size)])
-    F2 = ca.Function("F2", [X, P, Q], [g.residual(X, pp)])
+    F2 = two_parameter_function(system, CG, "centerbody.pitch_inertia_error")
     xs, rs = system.scales()
-    q0 = float(system.p0[ie])
+    q0 = float(system.p0[system.p_index("centerbody.pitch_inertia_error")])
     out = []
     for d in (+1, -1):
         try:

@@ -13,13 +13,12 @@ writes the bifurcation diagrams.
 import argparse
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 import pandas as pd
 
 import samara_nlp
 from samara_nlp.continuation import trace_fold
-from samara_nlp.continuation.systems import continue_parameter, roots, spin_slope
+from samara_nlp.continuation.systems import continue_parameter, roots, spin_slope, two_parameter_function
 from samara_nlp.interface.tables import table
 
 CASES = Path(__file__).resolve().parents[1] / "cases" / "seed001"
@@ -35,14 +34,9 @@ def mass_branches(system):
 
 
 def fold_curve(system, fold):
-    g = system.graph
-    im, ip = system.p_index("mass"), system.p_index("pitch_angle")
-    X, P, Q = ca.MX.sym("x", system.nx), ca.MX.sym("m"), ca.MX.sym("q")
-    p0 = ca.DM(system.p0)
-    pp = ca.vertcat(*[P if k == im else (Q if k == ip else p0[k]) for k in range(system.p0.size)])
-    F2 = ca.Function("F2", [X, P, Q], [g.residual(X, pp)])
+    F2 = two_parameter_function(system, "mass", "pitch_angle")
     xs, rs = system.scales()
-    q0 = float(system.p0[ip])
+    q0 = float(system.p0[system.p_index("pitch_angle")])
     curves = [trace_fold(F2, fold, q0, np.radians(-20), np.radians(0), direction=d, ds=0.01, ds_max=0.05,
                          x_scale=xs, r_scale=rs, tol=1e-10, max_steps=300) for d in (+1, -1)]
     return curves

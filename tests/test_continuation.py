@@ -414,3 +414,18 @@ def test_an_interrupt_keeps_the_points_traced():
     assert branch.stop_reason == "interrupted"
     assert 3 <= len(branch.points) <= 6
     assert_converged(F, branch)
+
+
+def test_two_parameter_function_is_the_residual_with_two_parameters_freed():
+    import samara_nlp
+    from samara_nlp.continuation.systems import two_parameter_function
+
+    system = samara_nlp.build(samara_nlp.load_case("cases/seed001/acer_palmatum_printed.yaml"))
+    F2 = two_parameter_function(system, "mass", "pitch_angle")
+    x = system.x0 * 1.1
+    p = system.p0.copy()
+    p[system.p_index("mass")] *= 1.3
+    p[system.p_index("pitch_angle")] = -0.2
+    got = np.asarray(F2(x, p[system.p_index("mass")], p[system.p_index("pitch_angle")])).ravel()
+    want = np.asarray(system.residual(x, p)).ravel()
+    assert np.allclose(got, want, rtol=1e-14, atol=0) and not np.allclose(got, np.asarray(system.residual(x, system.p0)).ravel())

@@ -62,6 +62,17 @@ def parameter_function(system, name, origin=0.0, scale=1.0):
     return ca.Function("F", [X, T], [F3(X, T, p, a)]), ca.Function("Y", [X, T], [Y3(X, T, p, a)])
 
 
+def two_parameter_function(system, p_name, q_name):
+    """``F2(x, p, q)``: the residual with parameters ``p_name`` = p and ``q_name`` = q, the others at
+    ``system.p0`` (the form :func:`~samara_nlp.continuation.fold_curve.trace_fold` follows a fold in)."""
+    g = system.graph
+    ip, iq = system.p_index(p_name), system.p_index(q_name)
+    X, P, Q = ca.MX.sym("x", system.nx), ca.MX.sym("p"), ca.MX.sym("q")
+    p0 = ca.DM(system.p0)
+    pp = ca.vertcat(*[P if k == ip else (Q if k == iq else p0[k]) for k in range(system.p0.size)])
+    return ca.Function("F2", [X, P, Q], [g.residual(X, pp)])
+
+
 def spin_spec(system):
     """(spin unknown, torque residual) when the model names them (its hints) and they exist."""
     spin = system.hints.spin
