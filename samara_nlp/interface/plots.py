@@ -194,14 +194,24 @@ def _panels(df, xcol, ycols, out, *, title="", dpi=None, xunit=None, yunit=None)
                       and np.nanstd(df[c].to_numpy(float)) > 0][:12]
     if not ycols:
         raise PlotError(f"nothing varies to plot against {xcol}")
+    return _column_panels(df, xcol, ycols, out, dict(ncol=3 if len(ycols) > 4 else min(len(ycols), 2)),
+                          dict(fmt="-", marker="." if len(df) <= 40 else None, ms=4),
+                          dpi=dpi, xunit=xunit, yunit=yunit, title=title)
+
+
+def _column_panels(df, x, ys, out, grid, marks, *, dpi=None, xunit=None, yunit=None, title=""):
+    """One panel per column of ``ys`` against ``x``: ``grid`` for :func:`_panel_grid`, ``marks`` for
+    ``ax.plot`` (its ``fmt`` the format string)."""
+    marks = dict(marks)
+    fmt = marks.pop("fmt")
     with plt.rc_context(STYLE):
-        fig, axes, nrow, ncol = _panel_grid(len(ycols), ncol=3 if len(ycols) > 4 else min(len(ycols), 2))
-        xv, xl = axis(xcol, df[xcol].to_numpy(float), xunit)
-        for ax, c in zip(axes.flat, ycols):
+        fig, axes, nrow, ncol = _panel_grid(len(ys), **grid)
+        xv, xl = axis(x, df[x].to_numpy(float), xunit)
+        for ax, c in zip(axes.flat, ys):
             yv, yl = axis(c, df[c].to_numpy(float), yunit)
-            ax.plot(xv, yv, "-", marker="." if len(df) <= 40 else None, ms=4)
+            ax.plot(xv, yv, fmt, **marks)
             ax.set_ylabel(yl)
-        _finish_grid(axes, len(ycols), nrow, ncol, xl)
+        _finish_grid(axes, len(ys), nrow, ncol, xl)
         if title:
             fig.suptitle(title)
         fig.tight_layout()
@@ -423,18 +433,8 @@ def _value_text(name, v):
 
 
 def _scatter(df, x, ys, out, *, dpi=None, xunit=None, yunit=None, title=""):
-    with plt.rc_context(STYLE):
-        fig, axes, nrow, ncol = _panel_grid(len(ys), ncol=min(len(ys), 2), width=5.2, height=3.8)
-        xv, xl = axis(x, df[x].to_numpy(float), xunit)
-        for ax, c in zip(axes.flat, ys):
-            yv, yl = axis(c, df[c].to_numpy(float), yunit)
-            ax.plot(xv, yv, "o", ms=3, alpha=0.7)
-            ax.set_ylabel(yl)
-        _finish_grid(axes, len(ys), nrow, ncol, xl)
-        if title:
-            fig.suptitle(title)
-        fig.tight_layout()
-        return _save(fig, out, dpi)
+    return _column_panels(df, x, ys, out, dict(ncol=min(len(ys), 2), width=5.2, height=3.8),
+                          dict(fmt="o", ms=3, alpha=0.7), dpi=dpi, xunit=xunit, yunit=yunit, title=title)
 
 
 def _validation(df, out, *, dpi=None, title=""):
