@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import resource
 import statistics
 import subprocess
 import sys
@@ -37,15 +36,13 @@ ROWS = {
 
 
 def run(cmd, env):
-    """(wall seconds, peak MB) of one child process."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    """Wall seconds of one child process (its peak memory is measured apart, in a fresh parent)."""
     t = time.perf_counter()
     p = subprocess.run(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     dt = time.perf_counter() - t
     if p.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)}: exit {p.returncode}\n{p.stderr[-2000:]}")
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return dt, max(peak, before) / 1024
+    return dt
 
 
 def main():
@@ -65,8 +62,7 @@ def main():
         peaks = {k: 0.0 for k in cols}
         for _ in range(a.repeats):
             for k, (cmd, e) in cols.items():   # interleaved, so drift hits all columns alike
-                dt, _ = run(cmd, e)
-                times[k].append(dt)
+                times[k].append(run(cmd, e))
         for k, (cmd, e) in cols.items():    # peak memory of one more run each, in a fresh child
             out = subprocess.run([sys.executable, "-c",
                                   "import resource, subprocess, sys; subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL);"

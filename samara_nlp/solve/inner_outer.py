@@ -88,10 +88,11 @@ def inner_outer(system, x0=None, p=None, *, hold, release, tol=1e-10, max_outer=
             Js = pattern.dense(nz)
             A, B, C, D = Js[np.ix_(rk, keep)], Js[np.ix_(rk, hi)], Js[np.ix_(ri, keep)], Js[np.ix_(ri, hi)]
             lu = factor(A, once=True)
-        if lu.singular:
+        try:    # a singular factorisation refuses to solve (asking first would factorise a dense A twice)
+            AiB = lu.solve(B)
+        except np.linalg.LinAlgError:
             message = "the inner Jacobian is singular"
             break
-        AiB = lu.solve(B)
         S = D - C @ AiB
         Ss = S * xs[hi][None, :] / rs[ri][:, None]
         g = Ss.T @ R
