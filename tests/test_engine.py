@@ -98,6 +98,28 @@ def test_hold_releases_an_equation():
     assert s.hold(["v"], release=["ratio"]).residual is h.residual   # built once
 
 
+def test_held_newton_data_is_the_block_of_the_parents():
+    """A held system evaluates (r, J) through its parent's Function, sliced: the same as differentiating
+    the held residual itself, with the held unknowns given out of their order in x."""
+    x = ca.SX.sym("x", 4)
+    p = ca.SX.sym("p", 2)
+    r = ca.vertcat(x[0] ** 2 + x[3] * x[1] - p[0], ca.sin(x[1]) * x[2] + p[1], x[2] ** 3 - x[0] * x[3],
+                   ca.exp(x[3]) - x[1] * p[0])
+    s = EquilibriumSystem("four", x, p, r, x_names=["a", "b", "c", "d"], p_names=["p", "q"],
+                          r_names=["r0", "r1", "r2", "r3"], x0=np.zeros(4), p0=[1.0, 2.0])
+    h = s.hold(["d", "a"], release=["r2", "r0"])
+    g = h.graph
+    xk, ph = np.array([0.3, -0.7]), np.array([1.1, 0.4, 0.25, -0.6])      # b, c; p, q, d, a
+    rv, nz = g.fast_newton(xk, ph)
+    J = g.fast_newton.patterns[1].dense(nz)
+    own = ca.Function("own", [g.x_sym, g.p_sym], [g.r_expr, ca.jacobian(g.r_expr, g.x_sym)])
+    r_own, J_own = (np.asarray(v.full(), float) for v in own(xk, ph))
+    assert np.allclose(rv, r_own.ravel(), rtol=0, atol=1e-14) and np.allclose(J, J_own, rtol=0, atol=1e-14)
+    assert np.allclose(np.asarray(h.jacobian(xk, ph).full()), J_own, rtol=0, atol=1e-14)
+    full = s.eval_residual(np.array([-0.6, 0.3, -0.7, 0.25]), np.array([1.1, 0.4]))
+    assert np.allclose(rv, full[[1, 3]], rtol=0, atol=1e-14)
+
+
 def test_check_jacobian_detects_a_wrong_derivative():
     s = quadratic()
     err, _, _ = check_jacobian(s, [1.3], [2.0])

@@ -36,11 +36,12 @@ class _Graph:
 
     _DERIVED = ("jacobian", "jacobian_p", "outputs_jacobians", "newton_data", "fast_newton")
 
-    def __init__(self, name, x, p, r, y, prof, x_scale, r_scale, tables=None, jac=None):
+    def __init__(self, name, x, p, r, y, prof, x_scale, r_scale, tables=None, block=None):
         self.name = name
         self.cse = False
-        if jac is not None:        # the Jacobian is known (a held system: a block of its parent's)
-            self.__dict__["_dr_dx"] = jac
+        # a held system's Jacobian is a block of its parent's: (parent graph, full x, parent p, rows, columns,
+        # the held unknowns in the order of the held system's extra parameters)
+        self._block = block
         self.nx, self.np_ = x.numel(), p.numel()
         self.x_sym, self.p_sym = x, p
         self.r_expr, self.y_expr, self.prof_expr = r, y, prof
@@ -55,6 +56,9 @@ class _Graph:
     @cached_property
     def _dr_dx(self):
         """The symbolic Jacobian, formed once and shared by ``jacobian`` and ``newton_data``."""
+        if self._block is not None and isinstance(self.x_sym, ca.SX):    # no second differentiation
+            parent, xf, pb, rows, cols, _ = self._block
+            return parent.jacobian(xf, pb)[rows, cols]
         return ca.jacobian(self.r_expr, self.x_sym)
 
     def prefer_cse(self, evaluations=None):
@@ -90,9 +94,24 @@ class _Graph:
     @cached_property
     def newton_data(self):
         """(r, J) in one call: what a Newton iteration needs."""
+        if self._block is not None and not self.cse:
+            return self._held_newton_data()
         x, p = self.x_sym, self.p_sym
         return ca.Function("newton_data", [x, p], [ca.densify(self.r_expr), self._dr_dx],
                            ["x", "p"], ["r", "J"], self._options())
+
+    def _held_newton_data(self):
+        """A held system's (r, J): its parent's ``newton_data`` called and sliced, so the held system
+        builds no Jacobian graph of its own (the parent's is built once for both)."""
+        parent, _, _, rows, cols, held = self._block
+        xk, ph = ca.MX.sym("x", self.nx), ca.MX.sym("p", self.np_)
+        parts = [None] * parent.nx
+        for j, i in enumerate(cols):
+            parts[i] = xk[j]
+        for j, i in enumerate(held):
+            parts[i] = ph[parent.np_ + j]
+        r, J = parent.newton_data(ca.vertcat(*parts), ph[:parent.np_])
+        return ca.Function("newton_data", [xk, ph], [r[rows], J[rows, cols]], ["x", "p"], ["r", "J"])
 
     @cached_property
     def fast_newton(self):
@@ -306,10 +325,8 @@ class EquilibriumSystem(NamedParameters):
             y = ca.vertcat(g.outputs(xf, pb), r[ri])
             xs, rs = g.scales(pb)
             prof = None if g.profiles is None else g.profiles(xf, pb)
-            # the held system's Jacobian is a block of the full one: no second differentiation
-            jac = g.jacobian(xf, pb)[keep_r, keep_x] if sym is ca.SX else None
             cache[key] = (_Graph(f"{g.name}[hold {','.join(unknowns)}]", xk, ph, r[keep_r], y, prof,
-                                 xs[keep_x], rs[keep_r], jac=jac), keep_x, keep_r)
+                                 xs[keep_x], rs[keep_r], block=(g, xf, pb, keep_r, keep_x, hi)), keep_x, keep_r)
         graph, keep_x, keep_r = cache[key]
         held = EquilibriumSystem(
             graph.name, graph.x_sym, graph.p_sym, graph.r_expr,
