@@ -50,3 +50,15 @@ def cli():
 @pytest.fixture
 def cli_process():
     return run_cli_subprocess
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _own_compiled_cache(tmp_path_factory):
+    """The suite never sees the libraries `samara compile` left in the user's cache."""
+    old = os.environ.get("SAMARA_NLP_CACHE")
+    os.environ["SAMARA_NLP_CACHE"] = str(tmp_path_factory.mktemp("samara_cache"))
+    yield
+    if old is None:
+        os.environ.pop("SAMARA_NLP_CACHE", None)
+    else:
+        os.environ["SAMARA_NLP_CACHE"] = old

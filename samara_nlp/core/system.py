@@ -92,26 +92,66 @@ class _Graph:
                            ["x", "p"], ["Yx", "Yp"], self._options())
 
     @cached_property
+    def compiled(self):
+        """This structure's Newton Functions compiled by ``samara compile`` (None: not compiled, or a held
+        system, which evaluates through its parent's)."""
+        if self._block is not None:
+            return None
+        from ..numerics.compiled import lookup
+
+        return lookup(self.residual)
+
+    @cached_property
     def newton_data(self):
         """(r, J) in one call: what a Newton iteration needs."""
         if self._block is not None and not self.cse:
             return self._held_newton_data()
+        if self.compiled is not None:
+            return self.compiled["newton_data"]
+        return self._newton_data_vm()
+
+    def _newton_data_vm(self):
         x, p = self.x_sym, self.p_sym
         return ca.Function("newton_data", [x, p], [ca.densify(self.r_expr), self._dr_dx],
                            ["x", "p"], ["r", "J"], self._options())
 
+    def compile(self, x, p):
+        """Compile this structure's Newton Functions to C and cache them on disk
+        (:mod:`samara_nlp.numerics.compiled`); this process uses them from now on."""
+        from ..numerics.compiled import CompileError, cache_dir, compile_functions, compiler, too_large
+
+        if self._block is not None:
+            raise ValueError(f"{self.name}: a held system evaluates through its parent's Functions; compile that")
+        if cache_dir() is None:
+            raise CompileError("the cache is off (SAMARA_NLP_CACHE=off)")
+        why = too_large(self.residual)
+        if why:
+            raise CompileError(why)
+        compiler()                          # before building the Jacobian: say at once if there is none
+        path, timings = compile_functions({"newton_data": self._newton_data_vm(), "residual_dense": self._dense("residual")},
+                                          self.residual, x, p)
+        for k in ("compiled", "newton_data", "fast_newton", "fast_residual"):
+            self.__dict__.pop(k, None)
+        self.__dict__.get("_fast", {}).pop("residual", None)
+        return path, timings
+
     def _held_newton_data(self):
         """A held system's (r, J): its parent's ``newton_data`` called and sliced, so the held system
         builds no Jacobian graph of its own (the parent's is built once for both)."""
-        parent, _, _, rows, cols, held = self._block
+        parent, _, _, rows, cols, _ = self._block
         xk, ph = ca.MX.sym("x", self.nx), ca.MX.sym("p", self.np_)
+        r, J = parent.newton_data(self._parent_x(xk, ph), ph[:parent.np_])
+        return ca.Function("newton_data", [xk, ph], [r[rows], J[rows, cols]], ["x", "p"], ["r", "J"])
+
+    def _parent_x(self, xk, ph):
+        """The parent's unknowns from a held system's unknowns and its extra parameters."""
+        parent, _, _, _, cols, held = self._block
         parts = [None] * parent.nx
         for j, i in enumerate(cols):
             parts[i] = xk[j]
         for j, i in enumerate(held):
             parts[i] = ph[parent.np_ + j]
-        r, J = parent.newton_data(ca.vertcat(*parts), ph[:parent.np_])
-        return ca.Function("newton_data", [xk, ph], [r[rows], J[rows, cols]], ["x", "p"], ["r", "J"])
+        return ca.vertcat(*parts)
 
     @cached_property
     def fast_newton(self):
@@ -121,6 +161,15 @@ class _Graph:
 
     @cached_property
     def fast_residual(self):
+        from ..numerics.bridge import FastFunction
+
+        if self._block is not None:          # the parent's residual, sliced (compiled if the parent is)
+            parent, _, _, rows, cols, held = self._block
+            xk, ph = ca.MX.sym("x", self.nx), ca.MX.sym("p", self.np_)
+            r = parent.fast_residual.fun(self._parent_x(xk, ph), ph[:parent.np_])
+            return FastFunction(ca.Function("residual_dense", [xk, ph], [r[rows]]))
+        if self.compiled is not None:
+            return FastFunction(self.compiled["residual_dense"])
         return self.fast("residual")
 
     def fast(self, name):
@@ -129,11 +178,13 @@ class _Graph:
         if name not in cache:
             from ..numerics.bridge import FastFunction
 
-            f = getattr(self, name)
-            args = [f.mx_in(i) for i in range(f.n_in())]
-            dense = ca.Function(f"{name}_dense", args, [ca.densify(o) for o in f.call(args)])
-            cache[name] = FastFunction(dense)
+            cache[name] = FastFunction(self._dense(name))
         return cache[name]
+
+    def _dense(self, name):
+        f = getattr(self, name)
+        args = [f.mx_in(i) for i in range(f.n_in())]
+        return ca.Function(f"{name}_dense", args, [ca.densify(o) for o in f.call(args)])
 
 
 

@@ -1,0 +1,73 @@
+"""``samara compile``: compile a case's Newton Functions to C, once per model structure.
+
+Afterwards every ``samara`` process that builds a graph of the same
+structure (same model, options and mesh; any parameter values) evaluates
+the residual and its exact Jacobian through the compiled library instead of
+CasADi's virtual machine, and does not build the Jacobian graph at all (see
+:mod:`samara_nlp.numerics.compiled`). The library is checked against the
+virtual machine before it is installed.
+
+Exit codes: 0 compiled (or already compiled), 2 bad input, no compiler, too
+large to compile, or the compiled values differ.
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+from ...core.errors import CaseError
+from ..cli import add_case_arguments
+
+EXIT_OK = 0
+
+
+def register(sub):
+    p = sub.add_parser("compile", help="compile a case's residual and Jacobian to C for its structure (cached)",
+                       description=__doc__.split("\n\n")[0] + ".\n\n" + __doc__.split("\n\n")[1])
+    add_case_arguments(p)
+    p.set_defaults(func=cmd_compile)
+
+
+def _evaluation_ms(fun, x, p, repeats=50):
+    from ...numerics.bridge import FastFunction
+
+    ff = FastFunction(fun)
+    ff(x, p)
+    t0 = time.perf_counter()
+    for _ in range(repeats):
+        ff(x, p)
+    return (time.perf_counter() - t0) / repeats * 1e3
+
+
+def cmd_compile(args):
+    import numpy as np
+
+    from ... import build
+    from ...numerics.compiled import CompileError, cache_dir, lookup, structure_key
+    from ..cli import _load
+
+    case = _load(args)
+    system = build(case)
+    g = system.graph
+    x, p = np.asarray(system.x0, float), np.asarray(system.p0, float)
+    head = f"{case.model}: {case.name}  ({case.title})\nstructure {{key}}: {system.nx} unknowns"
+    if lookup(g.residual) is not None:
+        print(head.format(key=structure_key(g.residual)))
+        print(f"already compiled: {cache_dir()}")
+        return EXIT_OK
+    if sys.stderr.isatty():
+        print(f"compiling {system.nx} unknowns' residual and Jacobian with cc -O1 (about 20 s at the "
+              "decelerator's 10 x 5, 2.5 min at 20 x 10) ...", file=sys.stderr, flush=True)
+    try:
+        path, t = g.compile(x, p)
+    except CompileError as exc:
+        raise CaseError(str(args.case), None, f"cannot be compiled: {exc}") from None
+    vm = g._newton_data_vm()
+    vm_ms, c_ms = _evaluation_ms(vm, x, p), _evaluation_ms(g.newton_data, x, p)
+    print(head.format(key=structure_key(g.residual)))
+    print(f"{t['instructions']} instructions; C generated in {t['generate_s']:.1f} s, compiled in "
+          f"{t['compile_s']:.1f} s; checked against CasADi's virtual machine at the start point")
+    print(f"residual and Jacobian: {vm_ms:.3f} ms on the virtual machine, {c_ms:.3f} ms compiled "
+          f"({vm_ms / c_ms:.1f} x)")
+    print(f"written {path}")
+    return EXIT_OK

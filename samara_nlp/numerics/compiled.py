@@ -1,0 +1,152 @@
+"""A graph's Newton Functions compiled to C, cached on disk by structure.
+
+CasADi's virtual machine evaluates the decelerator's 10 x 5 Jacobian
+(140,000 instructions) in about 1.1 ms; the same Function generated as C
+(``casadi.CodeGenerator``) and compiled with ``cc -O1`` in about 0.14 ms, but
+the compile takes about 20 s. So compiling is never automatic: ``samara
+compile CASE`` does it once per model structure, and afterwards every
+process that builds a graph of that structure loads the library instead of
+building its Jacobian graph.
+
+The key is the SHA-256 of the residual Function's generated C (the whole
+graph: every operation and constant, parameters symbolic) with the CasADi
+version and the compiler flags, so a changed model, mesh or option is
+a different key and a stale library is never used. A library is installed
+only after its values matched the virtual machine's at the case's start
+point, and by an atomic rename, so a crash or a concurrent compile never
+leaves half a file. ``SAMARA_NLP_CACHE`` names the folder (default
+``$XDG_CACHE_HOME/samara_nlp``, else ``~/.cache/samara_nlp``); ``off``
+disables the cache.
+"""
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+FLAGS = ("-O1", "-shared", "-fPIC")
+FUNCTIONS = ("newton_data", "residual_dense")    # what a Newton iteration and its line search evaluate
+# above this many instructions the C file is tens of MB and cc takes many minutes (20 s at 140,000)
+MAX_INSTRUCTIONS = 600_000
+CHECK_RTOL = 1e-12
+
+
+class CompileError(RuntimeError):
+    """Compiling was not possible (no compiler, too large, or the compiled values differ)."""
+
+
+def cache_dir() -> Path | None:
+    """The folder of compiled libraries, or None when ``SAMARA_NLP_CACHE=off``."""
+    env = os.environ.get("SAMARA_NLP_CACHE", "").strip()
+    if env.lower() == "off":
+        return None
+    if env:
+        return Path(env).expanduser() / "compiled"
+    base = os.environ.get("XDG_CACHE_HOME", "").strip() or Path.home() / ".cache"
+    return Path(base) / "samara_nlp" / "compiled"
+
+
+def structure_key(residual: ca.Function) -> str:
+    # the residual's generated C: every operation and constant, deterministic (its serialisation is
+    # not: it changes once a Jacobian has been formed from the same expressions, measured)
+    gen = ca.CodeGenerator("key")
+    gen.add(residual)
+    h = hashlib.sha256()
+    h.update(f"casadi {ca.__version__}; {' '.join(FLAGS)}; {','.join(FUNCTIONS)}\n".encode())
+    h.update(gen.dump().encode())
+    return h.hexdigest()[:32]
+
+
+def lookup(residual: ca.Function) -> dict | None:
+    """The compiled Functions for this residual's structure, if ``samara compile`` made them."""
+    folder = cache_dir()
+    if folder is None or too_large(residual):
+        return None
+    try:
+        if not any(folder.glob("*.so")):    # nothing compiled: no key to compute
+            return None
+    except OSError:
+        return None
+    path = folder / f"samara_{structure_key(residual)}.so"
+    if not path.is_file():
+        return None
+    try:
+        return {name: ca.external(name, str(path)) for name in FUNCTIONS}
+    except RuntimeError as exc:           # a damaged or foreign file: ignored, the VM is used
+        log.warning("ignoring the compiled library %s: %s", path, str(exc).splitlines()[0])
+        return None
+
+
+def too_large(residual: ca.Function) -> str | None:
+    """Why this residual's Newton Functions are too large to compile (None: they are not). Their
+    Jacobian is 14-15 residual evaluations (measured on the decelerator at every mesh)."""
+    n = residual.n_instructions()
+    if n * 15 > MAX_INSTRUCTIONS:
+        return (f"its residual has {n} instructions, so residual and Jacobian about {15 * n}: above "
+                f"{MAX_INSTRUCTIONS}, cc would take too long (a coarser mesh compiles; this one stays on "
+                "CasADi's virtual machine)")
+    return None
+
+
+def compiler() -> str:
+    import shutil
+
+    cc = os.environ.get("CC", "").strip() or "cc"
+    found = shutil.which(cc)
+    if found is None:
+        raise CompileError(f"no C compiler '{cc}' on PATH (set CC to one)")
+    return found
+
+
+def compile_functions(functions: dict, residual: ca.Function, x, p) -> tuple[Path, dict]:
+    """Generate, compile, check and install ``functions`` (name -> VM Function, the names of
+    :data:`FUNCTIONS`) under ``residual``'s key. Returns the library's path and timings."""
+    import subprocess
+    import tempfile
+
+    folder = cache_dir()
+    if folder is None:
+        raise CompileError("the cache is off (SAMARA_NLP_CACHE=off)")
+    size = sum(f.n_instructions() for f in functions.values())
+    cc = compiler()
+    key = structure_key(residual)
+    folder.mkdir(parents=True, exist_ok=True)
+    timings = {"instructions": size}
+    with tempfile.TemporaryDirectory(dir=folder) as tmp:
+        t0 = time.perf_counter()
+        gen = ca.CodeGenerator(f"samara_{key}.c", {"with_header": False})
+        for name in FUNCTIONS:
+            gen.add(functions[name])
+        src = gen.generate(tmp + os.sep)
+        timings["generate_s"] = time.perf_counter() - t0
+        lib = Path(tmp) / f"samara_{key}.so"
+        t0 = time.perf_counter()
+        run = subprocess.run([cc, *FLAGS, src, "-o", str(lib)], capture_output=True, text=True)
+        timings["compile_s"] = time.perf_counter() - t0
+        if run.returncode != 0:
+            raise CompileError(f"{cc} failed: {(run.stderr or run.stdout).strip().splitlines()[-1:]}")
+        for name in FUNCTIONS:
+            _check(name, functions[name], ca.external(name, str(lib)), x, p)
+        target = folder / lib.name
+        os.replace(lib, target)
+    return target, timings
+
+
+def _check(name, vm, compiled, x, p):
+    a = [np.asarray(v.nonzeros(), float) for v in vm.call([ca.DM(x), ca.DM(p)])]
+    b = [np.asarray(v.nonzeros(), float) for v in compiled.call([ca.DM(x), ca.DM(p)])]
+    for u, v in zip(a, b):
+        scale = max(float(np.max(np.abs(u))) if u.size else 0.0, 1e-300)
+        if u.shape != v.shape or float(np.max(np.abs(u - v), initial=0.0)) > CHECK_RTOL * scale:
+            raise CompileError(f"the compiled {name} differs from CasADi's at the start point")
+
+
+__all__ = ["cache_dir", "structure_key", "lookup", "too_large", "compiler", "compile_functions", "CompileError",
+           "FUNCTIONS"]
