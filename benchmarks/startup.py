@@ -1,8 +1,11 @@
 """Whole-process time of one-shot commands, beside what their dependencies cost alone.
 
 Rows: `samara --help`, `samara solve` of the printed seed-001 case, and of the
-decelerator's test 6 (10 x 5). Columns, each a fresh process, run in turn in the
-same minutes (medians of --repeats; the machine is shared and noisy):
+decelerator's test 6 (10 x 5) on CasADi's virtual machine (SAMARA_NLP_CACHE=off) and
+after `samara compile` (its residual and Jacobian compiled to C once, in a cache of
+this benchmark's own; the compile is timed and printed). Columns, each a fresh
+process, run in turn in the same minutes (medians of --repeats; the machine is shared
+and noisy):
 
   samara           this checkout
   pint-only        the same with SAMARA_NLP_UNIT_TABLE=off: every unit through pint, as before
@@ -23,6 +26,7 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -32,7 +36,9 @@ ROWS = {
     "samara --help": (["--help"], "import argparse"),
     "solve seed 001 printed (n=4)": (["solve", "cases/seed001/acer_palmatum_printed.yaml"], "import numpy, casadi"),
     "solve decelerator test 6 (10x5)": (["solve", "cases/decelerator/test6.yaml"], "import numpy, casadi"),
+    "the same, compiled (samara compile once)": (["solve", "cases/decelerator/test6.yaml"], "import numpy, casadi"),
 }
+COMPILED = "the same, compiled (samara compile once)"
 
 
 def run(cmd, env):
@@ -50,10 +56,15 @@ def main():
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--markdown", action="store_true")
     a = ap.parse_args()
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-    pint_env = dict(env, SAMARA_NLP_UNIT_TABLE="off")
+    base = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    cache = tempfile.mkdtemp(prefix="samara_bench_cache_")
     rows = []
+    compile_s = None
     for label, (args, floor) in ROWS.items():
+        env = dict(base, SAMARA_NLP_CACHE=cache if label == COMPILED else "off")
+        pint_env = dict(env, SAMARA_NLP_UNIT_TABLE="off")
+        if label == COMPILED:
+            compile_s = run(SAMARA + ["compile", *args[1:]], env)
         cols = {"samara": (SAMARA + args, env), "pint-only": (SAMARA + args, pint_env),
                 "import floor": ([sys.executable, "-c", floor], env)}
         for cmd, e in cols.values():   # warm: byte-compile, page cache
@@ -94,6 +105,11 @@ def main():
             print("  ".join(c.ljust(w[i]) for i, c in enumerate(r)))
     print(f"(medians of {a.repeats} interleaved runs, range in brackets; Python {sys.version.split()[0]}, "
           f"{os.cpu_count()} cores)")
+    vm, cc = rows[-2][1]["samara"], rows[-1][1]["samara"]
+    print(f"(`samara compile cases/decelerator/test6.yaml` took {compile_s:.1f} s once, as a whole process; "
+          f"the compiled solve is {vm / cc:.2f} x the virtual machine's)")
+    import shutil
+    shutil.rmtree(cache, ignore_errors=True)
 
 
 if __name__ == "__main__":
