@@ -126,3 +126,14 @@ def test_samara_compile_then_solve(tmp_path):
     assert json.loads(fast.stdout)["outputs"] == json.loads(slow.stdout)["outputs"]
     assert none.returncode == 2 and "Traceback" not in none.stderr
     assert none.stderr.strip().count("\n") == 0 and "cannot be compiled: no C compiler" in none.stderr
+
+
+def test_a_failing_compiler_installs_nothing(cache, monkeypatch, tmp_path):
+    cc = tmp_path / "broken-cc"
+    cc.write_text("#!/bin/sh\necho 'x.c:1: error: broken on purpose' >&2\nexit 1\n")
+    cc.chmod(0o755)
+    monkeypatch.setenv("CC", str(cc))
+    s = coupled()
+    with pytest.raises(compiled.CompileError, match="broken on purpose"):
+        s.graph.compile(s.x0, s.p0)
+    assert not list(cache.rglob("*")) and s.graph.compiled is None

@@ -29,6 +29,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from .interrupt import check as check_stop
+
 log = logging.getLogger(__name__)
 
 FLAGS = ("-O1", "-shared", "-fPIC")
@@ -130,8 +132,12 @@ def compile_functions(functions: dict, residual: ca.Function, x, p) -> tuple[Pat
         t0 = time.perf_counter()
         run = subprocess.run([cc, *FLAGS, src, "-o", str(lib)], capture_output=True, text=True)
         timings["compile_s"] = time.perf_counter() - t0
+        check_stop()        # a Ctrl-C stopped cc too: an interrupt, not a compiler failure; nothing installed
+        if run.returncode < 0:
+            raise CompileError(f"{cc} was stopped by signal {-run.returncode}")
         if run.returncode != 0:
-            raise CompileError(f"{cc} failed: {(run.stderr or run.stdout).strip().splitlines()[-1:]}")
+            last = (run.stderr or run.stdout).strip().splitlines()
+            raise CompileError(f"{cc} failed: {last[-1] if last else f'exit {run.returncode}'}")
         for name in FUNCTIONS:
             _check(name, functions[name], ca.external(name, str(lib)), x, p)
         target = folder / lib.name
