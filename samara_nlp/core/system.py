@@ -128,8 +128,8 @@ class _Graph:
         if why:
             raise CompileError(why)
         compiler()                          # before building the Jacobian: say at once if there is none
-        path, timings = compile_functions({"newton_data": self._newton_data_vm(), "residual_dense": self._dense("residual")},
-                                          self.residual, x, p)
+        functions = {"newton_data": self._newton_data_vm(), "residual_dense": self._dense("residual")}
+        path, timings = compile_functions(functions, self.residual, x, p)
         for k in ("compiled", "newton_data", "fast_newton", "fast_residual"):
             self.__dict__.pop(k, None)
         self.__dict__.get("_fast", {}).pop("residual", None)
