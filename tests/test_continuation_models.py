@@ -83,6 +83,21 @@ def test_roots_and_spin_curve_agree(printed):
     assert spin_slope(printed, pub.x_vec) > 0
 
 
+def test_spin_curve_from_a_start_outside_its_range(printed):
+    """The start (the solved equilibrium, 30.14 rad/s) outside the range: the curve is traced from the
+    range's nearer end, and covers the same torque as the curve through the start."""
+    dn, up = spin_curve(printed, 40.0, 60.0)
+    assert dn.points["p"].iloc[0] == pytest.approx(40.0) and up.points["p"].iloc[0] == pytest.approx(40.0)
+    assert dn.stop_reason == "reached p_min" and len(dn.points) == 1
+    through = spin_curve(printed, 20.0, 60.0)[1]
+    # both stop where the cone reaches its bound (51.46 rad/s), with the same torque on the way
+    assert up.points["p"].iloc[-1] == pytest.approx(through.points["p"].iloc[-1], rel=1e-4)
+    w = through.points["p"].to_numpy()
+    q = np.interp(48.0, w, through.points["torque"].to_numpy())
+    # two sets of points, each interpolated linearly
+    assert np.interp(48.0, up.points["p"].to_numpy(), up.points["torque"].to_numpy()) == pytest.approx(q, rel=0.05)
+
+
 def test_cli_continue_json_and_table(cli, tmp_path):
     out = tmp_path / "branch.parquet"
     res = cli("continue", PRINTED, "--param", "mass", "--to", "0.45 g", "--json", "--out", out)

@@ -234,7 +234,7 @@ def spin_curve(system, lo, hi, *, start=None, ds=None, max_steps=400, tol=None, 
     name = spec[0]
     x_start = system.x0 if start is None else np.asarray(start, float)
     iw = system.x_index(name)
-    w0 = float(x_start[iw])
+    w0 = min(max(float(x_start[iw]), lo), hi)    # a start outside the range: from the range's nearer end
     keep = [i for i in range(system.nx) if i != iw]
     h0 = held.replace(p0=np.concatenate([system.p0, [w0]]), x0=x_start[keep])
     sol = solve(h0)
