@@ -18,7 +18,12 @@ in-sample fit, is what the calibration is worth.
 Every solved equilibrium and every fit is cached in ``--cache``; an
 interrupted run loses nothing.
 
-    python examples/decelerator_calibration.py [--mesh 40x20] [--cache DIR] [--markdown]
+    python examples/decelerator_calibration.py [--mesh 40x20] [--cache DIR] [--start-from 20x10] [--markdown]
+
+``--start-from MESH`` starts every fit from the same fit at a coarser mesh in the
+same cache (mesh sequencing: far fewer IPOPT iterations on the fine mesh); each
+leave-one-out fit from the coarser fit on the same six cases, so no fit starts
+from anything that saw its left-out case.
 """
 from __future__ import annotations
 
@@ -54,6 +59,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--mesh", default="40x20")
     ap.add_argument("--cache", default=str(ROOT / "out" / "calibration"))
+    ap.add_argument("--start-from", metavar="MESH", help="start each fit from the same fit at this coarser mesh")
     ap.add_argument("--markdown", action="store_true")
     args = ap.parse_args()
     Nc, Ns = map(int, args.mesh.split("x"))
@@ -84,18 +90,27 @@ def main():
     if missing:
         raise SystemExit(f"no equilibrium to start from for {', '.join(missing)}")
 
+    start_all, starts = None, None
+    if args.start_from:
+        coarse = Path(args.cache) / args.start_from
+        try:
+            start_all = json.loads((coarse / "fit_all.json").read_text())["theta"]
+            starts = {t: json.loads((coarse / f"loo_{t}.json").read_text())["theta"] for t in TESTS}
+        except (OSError, ValueError, KeyError) as exc:
+            raise SystemExit(f"--start-from {args.start_from}: no complete calibration in {coarse} ({exc})")
+
     # the joint fit on all seven
     fall = cache / "fit_all.json"
     if fall.exists():
         res = json.loads(fall.read_text())
     else:
-        r = calibrate(cases, SHARED, OUTPUTS, solutions=sols)
+        r = calibrate(cases, SHARED, OUTPUTS, solutions=sols, start=start_all)
         res = r.to_dict()
         fall.write_text(json.dumps(jsonable(res)))
     print(f"joint fit: {res['message']}", flush=True)
 
     # leave one out (each case predicted with the inputs fitted on the other six)
-    loo, _ = leave_one_out(cases, SHARED, OUTPUTS, journal=cache, solutions=sols,
+    loo, _ = leave_one_out(cases, SHARED, OUTPUTS, journal=cache, solutions=sols, starts=starts,
                            progress=lambda name, rec: print(f"left out {name}: fit converged "
                                                             f"{rec['fit_converged']}", flush=True))
 

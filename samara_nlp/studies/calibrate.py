@@ -380,12 +380,15 @@ def predict(case, shared_values: dict, modes: dict, outputs, *, reference="measu
 
 
 def leave_one_out(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg"), *,
-                  reference="measured", weights=None, overrides=None, journal=None, progress=None, solutions=None):
+                  reference="measured", weights=None, overrides=None, journal=None, progress=None, solutions=None,
+                  starts=None):
     """Each case predicted with the shared inputs fitted on the others.
 
     Returns (table of predictions, {left-out case: CalibrationResult}). ``journal``: a directory where each
     left-out fit is written as it finishes (a rerun reuses them); ``solutions``: {case name: x} converged
-    equilibria at the cases' own values, the starts of every fit and prediction."""
+    equilibria at the cases' own values, the starts of every fit and prediction; ``starts``: {left-out case
+    name: theta} to start that fit from (e.g. the same fit on a coarser mesh; never anything fitted with the
+    left-out case, or the prediction is no longer out of sample)."""
     import json
     from pathlib import Path
 
@@ -400,7 +403,8 @@ def leave_one_out(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s"
             from ..core.serialize import jsonable
             if rec is None:
                 others = [o for j, o in enumerate(cases) if j != i]
-                res = calibrate(others, shared, outputs, reference=reference, weights=weights, solutions=solutions)
+                res = calibrate(others, shared, outputs, reference=reference, weights=weights, solutions=solutions,
+                                start=(starts or {}).get(c.name))
                 fits[c.name] = res
                 rec = {"theta": res.theta, "fit_converged": res.converged, "fit_message": res.message}
                 if f is not None:            # the fit is kept before the prediction is tried
