@@ -38,8 +38,15 @@ def test_fit_recovers_a_shared_offset_and_leave_one_out_predicts():
     assert res.theta["wing.attachment_height"] == pytest.approx(true, abs=2e-5)
     assert res.objective < 1e-8 < res.start_objective
     assert res.table["relative_error"].abs().max() < 1e-4
-    table, _ = leave_one_out(cases, {"wing.attachment_height": "offset"}, OUTPUTS)
+    table, fits = leave_one_out(cases, {"wing.attachment_height": "offset"}, OUTPUTS)
     assert len(table) == 6 and table["relative_error"].abs().max() < 1e-3
+    # each left-out fit started where it ends (as from the same fit on a coarser mesh): the same fit, sooner
+    starts = {n: r.theta for n, r in fits.items()}
+    again, fits2 = leave_one_out(cases, {"wing.attachment_height": "offset"}, OUTPUTS, starts=starts)
+    for n in fits:
+        assert fits2[n].theta["wing.attachment_height"] == pytest.approx(fits[n].theta["wing.attachment_height"],
+                                                                        abs=1e-6)
+        assert fits2[n].start_objective < fits[n].start_objective
 
 
 def test_score_table_means_and_worst_cases():
