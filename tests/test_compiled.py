@@ -1,6 +1,7 @@
 """Compiled Newton Functions cached on disk by structure (`samara compile`, numerics/compiled.py)."""
 import json
 import os
+import shutil
 
 import casadi as ca
 import numpy as np
@@ -10,6 +11,10 @@ from conftest import CASES, run_cli_subprocess
 from samara_nlp.core.system import EquilibriumSystem
 from samara_nlp.numerics import compiled
 from samara_nlp.solve import solve
+
+
+# compiling needs a C compiler (this project's machines have gcc); without one only the refusals are tested
+needs_cc = pytest.mark.skipif(shutil.which(os.environ.get("CC", "").strip() or "cc") is None, reason="no C compiler")
 
 
 @pytest.fixture
@@ -27,6 +32,7 @@ def coupled(a=2.0):
                              r_names=["r0", "r1", "r2"], x0=[0.5, 0.5, 0.1], p0=[1.5, 0.7])
 
 
+@needs_cc
 def test_compiled_library_is_found_by_a_new_graph_of_the_same_structure(cache):
     s = coupled()
     assert s.graph.compiled is None                       # nothing compiled yet
@@ -44,6 +50,7 @@ def test_compiled_library_is_found_by_a_new_graph_of_the_same_structure(cache):
     assert coupled(a=2.5).graph.compiled is None
 
 
+@needs_cc
 def test_compiled_and_virtual_machine_solve_alike(cache, monkeypatch):
     monkeypatch.setenv("SAMARA_NLP_CACHE", "off")
     ref = solve(coupled(), method="newton")
@@ -55,6 +62,7 @@ def test_compiled_and_virtual_machine_solve_alike(cache, monkeypatch):
     assert np.array_equal(sol.x_vec, ref.x_vec) and sol.iterations == ref.iterations
 
 
+@needs_cc
 def test_a_held_system_evaluates_through_its_compiled_parent(cache):
     s = coupled()
     h = s.hold(["w"], release=["r2"])
@@ -91,6 +99,7 @@ def test_cache_off_and_no_compiler(cache, monkeypatch):
         s.graph.compile(s.x0, s.p0)
 
 
+@needs_cc
 def test_a_library_whose_values_differ_is_not_installed(cache, monkeypatch):
     s = coupled()
     monkeypatch.setattr(compiled, "CHECK_RTOL", -1.0)      # any difference at all, even none, fails the check
@@ -99,6 +108,7 @@ def test_a_library_whose_values_differ_is_not_installed(cache, monkeypatch):
     assert not list(cache.glob("*.so"))
 
 
+@needs_cc
 def test_samara_compile_then_solve(tmp_path):
     """The command as a user runs it: compile the printed seed once, then solve it through the
     library; the answer is the virtual machine's to the last digit printed."""
