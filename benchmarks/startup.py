@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -108,7 +109,6 @@ def main():
     vm, cc = rows[-2][1]["samara"], rows[-1][1]["samara"]
     print(f"(`samara compile cases/decelerator/test6.yaml` took {compile_s:.1f} s once, as a whole process; "
           f"the compiled solve is {vm / cc:.2f} x the virtual machine's)")
-    import shutil
     shutil.rmtree(cache, ignore_errors=True)
 
 

@@ -118,18 +118,13 @@ class _Graph:
     def compile(self, x, p):
         """Compile this structure's Newton Functions to C and cache them on disk
         (:mod:`samara_nlp.numerics.compiled`); this process uses them from now on."""
-        from ..numerics.compiled import CompileError, cache_dir, compile_functions, compiler, too_large
+        from ..numerics.compiled import compile_functions
 
         if self._block is not None:
             raise ValueError(f"{self.name}: a held system evaluates through its parent's Functions; compile that")
-        if cache_dir() is None:
-            raise CompileError("the cache is off (SAMARA_NLP_CACHE=off)")
-        why = too_large(self.residual)
-        if why:
-            raise CompileError(why)
-        compiler()                          # before building the Jacobian: say at once if there is none
-        functions = {"newton_data": self._newton_data_vm(), "residual_dense": self._dense("residual")}
-        path, timings = compile_functions(functions, self.residual, x, p)
+        path, timings = compile_functions(
+            self.residual, lambda: {"newton_data": self._newton_data_vm(), "residual_dense": self._dense("residual")},
+            x, p)
         for k in ("compiled", "newton_data", "fast_newton", "fast_residual"):
             self.__dict__.pop(k, None)
         self.__dict__.get("_fast", {}).pop("residual", None)
@@ -164,7 +159,7 @@ class _Graph:
         from ..numerics.bridge import FastFunction
 
         if self._block is not None:          # the parent's residual, sliced (compiled if the parent is)
-            parent, _, _, rows, cols, held = self._block
+            parent, _, _, rows, _, _ = self._block
             xk, ph = ca.MX.sym("x", self.nx), ca.MX.sym("p", self.np_)
             r = parent.fast_residual.fun(self._parent_x(xk, ph), ph[:parent.np_])
             return FastFunction(ca.Function("residual_dense", [xk, ph], [r[rows]]))

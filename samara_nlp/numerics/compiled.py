@@ -107,17 +107,23 @@ def compiler() -> str:
     return found
 
 
-def compile_functions(functions: dict, residual: ca.Function, x, p) -> tuple[Path, dict]:
-    """Generate, compile, check and install ``functions`` (name -> VM Function, the names of
-    :data:`FUNCTIONS`) under ``residual``'s key. Returns the library's path and timings."""
+def compile_functions(residual: ca.Function, build, x, p) -> tuple[Path, dict]:
+    """Generate, compile, check and install the Functions ``build()`` returns (name -> VM Function, the
+    names of :data:`FUNCTIONS`) under ``residual``'s key. ``build`` is called only once the cache, the size
+    and the compiler allow compiling (forming the Jacobian is the expensive part). Returns the library's
+    path and timings."""
     import subprocess
     import tempfile
 
     folder = cache_dir()
     if folder is None:
         raise CompileError("the cache is off (SAMARA_NLP_CACHE=off)")
-    size = sum(f.n_instructions() for f in functions.values())
+    why = too_large(residual)
+    if why:
+        raise CompileError(why)
     cc = compiler()
+    functions = build()
+    size = sum(f.n_instructions() for f in functions.values())
     key = structure_key(residual)
     folder.mkdir(parents=True, exist_ok=True)
     timings = {"instructions": size}

@@ -50,9 +50,9 @@ def cmd_compile(args):
     system = build(case)
     g = system.graph
     x, p = np.asarray(system.x0, float), np.asarray(system.p0, float)
-    head = f"{case.model}: {case.name}  ({case.title})\nstructure {{key}}: {system.nx} unknowns"
+    head = f"{case.model}: {case.name}  ({case.title})\nstructure {structure_key(g.residual)}: {system.nx} unknowns"
     if lookup(g.residual) is not None:
-        print(head.format(key=structure_key(g.residual)))
+        print(head)
         print(f"already compiled: {cache_dir()}")
         return EXIT_OK
     if sys.stderr.isatty():
@@ -64,7 +64,7 @@ def cmd_compile(args):
         raise CaseError(str(args.case), None, f"cannot be compiled: {exc}") from None
     vm = g._newton_data_vm()
     vm_ms, c_ms = _evaluation_ms(vm, x, p), _evaluation_ms(g.newton_data, x, p)
-    print(head.format(key=structure_key(g.residual)))
+    print(head)
     print(f"{t['instructions']} instructions; C generated in {t['generate_s']:.1f} s, compiled in "
           f"{t['compile_s']:.1f} s; checked against CasADi's virtual machine at the start point")
     print(f"residual and Jacobian: {vm_ms:.3f} ms on the virtual machine, {c_ms:.3f} ms compiled "
