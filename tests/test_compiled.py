@@ -43,7 +43,7 @@ def test_compiled_library_is_found_by_a_new_graph_of_the_same_structure(cache):
     again = coupled()                                     # a new graph, the same expressions
     assert again.graph.compiled is not None
     c = again.graph.fast_newton(s.x0, s.p0)
-    assert all(np.allclose(u, v, rtol=1e-13, atol=0) for u, w in [(vm, c)] for u, v in zip(u, w))
+    assert all(np.allclose(a, b, rtol=1e-13, atol=0) for a, b in zip(vm, c))
     a, b = solve(coupled(), method="newton"), solve(coupled().replace(), method="newton")
     assert a.converged and np.allclose(a.x_vec, b.x_vec, rtol=0, atol=1e-14)
     # another constant in the graph is another structure: its Functions are not the compiled ones
@@ -92,7 +92,7 @@ def test_cache_off_and_no_compiler(cache, monkeypatch):
     monkeypatch.setenv("CC", "no-such-compiler-here")
     with pytest.raises(compiled.CompileError, match="no C compiler"):
         s.graph.compile(s.x0, s.p0)
-    assert not any(cache.glob("*")) if cache.exists() else True     # nothing half-written
+    assert not cache.exists() or not any(cache.glob("*"))          # nothing half-written
     monkeypatch.setenv("SAMARA_NLP_CACHE", "off")
     assert compiled.cache_dir() is None and coupled().graph.compiled is None
     with pytest.raises(compiled.CompileError, match="off"):
