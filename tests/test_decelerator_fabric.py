@@ -210,3 +210,27 @@ def test_flap_angle_is_the_seeds_wing_elevation():
     o = s.eval_outputs(x)
     assert o["tip_flap_angle_deg"] == pytest.approx(np.degrees(np.arctan2(0.1, 0.3)))
     assert o["tip_rod_roll_deg"] == pytest.approx(np.degrees(0.2))
+
+
+def test_woven_membrane_without_shear_continues_the_cord_net(tmp_path):
+    """examples/decelerator_woven_branch.py: at G = 0 the woven membrane solved from the cord net's state is
+    the cord net's equilibrium (the same spin, sink and cone to 1e-3; measured 1e-5 to 1e-4), and the branch is followed in G."""
+    import re
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    res = subprocess.run([sys.executable, str(ROOT / "examples" / "decelerator_woven_branch.py"), "--meshes", "10x5",
+                          "--to", "1e-6", "--cache", str(tmp_path), "--csv", str(tmp_path)],
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    cord = dict(re.findall(r"(spin_hz|sink_ft_s|cone_deg) ([-0-9.e+]+)", res.stdout.split("woven, G = 0")[0]))
+    woven = dict(re.findall(r"(spin_rate_hz|sink_rate_ft_s|cone_angle_deg) ([-0-9.e+]+)",
+                            res.stdout.split("woven, G = 0")[1].splitlines()[0]))
+    for a, b in (("spin_hz", "spin_rate_hz"), ("sink_ft_s", "sink_rate_ft_s"), ("cone_deg", "cone_angle_deg")):
+        assert float(woven[b]) == pytest.approx(float(cord[a]), rel=1e-3), (a, cord, woven)
+    pts = pd.read_csv(tmp_path / "woven_branch_test6_10x5.csv")
+    g = pts["fabric.shear_modulus_ratio"].to_numpy()
+    assert g[0] == 0 and g[-1] == pytest.approx(1e-6) and pts["label"].iloc[-1] == "bound"
+    assert pts["cone_angle_deg"].iloc[-1] < pts["cone_angle_deg"].iloc[0] - 1.0   # 1e-6 E_f of shear already moves it
