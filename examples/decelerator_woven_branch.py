@@ -26,16 +26,28 @@ ROOT = Path(__file__).resolve().parents[1]
 SHOW = ["spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg"]
 
 
+def mesh(text):
+    """A mesh as strips x chord nodes, e.g. 20x10."""
+    parts = text.split("x")
+    if len(parts) != 2 or not all(p.isdigit() and int(p) >= 2 for p in parts):
+        raise argparse.ArgumentTypeError(f"expected strips x chord nodes such as 20x10, got {text!r}")
+    return text
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--test", default="6")
-    ap.add_argument("--meshes", nargs="+", default=["10x5", "20x10"], help="the sequence; the last is continued")
-    ap.add_argument("--to", type=float, default=1e-4, help="end value of fabric.shear_modulus_ratio")
+    ap.add_argument("--meshes", nargs="+", type=mesh, default=["10x5", "20x10"], help="the sequence; the last is continued")
+    ap.add_argument("--to", type=float, default=1e-4, help="end value of fabric.shear_modulus_ratio (0 to 1)")
     ap.add_argument("--max-steps", type=int, default=4000)
     ap.add_argument("--ds-max", type=float, default=0.02, help="largest step, as a fraction of the way")
     ap.add_argument("--cache", default=str(ROOT / "out" / "mesh_study"))
     ap.add_argument("--csv", default=None, help="folder for the branch table")
     args = ap.parse_args()
+    if not 0 < args.to <= 1:
+        ap.error(f"--to: expected a shear modulus ratio in (0, 1], got {args.to:g}")
+    if args.test not in {p.stem[4:] for p in (ROOT / "cases" / "decelerator").glob("test*.yaml")}:
+        ap.error(f"--test: no case cases/decelerator/test{args.test}.yaml")
     case_path = ROOT / "cases" / "decelerator" / f"test{args.test}.yaml"
     df = study(str(case_path), args.meshes, cache=args.cache, log=lambda s: print(s, flush=True))
     last = args.meshes[-1]
