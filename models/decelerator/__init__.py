@@ -13,9 +13,9 @@ from .start import build, plot
 # hem), and this model's default at the mesh the mesh study calls converged (docs/decelerator.md)
 SEED_REPRODUCTION = {"fabric.membrane": "cord_net", "fabric.weights": "seed", "fabric.compressive_stiffness_ratio": 0,
                      "mesh.strips": 10, "mesh.chord_nodes": 5}
-CONVERGED_MESH = {"mesh.strips": 40, "mesh.chord_nodes": 20}
+CONVERGED_MESH = {"mesh.strips": 80, "mesh.chord_nodes": 40}
 SCORES = {"seed reproduction (10x5, equal weights)": SEED_REPRODUCTION,
-          "default, converged mesh (40x20)": CONVERGED_MESH}
+          "default, converged mesh (80x40)": CONVERGED_MESH}
 
 MODEL = ModelSpec(
     name="decelerator",
