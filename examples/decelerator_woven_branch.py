@@ -18,6 +18,7 @@ from pathlib import Path
 
 import samara_nlp
 from samara_nlp.continuation.systems import continue_parameter
+from samara_nlp.numerics.interrupt import deferred_interrupt
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from decelerator_mesh_study import _tag, study  # noqa: E402  (the same sequencing and cache)
@@ -84,8 +85,18 @@ def main():
         out.parent.mkdir(parents=True, exist_ok=True)
         pts.to_csv(out, index=False)
         print(f"\nbranch written to {out}")
+    if branch.stop_reason == "interrupted":
+        print("interrupted: the points traced so far are above" + (" and in the table" if args.csv else ""),
+              file=sys.stderr)
+        return 130
     return 0 if branch.stop_reason in ("reached p_max", "reached p_min") else 3
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        with deferred_interrupt():      # Ctrl-C stops between steps; the traced points and solved meshes are kept
+            code = main()
+    except KeyboardInterrupt:
+        print("interrupted: the meshes solved so far are in the cache", file=sys.stderr)
+        code = 130
+    sys.exit(code)
