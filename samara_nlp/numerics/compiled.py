@@ -111,7 +111,7 @@ def compile_functions(residual: ca.Function, build, x, p) -> tuple[Path, dict]:
     """Generate, compile, check and install the Functions ``build()`` returns (name -> VM Function, the
     names of :data:`FUNCTIONS`) under ``residual``'s key. ``build`` is called only once the cache, the size
     and the compiler allow compiling (forming the Jacobian is the expensive part). Returns the library's
-    path and timings."""
+    path and timings (with one ``newton_data`` evaluation at (x, p) on the virtual machine and compiled, ms)."""
     import subprocess
     import tempfile
 
@@ -148,7 +148,20 @@ def compile_functions(residual: ca.Function, build, x, p) -> tuple[Path, dict]:
             _check(name, functions[name], ca.external(name, str(lib)), x, p)
         target = folder / lib.name
         os.replace(lib, target)
+    timings["vm_ms"] = _evaluation_ms(functions["newton_data"], x, p)
+    timings["compiled_ms"] = _evaluation_ms(ca.external("newton_data", str(target)), x, p)
     return target, timings
+
+
+def _evaluation_ms(fun, x, p, repeats=50):
+    from .bridge import FastFunction
+
+    ff = FastFunction(fun)
+    ff(x, p)
+    t0 = time.perf_counter()
+    for _ in range(repeats):
+        ff(x, p)
+    return (time.perf_counter() - t0) / repeats * 1e3
 
 
 def _check(name, vm, compiled, x, p):

@@ -13,7 +13,6 @@ large to compile, or the compiled values differ.
 from __future__ import annotations
 
 import sys
-import time
 
 from ...core.errors import CaseError
 from ..cli import add_case_arguments
@@ -26,17 +25,6 @@ def register(sub):
                        description=__doc__.split("\n\n")[0] + ".\n\n" + __doc__.split("\n\n")[1])
     add_case_arguments(p)
     p.set_defaults(func=cmd_compile)
-
-
-def _evaluation_ms(fun, x, p, repeats=50):
-    from ...numerics.bridge import FastFunction
-
-    ff = FastFunction(fun)
-    ff(x, p)
-    t0 = time.perf_counter()
-    for _ in range(repeats):
-        ff(x, p)
-    return (time.perf_counter() - t0) / repeats * 1e3
 
 
 def cmd_compile(args):
@@ -62,8 +50,7 @@ def cmd_compile(args):
         path, t = g.compile(x, p)
     except CompileError as exc:
         raise CaseError(str(args.case), None, f"cannot be compiled: {exc}") from None
-    vm = g._newton_data_vm()
-    vm_ms, c_ms = _evaluation_ms(vm, x, p), _evaluation_ms(g.newton_data, x, p)
+    vm_ms, c_ms = t["vm_ms"], t["compiled_ms"]
     print(head)
     print(f"{t['instructions']} instructions; C generated in {t['generate_s']:.1f} s, compiled in "
           f"{t['compile_s']:.1f} s; checked against CasADi's virtual machine at the start point")
