@@ -60,6 +60,11 @@ def _tag(case_path, overrides):
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
+def record_path(cache, case_path, mesh, tag):
+    """The cached record of one mesh of a study (``tag``: ``_tag`` of the case and its overrides)."""
+    return Path(cache) / f"{Path(case_path).stem}_{tag}_{mesh}.json"
+
+
 def study(case_path, meshes, overrides=None, cache=None, log=print):
     """One row per mesh (cached in ``cache``)."""
     overrides = dict(overrides or {})
@@ -67,7 +72,7 @@ def study(case_path, meshes, overrides=None, cache=None, log=print):
     rows, prev = [], None
     for m in meshes:
         Nc, Ns = map(int, m.split("x"))
-        f = Path(cache) / f"{Path(case_path).stem}_{tag}_{m}.json" if cache else None
+        f = record_path(cache, case_path, m, tag) if cache else None
         case = samara_nlp.load_case(case_path, overrides={**overrides, "mesh.strips": Nc, "mesh.chord_nodes": Ns})
         system = samara_nlp.build(case)
         rec = json.loads(f.read_text()) if f is not None and f.exists() else None

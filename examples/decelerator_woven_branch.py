@@ -21,7 +21,7 @@ from samara_nlp.continuation.systems import continue_parameter
 from samara_nlp.numerics.interrupt import deferred_interrupt
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from decelerator_mesh_study import _tag, study  # noqa: E402  (the same sequencing and cache)
+from decelerator_mesh_study import _tag, record_path, study  # noqa: E402  (the same sequencing and cache)
 
 ROOT = Path(__file__).resolve().parents[1]
 SHOW = ["spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg"]
@@ -56,7 +56,7 @@ def main():
         print(f"the cord net did not converge at {last}: nothing to follow", file=sys.stderr)
         return 3
     Nc, Ns = map(int, last.split("x"))
-    rec = Path(args.cache) / f"{case_path.stem}_{_tag(str(case_path), {})}_{last}.json"
+    rec = record_path(args.cache, case_path, last, _tag(str(case_path), {}))
     x_cord = json.loads(rec.read_text())["x"]        # the sequenced solution, not a cold solve of the fine mesh
     woven = samara_nlp.build(samara_nlp.load_case(case_path, overrides={
         "mesh.strips": Nc, "mesh.chord_nodes": Ns, "fabric.membrane": "woven", "fabric.shear_modulus_ratio": 0.0}))
