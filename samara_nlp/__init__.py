@@ -21,8 +21,11 @@ Names here are loaded on first use, so ``import samara_nlp`` is cheap.
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.util
 import sys
 import types
+from pathlib import Path
 
 __version__ = "0.2.0"
 
@@ -35,6 +38,33 @@ _API = {
     "sweep": "samara_nlp.studies.sweep", "optimize": "samara_nlp.studies.optimize",
     "sensitivity": "samara_nlp.studies.sensitivity", "uncertainty": "samara_nlp.studies.uncertainty",
 }
+
+
+class _OwnModels(importlib.abc.MetaPathFinder):
+    """``samara_nlp.models`` from the tree this package stands in: ``models/`` sits at the top level
+    beside ``samara_nlp/`` (an installed wheel has it at ``samara_nlp/models``). First on the meta
+    path, so another checkout's editable install never serves its models to this source tree."""
+
+    def __init__(self, folder: Path):
+        self.folder = folder
+
+    def find_spec(self, name, path=None, target=None):
+        if name != __name__ + ".models":
+            return None
+        return importlib.util.spec_from_file_location(name, self.folder / "__init__.py",
+                                                      submodule_search_locations=[str(self.folder)])
+
+
+def _register_own_models():
+    here = Path(__file__).resolve().parent
+    if (here / "models" / "__init__.py").is_file():          # installed layout: found as a subpackage
+        return
+    folder = here.parent / "models"
+    if (folder / "__init__.py").is_file() and not any(isinstance(f, _OwnModels) for f in sys.meta_path):
+        sys.meta_path.insert(0, _OwnModels(folder))
+
+
+_register_own_models()
 
 
 def build(case):

@@ -14,9 +14,11 @@ ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "samara_nlp"
 
 # bottom up; a module may import its own layer and any lower one
-LAYERS = {"numerics": 0, "core": 1, "aero": 2, "mechanics": 2, "drops": 2, "solve": 3, "continuation": 4,
-          "simulate": 4, "studies": 5, "interface": 6, "models": 2}
-MODEL_ALLOWED = {"core", "aero", "mechanics", "models"}
+LAYERS = {"numerics": 0, "core": 1, "registry": 1, "aero": 2, "mechanics": 2, "drops": 2, "solve": 3,
+          "continuation": 4, "simulate": 4, "studies": 5, "interface": 6, "models": 2}
+MODEL_ALLOWED = {"core", "aero", "mechanics", "models", "registry"}
+# models/__init__.py is the registry: a name -> model folder table that core's case loader reads
+REGISTRY_NAMES = {"REGISTRY", "DATA", "get_model", "model_names"}
 
 
 def _modules():
@@ -50,6 +52,8 @@ def _imports(path, modname, is_pkg):
 
 def _layer(name):
     parts = name.split(".")
+    if parts[1:2] == ["models"] and (len(parts) == 2 or (len(parts) == 3 and parts[2] in REGISTRY_NAMES)):
+        return "registry"
     return parts[1] if len(parts) > 1 else None
 
 
@@ -103,6 +107,44 @@ def test_every_package_is_installed():
     found |= {"samara_nlp.models" + "".join("." + s for s in p.parent.relative_to(ROOT / "models").parts)
               for p in (ROOT / "models").rglob("__init__.py")}
     assert found <= listed, f"packages not installed by pyproject.toml: {sorted(found - listed)}"
+
+
+def test_the_registry_imports_no_model_and_no_layer():
+    """core reads the registry (a visible import, checked above as layer 1); the registry itself names its
+    model folders as data, so importing it builds no graph and reaches no layer."""
+    names, tree = _imports(ROOT / "models" / "__init__.py", ("samara_nlp", "models"), True)
+    assert names == [], names
+    top = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
+    assert all(not (isinstance(n, ast.ImportFrom) and n.level) for n in top)
+    for name, module in REGISTRY.items():
+        assert module.startswith("samara_nlp.models."), (name, module)
+        folder = ROOT / "models" / module.split(".")[2]
+        assert (folder / "__init__.py").is_file(), (name, module)
+
+
+def test_case_loading_reaches_models_only_through_the_registry():
+    for path, mod in ALL:
+        if _layer(".".join(mod)) in ("core", "numerics"):
+            names, _ = _imports(path, mod, path.name == "__init__.py")
+            assert not [n for n in names if _layer(n) == "models"], path
+            src = path.read_text(encoding="utf-8")
+            assert "import_module(\"samara_nlp" not in src, f"{path}: a layer imported by a string"
+
+
+def test_a_source_tree_imports_its_own_models(tmp_path):
+    """A clone put on sys.path (no install) imports samara_nlp.models from its own tree, even where an
+    editable install of another checkout is on the path."""
+    import shutil
+    import subprocess
+    import sys
+
+    for d in ("samara_nlp", "models"):
+        shutil.copytree(ROOT / d, tmp_path / d, ignore=shutil.ignore_patterns("__pycache__"))
+    code = ("import samara_nlp.models as m, samara_nlp.models.seed001 as s, samara_nlp.core.case as c; "
+            "print(m.__file__); print(s.__file__); print(c.__file__)")
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path.parent, capture_output=True, text=True,
+                         env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"}, check=True).stdout.split()
+    assert all(Path(f).resolve().is_relative_to(tmp_path.resolve()) for f in out), out
 
 
 def test_every_model_folder_is_registered():

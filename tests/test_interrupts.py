@@ -129,16 +129,20 @@ def test_optimize_interrupted_between_starts_keeps_the_best_run(ctrl_c_at):
     assert doc["interrupted"] is True and len(doc["starts"]) == 1 and "interrupted after 1 of 4" in doc["message"]
 
 
-def test_a_time_budget_stops_the_chain_and_says_so():
-    """A case known not to converge gets `numerics: time_budget`: the chain stops there."""
-    import time
+def test_a_time_budget_stops_the_chain_and_says_so(monkeypatch):
+    """`numerics: time_budget` stops the chain at its next check. The budget's clock is made to advance
+    one second per reading, so the test does not depend on how fast this machine solves the case."""
+    import itertools
+    import types
 
     import samara_nlp
+    from samara_nlp.numerics import interrupt
 
     case = samara_nlp.load_case(CONSISTENT)
     system = samara_nlp.build(case)
-    t0 = time.perf_counter()
-    sol = samara_nlp.solve(system, time_budget=0.05)
-    assert time.perf_counter() - t0 < 5
+    clock = itertools.count(0.0, 1.0)
+    with monkeypatch.context() as m:
+        m.setattr(interrupt, "time", types.SimpleNamespace(monotonic=lambda: next(clock)))
+        sol = samara_nlp.solve(system, time_budget=0.05)
     assert not sol.converged and "time budget of 0.05 s" in sol.message
     assert samara_nlp.solve(system).converged          # the budget is the call's, not the system's

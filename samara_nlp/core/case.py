@@ -147,10 +147,8 @@ class Case:
 # --------------------------------------------------------------------------
 def load_case(path, overrides: dict | None = None, *, origin: str = "overrides") -> Case:
     """Read, validate and convert a case file; apply ``overrides`` if given."""
-    import importlib
-
-    # by name, at call time: the models package (the registry) builds on core
-    get_model = importlib.import_module("samara_nlp.models").get_model
+    # at call time: the registry's model folders build on core (the registry itself imports nothing)
+    from ..models import get_model
 
     path = Path(path)
     where = str(path)

@@ -20,26 +20,26 @@ from .stages import homotopy
 log = logging.getLogger(__name__)
 
 
-def initial_point(system, p):
-    """The start a solve uses when none is given: mesh sequencing, else the start steps, else ``system.x0``."""
+def initial_point(system, p, solve):
+    """The start a solve uses when none is given: mesh sequencing, else the start steps, else ``system.x0``.
+    ``solve`` is the whole chain (:func:`samara_nlp.solve.solve`), for steps that solve another system."""
     h = system.hints
     if h.refinement is not None and system.case is not None:
-        x = _sequenced(system, p, h.refinement)
+        x = _sequenced(system, p, h.refinement, solve)
         if x is not None:
             return x
     if h.start:
-        x, _ = run_start(system, p, h.start)
+        x, _ = run_start(system, p, h.start, solve=solve)
         return x
     return system.x0
 
 
-def run_start(system, p, steps, x=None):
-    """Carry out ``steps`` from ``x`` (default ``system.x0``) at parameters ``p``.
+def run_start(system, p, steps, x=None, *, solve=None):
+    """Carry out ``steps`` from ``x`` (default ``system.x0``) at parameters ``p``; ``solve`` (the whole
+    chain) is needed by a step that solves a variant.
 
     Returns ``(x, completed)``: the point reached and how many steps succeeded.
     """
-    from . import solve          # the package's solve (this module is part of it)
-
     p = np.asarray(p, float)
     pc = p.copy()
     target = dict(zip(system.p_names, p))
@@ -53,6 +53,8 @@ def run_start(system, p, steps, x=None):
         label = step.label or f"{step.method} ({step.problem})"
         x_new = None
         if step.method == "variant":
+            if solve is None:
+                raise ValueError(f"{system.name}: start step {label!r} solves a variant: run_start needs solve=")
             case = system.case.with_overrides(step.options, origin="start")
             var = case.spec.build(case)
             pv = np.array([pc[system.p_index(n)] for n in var.p_names])
@@ -96,10 +98,8 @@ def run_start(system, p, steps, x=None):
     return x, len(steps)
 
 
-def _sequenced(system, p, ref):
+def _sequenced(system, p, ref, solve):
     """Solve the coarser mesh, then start this one from it (``None`` if that fails)."""
-    from . import solve
-
     coarse_case = ref.coarser(system.case)
     if coarse_case is None:
         return None
@@ -111,7 +111,7 @@ def _sequenced(system, p, ref):
     if not sol.converged:
         return None
     x0 = np.asarray(ref.transfer(coarse, sol.x_vec, system.replace(p0=p)), float)
-    x, done = run_start(system, p, ref.then, x0)
+    x, done = run_start(system, p, ref.then, x0, solve=solve)
     return None if done == 0 else x
 
 

@@ -19,40 +19,10 @@ import json
 from pathlib import Path
 
 from ...core.errors import CaseError
+from ..common import InputError, add_case_arguments, grid_values, load_from_args
 
 SCHEMA_VERSION = 1
 SIX = ("C_N", "C_A", "C_m", "C_l", "C_n", "C_Y")
-
-
-def _values(text, flag, unit):
-    """``START:STOP:N`` or one value, with ``unit`` ("rad" for an angle, "" for a number)."""
-    import numpy as np   # here, not at the top: `samara --help` imports every command module
-    from ...core.units import UnitError, to_si
-
-    kind = "an angle with its unit, e.g. '60 deg'" if unit else "a number, e.g. 0.3"
-    body = str(text).strip()
-    parts = [s.strip() for s in body.split(":")]
-    try:
-        if len(parts) == 1:
-            return np.array([to_si(parts[0], unit)[0]])
-        if len(parts) != 3 or not all(parts):
-            raise CaseError(flag, text, f"START:STOP:N (e.g. {'30 deg:90 deg:13' if unit else '-0.9:0.9:19'}) or {kind}")
-        lo, hi = to_si(parts[0], unit)[0], to_si(parts[1], unit)[0]
-    except UnitError as exc:
-        raise CaseError(flag, text, f"{kind}; got {exc}") from None
-    try:
-        n = int(parts[2])
-    except ValueError:
-        n = 0
-    if str(n) != parts[2].lstrip("+") or n < 1:
-        raise CaseError(flag, text, f"a whole number of points N >= 1 after the second ':', not {parts[2]!r}")
-    if n == 1 and lo != hi:
-        raise CaseError(flag, text, "N >= 2 when START and STOP differ")
-    from ...core.limits import MAX_GRID_POINTS
-
-    if n > MAX_GRID_POINTS:
-        raise CaseError(flag, text, f"at most {MAX_GRID_POINTS} points, not N = {n}")
-    return np.linspace(lo, hi, n)
 
 
 def table(case, alphas, omegas, beta=0.0):
@@ -61,7 +31,6 @@ def table(case, alphas, omegas, beta=0.0):
     import pandas as pd
     hook = case.spec.rotary_coefficients
     if hook is None:
-        from ..cli import InputError
         raise InputError(f"model '{case.model}' has no rotary-balance coefficients (a spinning-airplane model has)")
     fun, p, names = hook(case)
     names = list(names)
@@ -95,16 +64,15 @@ def point_json(df_row, components) -> dict:
 
 def run(args) -> int:
     import numpy as np
-    from ..cli import InputError, load_from_args
     from ..tables import table as text_table
 
     if args.out:
         from ..outputs import TABLE_SUFFIXES, check_writable
 
         check_writable(args.out, "--out", TABLE_SUFFIXES)
-    alphas = _values(args.alpha, "--alpha", "rad")
-    omegas = _values(args.omega, "--omega", "")
-    beta = float(_values(args.beta, "--beta", "rad")[0]) if args.beta is not None else 0.0
+    alphas = grid_values(args.alpha, "--alpha", "rad")
+    omegas = grid_values(args.omega, "--omega", "")
+    beta = float(grid_values(args.beta, "--beta", "rad")[0]) if args.beta is not None else 0.0
     from ...core.limits import MAX_GRID_POINTS
 
     if len(alphas) * len(omegas) > MAX_GRID_POINTS:
@@ -139,8 +107,6 @@ def run(args) -> int:
 
 
 def register(subparsers):
-    from ..cli import add_case_arguments
-
     p = subparsers.add_parser("coefficients", help="rotary-balance coefficients of a spinning-airplane case",
                               description="The six aerodynamic coefficients and every component's share on a grid "
                                           "of angle of attack and reduced spin rate (zero spin radius).")

@@ -15,7 +15,7 @@ from __future__ import annotations
 import sys
 
 from ...core.errors import CaseError
-from ..cli import add_case_arguments
+from ..common import add_case_arguments
 
 EXIT_OK = 0
 
@@ -32,7 +32,7 @@ def cmd_compile(args):
 
     from ... import build
     from ...numerics.compiled import CompileError, cache_dir, lookup, structure_key
-    from ..cli import _load
+    from ..common import load_from_args as _load
 
     case = _load(args)
     system = build(case)

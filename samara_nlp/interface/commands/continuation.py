@@ -90,7 +90,7 @@ def cmd_continue(args):
     from ...continuation.systems import _si_unit, continue_parameter
     from ...numerics import interrupt
     from ...core.names import SCHEMA_VERSION
-    from ..cli import _jsonable, load_from_args
+    from ..common import jsonable as _jsonable, load_from_args
 
     from ...core.limits import MAX_STEPS, whole_number
     from ..outputs import TABLE_SUFFIXES, check_writable
@@ -193,7 +193,7 @@ def _x_units(case, system):
 def cmd_roots(args):
     import numpy as np
     from ... import build
-    from ..cli import _jsonable, load_from_args
+    from ..common import jsonable as _jsonable, load_from_args
     from ...continuation.systems import roots, spin_slope, spin_spec
 
     from ...core.limits import MAX_ROOTS, whole_number
@@ -295,7 +295,7 @@ def cmd_spin(args):
     import pandas as pd
     from ... import build, solve
     from ...continuation.systems import spin_curve, spin_spec, spin_zeros
-    from ..cli import load_from_args
+    from ..common import load_from_args
 
     from ..outputs import TABLE_SUFFIXES, check_writable
 
@@ -359,7 +359,7 @@ def cmd_spin(args):
 
 
 def register(sub):
-    from ..cli import add_case_arguments
+    from ..common import add_case_arguments
 
     p = sub.add_parser("continue", help="trace equilibria as one parameter moves; folds and branch points")
     add_case_arguments(p)

@@ -10,7 +10,7 @@ import json
 import math
 
 from ...core.errors import CaseError
-from ..cli import add_case_arguments
+from ..common import add_case_arguments
 
 
 def register(subparsers):
@@ -28,7 +28,7 @@ def register(subparsers):
 def run(args) -> int:
     import samara_nlp
 
-    from ..cli import load_from_args
+    from ..common import load_from_args
     from ...drops.io import read_table
     from ...studies.fit import fit
 

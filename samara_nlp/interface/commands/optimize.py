@@ -14,7 +14,7 @@ import json
 import sys
 
 from ...core.errors import CaseError
-from ..cli import add_case_arguments
+from ..common import add_case_arguments
 
 
 def register(subparsers):
@@ -52,7 +52,7 @@ def _whole(text, flag):
 def run(args) -> int:
     from ... import build
     from ...studies.optimize import Expression, _names, optimize, output_unit, parse_constraint, parse_design
-    from ..cli import load_from_args
+    from ..common import load_from_args
     from ..tables import fmt, table
 
     if not args.design:

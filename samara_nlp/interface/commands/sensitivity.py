@@ -20,7 +20,7 @@ from pathlib import Path
 
 
 from ...core.errors import CaseError
-from ..cli import add_case_arguments
+from ..common import add_case_arguments
 from ..tables import fmt, table, write_frame
 
 EXIT_OK, EXIT_NOT_CONVERGED = 0, 3
@@ -54,7 +54,7 @@ def _header(case, sol):
 
 
 def _failed_json(case, sol, message, key):
-    from ..cli import _jsonable
+    from ..common import jsonable as _jsonable
 
     from ...core.names import SCHEMA_VERSION
 
@@ -68,7 +68,7 @@ def _failed_json(case, sol, message, key):
 # ----------------------------------------------------------------------------
 def cmd_sensitivity(args):
     from ... import build, solve
-    from ..cli import _jsonable, load_from_args
+    from ..common import jsonable as _jsonable, load_from_args
     from ...studies.sensitivity import SingularJacobianError, sensitivity, top
 
     top_n = None if args.top is None else _int(args.top, "--top", minimum=1)
@@ -130,7 +130,7 @@ def cmd_sensitivity(args):
 # ----------------------------------------------------------------------------
 def cmd_uncertainty(args):
     from ... import build, solve
-    from ..cli import _jsonable, load_from_args
+    from ..common import jsonable as _jsonable, load_from_args
     from ...studies.sensitivity import SingularJacobianError
     from ...studies.uncertainty import PERCENTILES, require_uncertain, uncertainty, with_uncertainty
 

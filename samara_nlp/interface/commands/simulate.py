@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 
 from ...core.errors import CaseError
-from ..cli import InputError, add_case_arguments
+from ..common import InputError, add_case_arguments
 from ..tables import table
 
 
@@ -94,7 +94,7 @@ def run(args) -> int:
 
     from ... import build, solve
     from ...simulate import SimulationError, simulate
-    from ..cli import _jsonable, load_from_args
+    from ..common import jsonable as _jsonable, load_from_args
 
     t_end = _time(args.t_end)
     n_out = _positive(args.n_out, "--n-out", int)
@@ -170,7 +170,7 @@ def run(args) -> int:
         rows = [[c, final[c], eq[c] if eq else "not converged"] + [r.values.get(c, "") for r in refs] for c in shown]
         print(table(head, rows))
         if sol is not None and sol.converged and sol.eigenvalues is not None:
-            from ..cli import stability_text
+            from ..common import stability_text
             print("equilibrium " + stability_text(sol))
     if status == "interrupted":
         print(f"samara simulate: interrupted; the {len(traj)} points computed are in {out}", file=sys.stderr)

@@ -15,7 +15,7 @@ import sys
 
 from ...core.errors import CaseError
 from ...core.methods import METHODS
-from ..cli import add_case_arguments
+from ..common import add_case_arguments
 
 
 def register(subparsers):
@@ -52,7 +52,7 @@ def _whole(text, flag, low=1, high=None):
 
 
 def run(args) -> int:
-    from ..cli import load_from_args
+    from ..common import load_from_args
     from ...studies.sweep import latin_hypercube, parse_grid, parse_range, sweep
 
     from ...core.limits import MAX_GRID_POINTS, check_tolerance

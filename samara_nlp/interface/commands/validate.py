@@ -45,7 +45,7 @@ class _Journal:
         self.path, self.done = self._j.path, self._j.done
 
     def add(self, rec):
-        from ..cli import _jsonable
+        from ..common import jsonable as _jsonable
 
         self._j.add(_jsonable(rec))
 
@@ -234,7 +234,7 @@ def _print_table(rows, runs, markdown):
 
 
 def _write_json(out, doc):
-    from ..cli import _jsonable
+    from ..common import jsonable as _jsonable
     from ..outputs import write_json
 
     write_json(out, _jsonable(doc))
@@ -243,7 +243,7 @@ def _write_json(out, doc):
 def cmd_validate(args):
     from ...numerics import interrupt
     from ...core.case import parse_assignments
-    from ..cli import InputError, _jsonable
+    from ..common import InputError, jsonable as _jsonable
 
     if args.resume and not args.out:
         raise InputError("--resume: needs --out FILE.json (the journal is kept beside it)")

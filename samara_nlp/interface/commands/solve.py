@@ -1,0 +1,66 @@
+"""``samara solve``: a case's steady equilibrium, beside its published values."""
+from __future__ import annotations
+
+import json
+
+from ...core.methods import METHODS
+from ..common import (EXIT_NOT_CONVERGED, EXIT_OK, InputError, add_case_arguments, load_from_args,
+                      outputs_table, solution_dict, stability_text)
+
+
+def run(args):
+    from ... import build, solve
+    from ...core.limits import check_tolerance
+    from ...solve import check_method
+    from ..outputs import check_writable, write_table
+
+    tol = check_tolerance(args.tol, "--tol") if args.tol is not None else None
+    case = load_from_args(args)
+    system = build(case)
+    if args.method:
+        check_method(system, args.method, "--method")
+    if args.table and system.profiles is None:
+        raise InputError(f"--table: model '{case.model}' has no distributions to write")
+    if args.nodes and "nodes" not in system.graph.tables:
+        raise InputError(f"--nodes: model '{case.model}' has no mesh nodes to write")
+    for flag, out in (("--table", args.table), ("--nodes", args.nodes)):
+        if out:
+            check_writable(out, flag)
+    sol = solve(system, method=args.method, tol=tol, progress=args.progress)
+    written = []
+    if sol.converged:                       # an unconverged point is never written as a solution
+        if args.table:
+            write_table(system.profile_table(sol.x_vec, sol.p_vec), args.table)
+            written.append(f"distributions written to {args.table}")
+        if args.nodes:
+            df = system.table("nodes", sol.x_vec, sol.p_vec)
+            for c in df.columns:
+                if not c.endswith("_m"):           # node indices
+                    df[c] = df[c].round().astype(int)
+            write_table(df, args.nodes)
+            written.append(f"node coordinates written to {args.nodes}")
+    elif args.table or args.nodes:
+        written.append("not converged: no distributions or node coordinates written")
+    if args.json:
+        print(json.dumps(solution_dict(case, system, sol), indent=2))
+    else:
+        print(f"{case.model}: {case.name}  ({case.title})")
+        print(f"{'converged' if sol.converged else 'NOT CONVERGED'}: {sol.message} [{sol.method}]")
+        print()
+        print(outputs_table(case, sol))
+        if sol.eigenvalues is not None:
+            print("\n" + stability_text(sol))
+        if written:
+            print("\n" + "\n".join(written))
+    return EXIT_OK if sol.converged else EXIT_NOT_CONVERGED
+
+
+def register(subparsers):
+    p = subparsers.add_parser("solve", help="solve a case's steady equilibrium")
+    add_case_arguments(p)
+    p.add_argument("--json", action="store_true", help="print the result as JSON (a stable contract)")
+    p.add_argument("--table", metavar="OUT.csv", help="write the spanwise/per-strip distributions")
+    p.add_argument("--nodes", metavar="OUT.csv", help="write the mesh node coordinates (models with a mesh)")
+    p.add_argument("--method", choices=METHODS, help="solver (default: the case's, else auto)")
+    p.add_argument("--tol", type=float, help="tolerance on the scaled residual (default 1e-10)")
+    p.set_defaults(func=run)

@@ -1,0 +1,127 @@
+"""What the commands share: exit codes, the input error, the case arguments, the solution's JSON
+and text, value grids. No command imports :mod:`.cli` (it only assembles the parser and runs)."""
+from __future__ import annotations
+
+from ..core.errors import CaseError
+from ..core.serialize import jsonable
+from .tables import table
+
+EXIT_OK, EXIT_INPUT, EXIT_NOT_CONVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
+
+
+class InputError(Exception):
+    """Bad command-line input that is not a case-file problem."""
+
+
+def add_case_arguments(p, *, case_help="case file (YAML)"):
+    """The positional CASE and the repeatable --set NAME=VALUE every command takes."""
+    p.add_argument("case", help=case_help)
+    p.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help='override a parameter or option, e.g. --set mass="0.45 g" (repeatable)')
+
+
+def reference_dict(case) -> dict:
+    return {label: {"source": ref.source, "values": dict(ref.values), **({"note": ref.note} if ref.note else {})}
+            for label, ref in case.reference.items()}
+
+
+def x_units(case, system) -> dict:
+    units = {u.name: u.unit for u in case.spec.unknowns}
+    return {n: units.get(n, "") for n in system.x_names}
+
+
+def solution_dict(case, system, sol) -> dict:
+    """The JSON contract of ``samara solve --json`` (keep field names stable)."""
+    from ..core.names import SCHEMA_VERSION
+
+    return jsonable({
+        "schema_version": SCHEMA_VERSION,
+        "model": case.model,
+        "case": case.name,
+        "title": case.title,
+        "path": str(case.path) if case.path else None,
+        "options": dict(case.options),
+        "converged": bool(sol.converged),
+        "iterations": int(sol.iterations),
+        "residual_norm": sol.residual_norm,
+        "tolerance": sol.tolerance,
+        "method": sol.method,
+        "message": sol.message,
+        "x": sol.x,
+        "x_units": x_units(case, system),
+        "outputs": sol.outputs,
+        "parameters": system.parameters(),
+        "worst_residuals": [{"name": n, "value": v, "scaled": s} for n, v, s in sol.worst],
+        "reference": reference_dict(case),
+        # models with dynamics: the equilibrium's eigenvalues (J v = lambda M v) and its stability
+        "stable": sol.stable,
+        "eigenvalues": None if sol.eigenvalues is None else
+        [{"re": float(e.real), "im": float(e.imag)} for e in sol.eigenvalues],
+    })
+
+
+def outputs_table(case, sol) -> str:
+    """Computed outputs beside each reference set, with deviations."""
+    refs = list(case.reference.values())
+    head = ["output", "computed"] + [r.label for r in refs] + [f"dev. {r.label}" for r in refs]
+    rows = []
+    for name, val in sol.outputs.items():
+        vals, devs = [], []
+        for r in refs:
+            ref = r.values.get(name)
+            vals.append(ref)
+            devs.append(f"{100 * (val - ref) / ref:+.2f} %" if ref else "")
+        rows.append([name, val] + vals + devs)
+    text = table(head, rows)
+    if refs:
+        text += "\n\n" + "\n".join(f"{r.label}: {r.source}" + (f"\n  note: {r.note}" if r.note else "")
+                                    for r in refs)
+    return text
+
+
+def stability_text(sol, n=6) -> str:
+    """The equilibrium's stability and its rightmost eigenvalues, for the terminal."""
+    ev = sol.eigenvalues
+    head = "stable" if sol.stable else f"UNSTABLE ({sol.n_unstable} eigenvalue(s) with positive real part)"
+    shown = ", ".join(f"{e.real:.6g}{e.imag:+.6g}i" if abs(e.imag) > 0 else f"{e.real:.6g}" for e in ev[:n])
+    more = f" (and {len(ev) - n} more)" if len(ev) > n else ""
+    return f"{head}; eigenvalues [1/s], rightmost first: {shown}{more}"
+
+
+def load_from_args(args):
+    """The case named by ``args.case`` with the ``--set`` overrides applied."""
+    from ..core.case import load_case, parse_assignments
+
+    overrides = parse_assignments(getattr(args, "set", None), where="--set")
+    return load_case(args.case, overrides=overrides, origin="--set")
+
+
+def grid_values(text, flag, unit):
+    """``START:STOP:N`` or one value, with ``unit`` ("rad" for an angle, "" for a number)."""
+    import numpy as np   # here, not at the top: `samara --help` imports every command module
+    from ..core.units import UnitError, to_si
+
+    kind = "an angle with its unit, e.g. '60 deg'" if unit else "a number, e.g. 0.3"
+    body = str(text).strip()
+    parts = [s.strip() for s in body.split(":")]
+    try:
+        if len(parts) == 1:
+            return np.array([to_si(parts[0], unit)[0]])
+        if len(parts) != 3 or not all(parts):
+            raise CaseError(flag, text, f"START:STOP:N (e.g. {'30 deg:90 deg:13' if unit else '-0.9:0.9:19'}) or {kind}")
+        lo, hi = to_si(parts[0], unit)[0], to_si(parts[1], unit)[0]
+    except UnitError as exc:
+        raise CaseError(flag, text, f"{kind}; got {exc}") from None
+    try:
+        n = int(parts[2])
+    except ValueError:
+        n = 0
+    if str(n) != parts[2].lstrip("+") or n < 1:
+        raise CaseError(flag, text, f"a whole number of points N >= 1 after the second ':', not {parts[2]!r}")
+    if n == 1 and lo != hi:
+        raise CaseError(flag, text, "N >= 2 when START and STOP differ")
+    from ..core.limits import MAX_GRID_POINTS
+
+    if n > MAX_GRID_POINTS:
+        raise CaseError(flag, text, f"at most {MAX_GRID_POINTS} points, not N = {n}")
+    return np.linspace(lo, hi, n)
