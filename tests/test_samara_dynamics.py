@@ -362,6 +362,9 @@ def test_cli_solve_json_reports_stability(_samara):
     res = json.loads(r.stdout)
     assert res["converged"] and res["stable"] is True
     assert len(res["eigenvalues"]) == 4 and all(e["re"] < 0 for e in res["eigenvalues"])
+    assert res["stability"]["criterion"] == "eigenvalues" and res["stability"]["value"] < 0
+    # a steady model: stability from its reduced spin-torque slope, no eigenvalues
     r = _samara("solve", ROOT / "cases" / "seed001" / "acer_palmatum.yaml", "--json")
     res = json.loads(r.stdout)
-    assert res["stable"] is None and res["eigenvalues"] is None
+    assert res["eigenvalues"] is None and res["stability"]["criterion"] == "spin torque slope"
+    assert res["stable"] is True and res["stability"]["value"] < 0

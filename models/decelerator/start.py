@@ -87,6 +87,8 @@ def hints(outer, start=None):
         inner=inner,
         # spin rate held, the centerbody's moment about its axis released: the spin-rate curve
         spin=SpinBalance("spin_rate", "centerbody.moment_z1") if outer == "spin_cone_roll" else None,
+        # spin stability: the spin-axis rate against the centerbody's spin moment (M + h x omega = I domega/dt)
+        stability=SpinBalance("spin_rate" if outer == "spin_cone_roll" else "omega_z1", "centerbody.moment_z1"),
         scan=spin_scan(outer),
         start=COLD_START if start is None else start,
         refinement=None if start is not None else REFINEMENT,

@@ -94,10 +94,13 @@ class InnerProblem:
 
 @dataclass(frozen=True)
 class SpinBalance:
-    """The spin-rate unknown and the torque balance that settles it (spin curves, spin stability)."""
+    """The spin-rate unknown and the torque balance that settles it (spin curves, spin stability).
+    ``sign``: +1 where the residual has the sense of ``I dOmega/dt`` (driving torque positive), -1 where
+    the model writes it the other way (the spin-stability criterion reads it, :mod:`samara_nlp.solve.stability`)."""
 
     unknown: str
     residual: str
+    sign: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -225,11 +228,18 @@ class SolveHints:
 
     inner: InnerProblem | None = None
     spin: SpinBalance | None = None
+    # the spin balance whose reduced slope is the stability criterion of a model without dynamics
+    # (default ``spin``; :mod:`samara_nlp.solve.stability`)
+    stability: SpinBalance | None = None
     scan: Scan | None = None
     scan2d: Scan2D | None = None
     start: tuple = ()
     refinement: Refinement | None = None
     chain: tuple = ("newton", "scan", "inner_outer", "homotopy", "ipopt")
+
+    @property
+    def spin_stability(self) -> SpinBalance | None:
+        return self.stability if self.stability is not None else self.spin
 
     def __post_init__(self):
         bad = [m for m in self.chain if m not in CHAIN_METHODS]

@@ -53,8 +53,10 @@ def solution_dict(case, system, sol) -> dict:
         "parameters": system.parameters(),
         "worst_residuals": [{"name": n, "value": v, "scaled": s} for n, v, s in sol.worst],
         "reference": reference_dict(case),
-        # models with dynamics: the equilibrium's eigenvalues (J v = lambda M v) and its stability
+        # the equilibrium's stability by its model's criterion (eigenvalues of a model with dynamics, the
+        # reduced spin-torque slope of a steady one): docs/studies.md "Stability"
         "stable": sol.stable,
+        "stability": stability_dict(sol),
         "eigenvalues": None if sol.eigenvalues is None else
         [{"re": float(e.real), "im": float(e.imag)} for e in sol.eigenvalues],
     })
@@ -79,9 +81,19 @@ def outputs_table(case, sol) -> str:
     return text
 
 
+def stability_dict(sol) -> dict | None:
+    """The JSON of a solution's stability: criterion, stable, n_unstable, value (None unconverged)."""
+    if not sol.converged:
+        return None
+    return {"criterion": sol.stability_criterion or "none", "stable": sol.stable, "n_unstable": sol.n_unstable,
+            "value": sol.stability_value}
+
+
 def stability_text(sol, n=6) -> str:
-    """The equilibrium's stability and its rightmost eigenvalues, for the terminal."""
+    """The equilibrium's stability (and, with dynamics, its rightmost eigenvalues) for the terminal."""
     ev = sol.eigenvalues
+    if ev is None:
+        return sol.stability_text()
     head = "stable" if sol.stable else f"UNSTABLE ({sol.n_unstable} eigenvalue(s) with positive real part)"
     shown = ", ".join(f"{e.real:.6g}{e.imag:+.6g}i" if abs(e.imag) > 0 else f"{e.real:.6g}" for e in ev[:n])
     more = f" (and {len(ev) - n} more)" if len(ev) > n else ""

@@ -18,7 +18,7 @@ from ..numerics import interrupt as _interrupt
 from .homotopy import global_homotopy
 from .inner_outer import inner_outer
 from .ipopt import ipopt
-from .newton import finish, newton
+from .newton import attach_stability, finish, newton
 from .result import SolverError, Solution
 from .scan import scan_roots
 from .scan2d import scan2d_roots
@@ -83,7 +83,7 @@ def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, rais
         log.info("%s: %s after %.1f s", system.name, spent, time.perf_counter() - t0)
     if raise_on_failure and not sol.converged:
         raise SolverError(sol)
-    return sol
+    return attach_stability(sol, system)
 
 
 def check_method(system, method, where: str = "method", key: str | None = None):

@@ -137,8 +137,10 @@ def newton(system, x0=None, p=None, *, tol=1e-10, max_iter=50, min_step=1e-10,
                   res.history)
 
 
-def finish(system, x, p, method, iterations, message, tol, n_res=0, n_jac=0, history=()) -> Solution:
-    """Re-check the residual at ``x`` and build the :class:`Solution`."""
+def finish(system, x, p, method, iterations, message, tol, n_res=0, n_jac=0, history=(), *,
+           stability=True) -> Solution:
+    """Re-check the residual at ``x`` and build the :class:`Solution` (``stability``: assess a converged
+    small or dynamic system's stability here; a caller holding the Jacobian's factors does it itself)."""
     _, rs = system.scales(p)
     r = system.eval_residual(x, p)
     s = r / rs
@@ -159,15 +161,23 @@ def finish(system, x, p, method, iterations, message, tol, n_res=0, n_jac=0, his
         y = system.eval_outputs(x, p) if finite else {k: float("nan") for k in system.y_names}
     except Exception:  # outputs may be undefined where the residual is
         y = {k: float("nan") for k in system.y_names}
-    ev = stable = n_unstable = None
-    if converged and getattr(system, "dynamics", None) is not None:
-        ev, stable, n_unstable = spectrum(system, x, p)
-    return Solution(
+    sol = Solution(
         converged=converged, x=dict(zip(system.x_names, map(float, x))), outputs=y, iterations=iterations,
         residual_norm=norm, method=method, message=msg, x_vec=np.asarray(x, float).copy(),
         p_vec=np.asarray(p, float).copy(), residuals=dict(zip(system.r_names, map(float, r))), worst=worst,
-        residual_evaluations=n_res, jacobian_evaluations=n_jac, tolerance=tol, history=list(history),
-        eigenvalues=ev, stable=stable, n_unstable=n_unstable)
+        residual_evaluations=n_res, jacobian_evaluations=n_jac, tolerance=tol, history=list(history))
+    if stability and converged and (system.nx <= DENSE_LIMIT or getattr(system, "dynamics", None) is not None):
+        attach_stability(sol, system)     # small systems here; large ones once, at the end of solve()
+    return sol
+
+
+def attach_stability(sol, system, lu=None):
+    """``sol`` (converged) with its stability by the model's criterion (:mod:`.stability`), computed once."""
+    from .stability import assess
+
+    if sol.converged and sol.stability_criterion is None:
+        sol.set_stability(assess(system, sol.x_vec, sol.p_vec, lu=lu))
+    return sol
 
 
 def spectrum(system, x, p=None):

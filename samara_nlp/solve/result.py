@@ -41,9 +41,25 @@ class Solution:
     eigenvalues: np.ndarray | None = None
     stable: bool | None = None
     n_unstable: int | None = None
+    # the criterion behind ``stable`` (:mod:`samara_nlp.solve.stability`: "eigenvalues", "spin torque slope"
+    # or "none") and its number (the rightmost eigenvalue's real part, or the reduced torque slope)
+    stability_criterion: str | None = None
+    stability_value: float | None = None
 
     def __bool__(self):
         return bool(self.converged)
+
+    def set_stability(self, st) -> "Solution":
+        """Record a :class:`~samara_nlp.solve.stability.Stability` on this solution."""
+        self.stability_criterion, self.stability_value = st.criterion, st.value
+        self.stable, self.n_unstable, self.eigenvalues = st.stable, st.n_unstable, st.eigenvalues
+        return self
+
+    def stability_text(self) -> str:
+        from .stability import Stability
+
+        return Stability(self.stability_criterion or "none", self.stable, self.n_unstable,
+                         self.stability_value, self.eigenvalues).text()
 
     def summary(self, n: int = 3) -> str:
         worst = ", ".join(f"{name} = {raw:.3g} (scaled {s:.2g})" for name, raw, s in self.worst[:n])

@@ -48,7 +48,7 @@ def run(args):
         print(f"{'converged' if sol.converged else 'NOT CONVERGED'}: {sol.message} [{sol.method}]")
         print()
         print(outputs_table(case, sol))
-        if sol.eigenvalues is not None:
+        if sol.converged:
             print("\n" + stability_text(sol))
         if written:
             print("\n" + "\n".join(written))

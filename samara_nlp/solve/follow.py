@@ -1,0 +1,156 @@
+"""Following the branch of a known equilibrium to new parameters, never jumping to another root.
+
+From a converged ``(x_s, p_s)`` to ``p``, along the straight segment ``p(t) = p_s + t (p - p_s)``:
+natural-parameter continuation with the exact tangent ``dx/dt = -J^-1 J_p (p - p_s)`` as predictor and
+an undamped Newton corrector that must contract (Deuflhard's monotonicity test: every update at most
+``contraction`` times the one before, the first at most ``predictor_error`` times the predicted move).
+A sub-step that fails either test is halved. A sub-step whose converged point has the other sign of
+det(dr/dx) is refused too: the segment crossed a fold or a branch point, and what lies beyond it is
+another sheet of equilibria. So a point that is returned converged is connected to the start through
+equilibria with a regular Jacobian, and a point beyond a fold is reported unreached, with where the
+branch stopped.
+
+This is what sweeps, the optimiser's branch check, uncertainty samples and fits use to keep the
+branch of the case's own equilibrium (the identity rule of docs/architecture.md).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..numerics import interrupt as _interrupt
+from .newton import SystemNewton, attach_stability, finish
+from .result import Solution
+
+
+@dataclass(frozen=True)
+class FollowOptions:
+    """Step control of :func:`follow` (fractions are of the whole segment)."""
+
+    first: float = 1.0              # the first sub-step tries the whole segment
+    min_step: float = 1.0 / 4096    # smaller than this, the branch is taken not to reach the point
+    max_steps: int = 400            # accepted sub-steps
+    corrector_iterations: int = 8
+    contraction: float = 0.5        # |update_k+1| <= contraction |update_k|
+    predictor_error: float = 0.5    # |first update| <= predictor_error |predicted move| (+ a floor)
+    grow: float = 2.0               # after an easy sub-step (<= 3 corrector iterations)
+
+
+DEFAULT = FollowOptions()
+
+
+@dataclass
+class FollowResult:
+    solution: Solution | None       # converged at the target (re-checked), or None
+    reached: bool
+    t: float                        # the fraction of the segment reached on the branch
+    reason: str                     # why it stopped short ("" when reached)
+    steps: int                      # accepted sub-steps
+    jacobians: int
+    det_sign: float                 # sign of det(dr/dx) along the branch
+    x_last: np.ndarray | None = None  # the last point reached on the branch (at t)
+
+
+def _inf(v):
+    return float(np.max(np.abs(v))) if v.size else 0.0
+
+
+def _linearize(system, x, p):
+    f, lu, _ = SystemNewton(system, p).linearize(x)
+    return np.asarray(f, float), lu
+
+
+def _tangent(system, x, p, lu, dp):
+    """dx/dt along p(t) with dp/dt = dp, from the factors ``lu`` of dr/dx at (x, p)."""
+    rhs = np.asarray(system.jacobian_p(x, p) @ dp, float).reshape(-1)
+    return -np.asarray(lu.lu.solve(rhs), float).reshape(-1)
+
+
+def _correct(system, x0, p, xsc, tol, opts, move, lb, ub):
+    """Undamped Newton from the predictor; (x, lu, iterations) or (None, why, iterations)."""
+    prob = SystemNewton(system, p)
+    x, prev = x0, None
+    for k in range(opts.corrector_iterations + 1):
+        _interrupt.check()
+        f, lu, _ = prob.linearize(x)
+        if lu is None or not np.all(np.isfinite(f)):
+            return None, "the residual or its Jacobian is not finite", k + 1
+        if _inf(f) <= tol:
+            return x, lu, k + 1
+        if k == opts.corrector_iterations:
+            break
+        try:
+            d = -np.asarray(lu.solve(f), float).reshape(-1)
+        except np.linalg.LinAlgError:
+            return None, "the Jacobian is singular", k + 1
+        nd = _inf(d / xsc)
+        if not np.isfinite(nd):
+            return None, "the Newton update is not finite", k + 1
+        if prev is None:
+            if nd > opts.predictor_error * move + 1e-9:
+                return None, "the predictor is far from the branch", k + 1
+        elif nd > opts.contraction * prev:
+            return None, "the Newton updates do not contract", k + 1
+        prev = nd
+        x = x + d
+        if (lb is not None and np.any(x < lb)) or (ub is not None and np.any(x > ub)):
+            return None, "the corrector left the unknowns' bounds", k + 1
+    return None, f"no convergence in {opts.corrector_iterations} corrector iterations", opts.corrector_iterations + 1
+
+
+def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEFAULT) -> FollowResult:
+    """Follow the equilibrium ``(x_start, p_start)`` (converged) of ``system`` to the parameters ``p``."""
+    xs_, ps_ = np.asarray(x_start, float), np.asarray(p_start, float)
+    p = np.asarray(p, float)
+    dp = p - ps_
+    xsc = np.maximum(system.scales(ps_)[0], 1e-300)
+    lb = None if system.x_lb is None else np.asarray(system.x_lb, float)
+    ub = None if system.x_ub is None else np.asarray(system.x_ub, float)
+    f, lu = _linearize(system, xs_, ps_)
+    njac = 1
+    if lu is None or lu.singular or _inf(f) > 10 * tol:
+        why = "the start is not a regular equilibrium (its Jacobian is singular)" if (lu is None or lu.singular) \
+            else f"the start is not an equilibrium (scaled residual {_inf(f):.3g})"
+        return FollowResult(None, False, 0.0, why, 0, njac, 0.0, xs_)
+    sign0 = float(lu.lu.sign)
+    t, x, h, steps = 0.0, xs_.copy(), float(opts.first), 0
+    v = _tangent(system, x, ps_, lu, dp) if np.any(dp) else np.zeros_like(x)
+    last_lu, iters_total = lu, 0
+    why = ""
+    while t < 1.0:
+        if steps >= opts.max_steps:
+            return FollowResult(None, False, t, f"{opts.max_steps} sub-steps did not reach the point", steps,
+                                njac, sign0, x)
+        h = min(h, 1.0 - t)
+        tn = 1.0 if h >= 1.0 - t else t + h
+        pt = ps_ + tn * dp
+        xp = x + (tn - t) * v
+        move = _inf((tn - t) * v / xsc)
+        xn, res, k = _correct(system, xp, pt, xsc, tol, opts, move, lb, ub)
+        njac += k
+        iters_total += k
+        if xn is not None and float(res.lu.sign) != sign0:
+            xn, res = None, ("det(dr/dx) changed sign: the segment crosses a fold or a branch point"
+                             if float(res.lu.sign) != 0.0 else "the Jacobian is singular")
+        if xn is None:
+            why = res
+            h *= 0.5
+            if h < opts.min_step:
+                speed = _inf(v / xsc)
+                return FollowResult(None, False, t, f"the branch does not reach the point: it stops at {t:.4g} of "
+                                    f"the segment ({why}; |dx/dt| = {speed:.3g} in scaled units there)", steps,
+                                    njac, sign0, x)
+            continue
+        x, t, last_lu, steps = xn, tn, res, steps + 1
+        if t < 1.0:
+            v = _tangent(system, x, pt, res, dp)
+            if k <= 3:
+                h *= opts.grow
+    sol = finish(system, x, p, "branch", iters_total, "converged", tol, njac, njac, stability=False)
+    if sol.converged:
+        attach_stability(sol, system, lu=last_lu.lu)
+    return FollowResult(sol, sol.converged, 1.0, "" if sol.converged else sol.message, steps, njac, sign0, x)
+
+
+__all__ = ["follow", "FollowOptions", "FollowResult", "DEFAULT"]
