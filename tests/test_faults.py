@@ -115,12 +115,15 @@ def test_resume_equals_an_uninterrupted_run_at_every_kill_point(tmp_path):
     case = samara_nlp.load_case(PRINTED)
     ref, parts = _journal_of_whole_run(case, BRANCHY, tmp_path)
     rows = (parts / "rows.jsonl").read_text().splitlines(keepends=True)
-    assert len(rows) == 100
-    assert ref["sink_rate_m_s"].max() > 2.0 > 1.5 > ref["sink_rate_m_s"].min()   # both branches in the grid
-    for m in (1, 7, 25, 50, 73, 99):
+    assert len(rows) >= 100             # a point tried in one round and reached in a later one has two rows
+    # the branch of the case's equilibrium ends at a fold inside the grid: points beyond it are not reached
+    assert ref["converged"].any() and not ref["converged"].all()
+    assert set(ref.loc[ref["converged"], "branch"]) == {"A"}
+    for m in sorted({1, 7, 25, 50, 73, len(rows) - 1}):
         got = _resume_after(parts, rows, m, tmp_path, case, BRANCHY)
         assert _differences(ref, got) == 0, f"killed after {m} rows"
         assert list(got["tried"]) == list(ref["tried"]), f"killed after {m} rows"
+        assert list(got["parent"]) == list(ref["parent"]), f"killed after {m} rows"
 
 
 @pytest.mark.slow
@@ -230,38 +233,39 @@ def test_local_dask_cluster_speaks_tls_and_refuses_plain_clients():
 
 # ---------------------------------------------------------------------------- failed points: what was tried, retry
 def test_failed_points_say_what_was_tried_and_retry_recovers_them(tmp_path, monkeypatch, capsys):
-    """A point the warm starts fail on (forced here) but a cold solve gets: the sweep records what was
-    tried; --retry-failed solves only the failed rows again, cold with the full chain, journalled."""
+    """A point the branch steps fail on (forced here) but a cold solve gets: the sweep records what was
+    tried; --retry-failed solves only the failed rows again, cold with the full chain, journalled, and
+    labels them ``cold`` (a root not shown to be on the case's branch)."""
     import samara_nlp.studies.sweep as sw
+    from samara_nlp.solve.follow import FollowResult
 
-    real = sw.solve_near
+    real = sw.follow
 
-    def flaky(ctx, values, starts, method, tol, tried=None):
-        sol, how, note = real(ctx, values, starts, method, tol, tried=tried)
-        if abs(values[0] - 0.32e-3) < 1e-9:           # this point "fails"
-            sol.converged = False
-            sol.message = "forced failure"
-        return sol, how, note
+    def flaky(system, x, ps, p, **kw):
+        if abs(p[system.p_index("mass")] - 0.32e-3) < 1e-9:           # this point "fails"
+            return FollowResult(None, False, 0.0, "forced failure", 0, 0, 1.0, x)
+        return real(system, x, ps, p, **kw)
 
-    monkeypatch.setattr(sw, "solve_near", flaky)
+    monkeypatch.setattr(sw, "follow", flaky)
     out = tmp_path / "r.parquet"
     argv = ["sweep", str(PRINTED), "--grid", "mass=0.30 g:0.34 g:5", "--out", str(out), "--no-progress"]
     assert main(argv) == 3
     df = pd.read_parquet(out)
     bad = df[~df["converged"]]
-    assert list(bad["mass_kg"]) == [pytest.approx(0.32e-3)]
-    assert "predictor+newton: converged" in bad["tried"].iloc[0]
-    assert (df["tried"] != "").all() and (df["tolerance"] == 1e-10).all()
+    assert pytest.approx(0.32e-3) in list(bad["mass_kg"])
+    assert "forced failure" in bad[np.isclose(bad["mass_kg"], 0.32e-3)]["reason"].iloc[0]
+    assert (df.loc[df["converged"], "branch"] == "A").all() and (df["tolerance"] == 1e-10).all()
     capsys.readouterr()
     assert main(argv + ["--retry-failed"]) == 0
-    assert "1 failed points, 1 now converged" in capsys.readouterr().out
+    assert f"{len(bad)} failed points, {len(bad)} now converged" in capsys.readouterr().out
     again = pd.read_parquet(out)
     assert again["converged"].all()
     row = again[np.isclose(again["mass_kg"], 0.32e-3)].iloc[0]
     assert row["method"].startswith("retry: cold") and "retry cold auto: converged" in row["tried"]
+    assert row["branch"] == "cold" and row["stable"] in (True, False)
     ref = samara_nlp.solve(samara_nlp.build(samara_nlp.load_case(PRINTED, {"mass": "0.32 g"})))
     assert row["sink_rate_m_s"] == pytest.approx(ref.outputs["sink_rate_m_s"], rel=1e-9)
-    ok = again[~np.isclose(again["mass_kg"], 0.32e-3)]
+    ok = again[again["branch"] == "A"]
     pd.testing.assert_frame_equal(ok.reset_index(drop=True), df[df["converged"]].reset_index(drop=True))
 
 

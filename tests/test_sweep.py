@@ -142,10 +142,18 @@ def test_points_beyond_the_fold_fail_with_reasons():
     bad = df[df["mass_kg"] >= 0.40e-3 - 1e-12]
     assert ok["converged"].all() and len(bad) == 5 and not bad["converged"].any()
     for r in bad.itertuples():
-        assert "not converged" in r.reason and "worst:" in r.reason
-        assert any(name in r.reason for name in ("weight_support", "inplane_force", "momentum_thrust", "torque"))
-        assert "continuation" in r.reason  # the retry from the nearest converged point was made
-        assert np.isnan(r.sink_rate_m_s) and r.residual_norm > 1e-10
+        assert "not reached on the case's branch" in r.reason
+        assert np.isnan(r.sink_rate_m_s) and r.branch == ""
+    # the point next to the branch's end names how far off it is; those further out, that none reached them
+    assert "worst:" in bad.iloc[0].reason
+    assert any(name in bad.iloc[0].reason for name in ("weight_support", "inplane_force", "momentum_thrust", "torque"))
+    assert all("no neighbour of this point was reached" in r for r in bad["reason"].iloc[1:])
+    # the first point beyond the fold says where the branch stopped: the fold continuation locates at 0.395035 g
+    first = bad.iloc[0]
+    assert "from point 4" in first.reason or "from point 3" in first.reason
+    stop = float(first.reason.split("(at mass = ")[1].split(",")[0])
+    assert stop == pytest.approx(0.395035e-3, rel=2e-3)
+    assert (ok["branch"] == "A").all()
     # every converged row is a root at its own parameters
     system = samara_nlp.build(samara_nlp.load_case(PRINTED))
     for r in ok.itertuples():
@@ -270,7 +278,7 @@ def serial2():
 
 
 def test_local_processes_equal_serial(serial2):
-    par = sweep(PRINTED, grid=GRID2, workers=2, progress=False)
+    par = sweep(PRINTED, grid=GRID2, workers=2, progress=False, start_workers="always")
     assert par.attrs["summary"]["workers"] == 2
     assert 0 < (~serial2["converged"]).sum() < len(serial2)
     assert_same(par, serial2, ["mass_kg", "span_m"])
@@ -317,7 +325,7 @@ def test_killed_worker_process_is_replaced(tmp_path):
 
     th = threading.Thread(target=killer)
     th.start()
-    df = sweep(PRINTED, grid=grid, workers=2, out=out, progress=False, batch=2)
+    df = sweep(PRINTED, grid=grid, workers=2, out=out, progress=False, batch=2, start_workers="always")
     th.join()
     assert killed
     assert len(df) == 900 and df["key"].is_unique and df["converged"].all()

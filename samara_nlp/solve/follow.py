@@ -99,6 +99,15 @@ def _correct(system, x0, p, xsc, tol, opts, move, lb, ub):
     return None, f"no convergence in {opts.corrector_iterations} corrector iterations", opts.corrector_iterations + 1
 
 
+def _worst_at(system, x, p, n=3) -> str:
+    """The worst residuals at the point predicted from the branch's last point (how far off it is)."""
+    r = system.eval_residual(x, p)
+    sc = r / np.maximum(system.scales(p)[1], 1e-300)
+    order = np.argsort(-np.nan_to_num(np.abs(sc), nan=np.inf))[:n]
+    return "predicted from there, the point's residual is not converged: worst: " + ", ".join(
+        f"{system.r_names[i]} = {r[i]:.3g} (scaled {sc[i]:.2g})" for i in order)
+
+
 def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEFAULT) -> FollowResult:
     """Follow the equilibrium ``(x_start, p_start)`` (converged) of ``system`` to the parameters ``p``."""
     xs_, ps_ = np.asarray(x_start, float), np.asarray(p_start, float)
@@ -139,8 +148,8 @@ def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEF
             if h < opts.min_step:
                 speed = _inf(v / xsc)
                 return FollowResult(None, False, t, f"the branch does not reach the point: it stops at {t:.4g} of "
-                                    f"the segment ({why}; |dx/dt| = {speed:.3g} in scaled units there)", steps,
-                                    njac, sign0, x)
+                                    f"the segment ({why}; |dx/dt| = {speed:.3g} in scaled units there); "
+                                    + _worst_at(system, x + (1.0 - t) * v, p), steps, njac, sign0, x)
             continue
         x, t, last_lu, steps = xn, tn, res, steps + 1
         if t < 1.0:

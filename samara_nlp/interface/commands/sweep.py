@@ -132,6 +132,11 @@ def run(args) -> int:
               f"wall time: {s['wall_s']:.2f} s  {s['points_per_s']:.1f} points/s  "
               f"({s['computed']} computed, {s['reused']} from the journal; {s['workers']} worker"
               f"{'s' if s['workers'] != 1 else ''}; tolerance {s['tolerance']:g})")
+        for label, b in s["branches"].items():
+            what = {"A": "the case's branch", "cold": "solved cold, not connected to the case's equilibrium"}.get(
+                label, "the case's branch at another structure" if label.startswith("A@") else "")
+            print(f"branch {label} ({what}): {b['points']} points, {b['stable']} stable, {b['unstable']} unstable"
+                  + (f", {b['unknown']} of unknown stability" if b["unknown"] else ""))
         if s.get("retried"):
             print(f"retried cold with the full chain: {s['retried']} failed points, {s['recovered']} now converged")
         print(f"results: {args.out}")

@@ -1,42 +1,33 @@
-"""Parameter sweeps: many equilibria of one case, warm-started, serial or parallel.
+"""Parameter sweeps: many equilibria of one case, each on a named branch, serial or parallel.
 
 ``sweep(case, grid={...})`` solves the case at every point of a grid (or of
 a table of samples) and returns one row per point: the swept parameters
 (SI), ``converged``, ``iterations``, ``residual_norm``, ``method``,
-``reason`` (empty when converged) and every output.
+``reason`` (empty when converged), ``branch``, ``parent``, ``stable``,
+``n_unstable``, ``stability_value`` and every output.
 
-How a point is solved. Points are visited in an order where each one is
-close to the last (the reflected, "serpentine" order over a grid; nearest
-neighbour over samples). From the nearest converged point (p_s, x_s):
-
-1. Newton from the first-order prediction ``x_s - J^-1 Jp (p - p_s)``
-   (one linear solve with the exact Jacobians), then from x_s itself;
-2. failing that, continuation (:func:`samara_nlp.continuation.trace`) along
-   the straight segment from p_s to p, and Newton at exactly p from the
-   end of the branch;
-3. only a point with no converged neighbour yet (the first of a chain, or
-   one whose only start is the case's own equilibrium) gets the case's full
-   solver from its cold start, as ``samara solve --set ...`` would.
-
-The ``converged`` flag is always that of a Newton re-solve at the exact
-target parameters (re-checked residual); a failed point carries the
-solver's message with the worst residuals by name, and never stops the
-sweep.
-
-Parallel runs split the ordered points into contiguous chains, one per
-worker; each chain is sent in small batches, each warm-started from the
-chain's own converged points, so results stream back as they are computed.
-Workers are processes (``ProcessPoolExecutor`` with the spawn context, or a
-``dask.distributed`` cluster); each builds the system once per structure
-and keeps it. They receive the case file and its overrides, never CasADi
-objects.
+Branch identity. Every point is reached from the case's own equilibrium
+along the grid (or between neighbouring samples) by branch-true steps
+(:func:`samara_nlp.solve.follow.follow`: natural-parameter continuation
+whose corrector must contract and which refuses to cross a fold or branch
+point), in rounds (:mod:`.rounds`): a point is followed from its
+neighbours reached in earlier rounds, nearest first. Every point so
+reached is on branch ``"A"``, the case's branch (``"A@<structure>"`` for
+another value of a structural parameter, anchored at that structure's own
+solve of the case). A point the case's branch does not reach (beyond a
+fold) is ``converged: false`` with the reason, never solved cold onto
+another root. ``retry_failed`` solves those cold with the model's full
+chain: such rows are labelled ``branch: "cold"`` (a root of the model, on
+a sheet not connected to the case's equilibrium through the grid).
+The rows do not depend on ``workers``, Dask or a resume: a point's parents
+depend only on the grid and on earlier rounds' outcomes.
 
 Results go to a journal ``OUT.parts/rows.jsonl`` next to ``out``: each row
 is handed to the OS as soon as it is known and fsync'd at least every half
 second, so an interrupted sweep (Ctrl-C, a killed process) keeps all it
-computed and a lost machine all but the last half second, and ``resume=True`` computes only
-the points whose key (case hash, point index, parameter values) is missing.
-The journal is removed once the final parquet file is written.
+computed and a lost machine all but the last half second, and ``resume=True``
+computes only the attempts the journal lacks. The journal is removed once the
+final parquet file is written.
 """
 from __future__ import annotations
 
@@ -51,16 +42,20 @@ import pandas as pd
 
 from ...core.case import Case, CaseError, load_case
 from ...core.progress import report
-from ..neighbour import Neighbourhood, solve_near
+from ...solve.follow import follow
 from .executors import INTERRUPT, CtrlC, Dask, Processes, Serial, check_interrupt, local_workers
 from .grid import _samples_frame, _si_text, grid_frame, latin_hypercube, nearest_neighbour_order, parse_grid, \
     parse_range, serpentine_order, split_range
 from .journal import JOURNAL_VERSION, Journal, case_hash, fsync_file, point_key
+from .rounds import anchor_links, neighbour_graph, next_round
 
 FIXED_COLUMNS = ["point", "key"]
-STATUS_COLUMNS = ["converged", "iterations", "residual_norm", "method", "reason", "tolerance", "tried"]
+STATUS_COLUMNS = ["converged", "iterations", "residual_norm", "method", "reason", "tolerance", "tried", "branch",
+                  "parent", "stable", "n_unstable", "stability_value"]
+CASE_BRANCH = "A"
 _CACHE: dict = {}
-_MISSING = {"tolerance": float("nan"), "tried": ""}   # columns rows of older journals lack
+_MISSING = {"tolerance": float("nan"), "tried": "", "branch": "", "parent": -1, "stable": None, "n_unstable": None,
+            "stability_value": float("nan")}
 
 
 def case_overrides(case: Case) -> dict:
@@ -104,64 +99,77 @@ def _system_for(case_path, overrides: dict, structural: dict):
     return hit
 
 
-def run_batch(task: dict) -> list:
-    """Solve a batch of points in order (what a worker process runs).
+def run_steps(task: dict) -> list:
+    """Follow the branch to each point of a batch from its parents, in order (what a worker runs).
 
-    ``task``: case_path, overrides, names (swept, in p), structural (names),
-    span, points [(index, key, values, structural values, rank, start)],
-    method, tol. ``start`` is the point's nearest converged state of its chain
-    when the batch was sent, ``(structural values, swept values, x,
-    is_anchor, rank)``, or None. A point starts from the nearest, by
-    (distance, anchor last, lower rank), of its ``start`` and the points
-    converged earlier in this batch: the same start it would get if every
-    batch held one point, so the result does not depend on how the chain
-    was cut into batches, nor on where an interrupted run was resumed.
-    Returns one row dict per point (``x`` included for converged points)."""
+    ``task``: case_path, overrides, names (swept, in p), structural (names) and their units, all_names,
+    tol, evaluations, attempts ``[(index, key, values, structural values, parents, branch)]`` with
+    ``parents`` ``[(node, swept values, x)]`` nearest first. Returns one row dict per attempt finished
+    (``x`` included for reached points); a Ctrl-C stops before the point being solved, which gets no row."""
     rows = []
-    names, snames, span = task["names"], task["structural"], np.asarray(task["span"], float)
-    all_names = task["all_names"]
-    local = []   # converged in this batch: (structural values, swept values, x, False, rank)
-    for index, key, values, svals, rank, start in task["points"]:
+    names, snames, all_names = task["names"], task["structural"], task["all_names"]
+    for index, key, values, svals, parents, branch in task["attempts"]:
         if INTERRUPT["flag"]:  # in process, Ctrl-C was pressed: return what is done
             break
         svals = tuple(svals)
         t0 = time.perf_counter()
-        row = {"point": int(index), "key": key, "values": dict(zip(all_names, map(float, _merge(all_names, names, values, snames, svals))))}
-        tried = []
+        row = {"point": int(index), "key": key, "parents": [int(pp[0]) for pp in parents], "branch": "",
+               "parent": -1, "values": dict(zip(all_names, map(float, _merge(all_names, names, values, snames,
+                                                                             svals))))}
+        tried, notes = [], []
         try:
             case, system = _system_for(task["case_path"], task["overrides"],
                                        {n: _si_text(v, u) for n, v, u in zip(snames, svals, task["structural_units"])})
             system.graph.prefer_cse(task.get("evaluations", 0))
             idx = [system.p_index(n) for n in names]
-            ctx = Neighbourhood(case, system, names, idx, span)
-            v = np.asarray(values, float)
-            cands = ([(tuple(start[0]), np.asarray(start[1], float), np.asarray(start[2], float), bool(start[3]),
-                       int(start[4]))] if start is not None else []) + [st for st in local if st[0] == svals]
-            starts = []
-            if cands:
-                d = _distances(np.array([c[1] for c in cands], float).reshape(len(cands), -1), v, span)
-                j = min(range(len(cands)), key=lambda k: (d[k], cands[k][3], cands[k][4]))
+            p = system.p0.copy()
+            p[idx] = np.asarray(values, float)
+            tol = _tolerance(system, task["tol"])
+            got = None
+            for node, pvals, x in parents:
                 ps = system.p0.copy()
-                ps[idx] = cands[j][1]
-                starts.append((ps, cands[j][2], cands[j][3]))
-            sol, how, note = solve_near(ctx, v, starts, task["method"], task["tol"], tried=tried)
-            row.update(converged=bool(sol.converged), iterations=int(sol.iterations),
-                       residual_norm=float(sol.residual_norm), method=how,
-                       reason="" if sol.converged else (sol.message + (f"; {note}" if note else "")),
-                       tolerance=float(sol.tolerance))
-            if sol.converged:
-                row["outputs"] = {k: float(val) for k, val in sol.outputs.items()}
-                row["x"] = [float(a) for a in sol.x_vec]
-                local.append((svals, v, sol.x_vec.copy(), False, int(rank)))
+                ps[idx] = np.asarray(pvals, float)
+                res = follow(system, np.asarray(x, float), ps, p, tol=tol)
+                src = "the case's equilibrium" if node < 0 else f"point {node}"
+                tried.append(f"from {src}: {'reached' if res.reached else 'not reached'} ({res.steps} steps)")
+                if res.reached:
+                    got = (node, res)
+                    break
+                stop = np.asarray(pvals, float) + res.t * (np.asarray(values, float) - np.asarray(pvals, float))
+                at = ", ".join(f"{nm} = {v:.6g}" for nm, v in zip(names, stop))
+                notes.append(f"from {src}: {res.reason} (at {at}, SI)" if res.t > 0 else f"from {src}: {res.reason}")
+            if got is not None:
+                node, res = got
+                sol = res.solution
+                row.update(converged=True, iterations=int(sol.iterations), residual_norm=float(sol.residual_norm),
+                           method="branch", reason="", tolerance=float(sol.tolerance), branch=branch, parent=int(node),
+                           stable=sol.stable, n_unstable=sol.n_unstable,
+                           stability_value=_float(sol.stability_value),
+                           outputs={k: float(val) for k, val in sol.outputs.items()},
+                           x=[float(a) for a in sol.x_vec])
             else:
-                row["outputs"] = {}
+                row.update(converged=False, iterations=0, residual_norm=float("nan"), method="branch",
+                           reason="not reached on the case's branch: " + "; ".join(notes), tolerance=float(tol),
+                           outputs={})
+        except KeyboardInterrupt:  # the point being solved is not a failure: it gets no row
+            break
         except Exception as exc:  # a point's failure never stops the sweep
             row.update(converged=False, iterations=0, residual_norm=float("nan"), method="error",
                        reason=f"{type(exc).__name__}: {exc}", outputs={}, tolerance=float("nan"))
-        row["tried"] = ", ".join(tried)
+        row["tried"] = "; ".join(tried)
         row["seconds"] = time.perf_counter() - t0
         rows.append(row)
     return rows
+
+
+def _float(v):
+    return float("nan") if v is None else float(v)
+
+
+def _tolerance(system, tol):
+    from ...solve import case_tolerance
+
+    return float(tol) if tol is not None else case_tolerance(system)
 
 
 def retry_batch(task: dict) -> list:
@@ -194,7 +202,11 @@ def retry_batch(task: dict) -> list:
             row.update(converged=bool(sol.converged), iterations=int(sol.iterations),
                        residual_norm=float(sol.residual_norm), method=f"retry: cold: {sol.method}",
                        reason="" if sol.converged else f"retried cold with the full chain: {sol.message}; "
-                       f"before: {old.get('reason', '')}", tolerance=float(sol.tolerance))
+                       f"before: {old.get('reason', '')}", tolerance=float(sol.tolerance),
+                       branch="cold" if sol.converged else "", parent=-1,
+                       stable=sol.stable if sol.converged else None,
+                       n_unstable=sol.n_unstable if sol.converged else None,
+                       stability_value=_float(sol.stability_value) if sol.converged else float("nan"))
             row["outputs"] = {k: float(v) for k, v in sol.outputs.items()} if sol.converged else {}
             row["x"] = [float(a) for a in sol.x_vec] if sol.converged else None
         except Exception as exc:  # a point's failure never stops the sweep
@@ -226,10 +238,13 @@ def _merge(all_names, names, values, snames, svals):
 
 
 def _solve_anchor(task: dict):
-    """The case's own equilibrium: the start of each chain's first point."""
+    """The case's own equilibrium at the structure ``task["anchor_structure"]`` (the case's own when
+    empty): the start of every branch of the sweep. (swept values, x) or None."""
     from ...solve import solve
 
-    case, system = _system_for(task["case_path"], task["overrides"], {})
+    svals = task.get("anchor_structure") or ()
+    structural = {n: _si_text(v, u) for n, v, u in zip(task["structural"], svals, task["structural_units"])}
+    case, system = _system_for(task["case_path"], task["overrides"], structural)
     sol = solve(system, method=task["method"], tol=task["tol"])
     if not sol.converged:
         return None
@@ -262,7 +277,7 @@ class _Progress:
 def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None, workers: int = 1, dask=None,
           out=None, resume: bool = False, progress=None, method: str | None = None, tol: float | None = None,
           batch: int | None = None, overrides: dict | None = None, with_x: bool = False,
-          retry_failed: bool = False, partial: bool = False) -> pd.DataFrame:
+          retry_failed: bool = False, partial: bool = False, start_workers: str = "auto") -> pd.DataFrame:
     """Solve ``case`` at every point of ``grid`` or ``samples``; one row per point.
 
     The columns: ``point``, ``key``, each swept parameter in SI with its unit
@@ -289,7 +304,9 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
     unknowns (an array; None for failures and for rows read back from a
     finished file). ``progress``: a callback ``(stage, done, total, note)``
     (:mod:`samara_nlp.core.progress`); the sweep itself prints nothing.
-    ``partial``: on an interrupt, return the points done so far (the
+    ``start_workers``: ``"auto"`` runs in process until the measured work of the remaining points
+    outweighs starting the ``workers`` (:data:`WORKER_START_S` each), ``"always"`` starts them at once
+    (the rows are the same either way). ``partial``: on an interrupt, return the points done so far (the
     summary's ``interrupted`` set; the journal, if any, is kept for a
     resume) instead of raising ``KeyboardInterrupt``. The frame's
     ``attrs["summary"]`` holds points, converged, failed, computed, reused,
@@ -323,8 +340,7 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
         base.p_index(n)  # a swept name the system does not take raises here
     # a long sweep pays for merged common subexpressions in its derivative Functions (about 10
     # Jacobians a point); each worker decides for its own share
-    n_workers_guess = max(1, int(workers)) if dask is None else 2
-    evaluations = 10 * len(table) // n_workers_guess
+    evaluations = 10 * len(table)    # the same in every process, whatever the workers: identical rows
     base.graph.prefer_cse(evaluations)
     if method is not None:
         check_method(base, method, "method")
@@ -339,10 +355,6 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
         span = np.where(hi > lo, hi - lo, np.maximum(np.abs(hi), 1e-300))
     else:
         span = np.ones(0)
-    order = _order(vals, shape, sidx, pidx, span, base, names)
-    rank = np.empty(npts, int)
-    rank[order] = np.arange(npts)
-
     if (resume or retry_failed) and out is None:
         raise CaseError("resume", None, "an output file whose journal to resume")
     meta = {"version": JOURNAL_VERSION, "case_hash": chash, "names": all_names, "n_points": npts,
@@ -354,63 +366,42 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
     if dask is not None and not hasattr(dask, "submit"):
         local_workers(dask)            # a bad local:N is refused before anything is written
     journal = Journal(out, meta, resume or retry_failed) if out is not None else None
-    execu, n_workers, rows_new, rows_retry = None, 1, [], []
+    execu, n_workers, rows_new, rows_retry, latest = None, 1, [], [], {}
     interrupted = False
     bar = None
-    done, todo = {}, list(order)
+    done = {}
     guard = CtrlC().__enter__()
     try:
         wanted = set(keys)
         done = {k: v for k, v in (journal.rows if journal else {}).items() if k in wanted}
-        todo = [int(i) for i in order if keys[i] not in done]
         if case.path is not None:
             case_path, over_text = str(case.path), case_overrides(case)
         else:
             case_path, over_text = f"<memory:{chash}>", {}
         task_base = {"case_path": case_path, "overrides": over_text, "names": names, "structural": structural,
                      "structural_units": [spec.parameter(n).unit for n in structural], "all_names": all_names,
-                     "span": span.tolist(), "method": method, "tol": tol, "evaluations": evaluations}
+                     "span": span.tolist(), "method": method, "tol": tol, "evaluations": evaluations,
+                     "case_tol": float(tol if tol is not None else case_tolerance(case))}
         # the caller's own case and system serve the in-process solves (no rebuild, even if not on disk)
         _CACHE[(case_path, tuple(sorted((k, str(v)) for k, v in over_text.items())), ())] = (case, base)
-        bar = _Progress(npts, npts - len(todo), progress)
-        if todo or retry_failed:
-            execu = Dask(dask) if dask is not None else (Processes(workers) if int(workers) > 1 else Serial())
-            n_workers = execu.workers
-        if todo:
-            n_chains = int((journal.meta.get("chains") if journal else None) or max(1, min(n_workers, npts)))
-            if journal is not None and "chains" not in journal.meta:
-                journal.set_meta(chains=n_chains)
-            index = {}
-            for ci, c in enumerate(np.array_split(order, n_chains)):
-                for i in c:
-                    index[int(i)] = ci
-            states = [[] for _ in range(n_chains)]  # per chain: (structural values, swept values, x, anchor, rank)
-            for row in done.values():
-                if row.get("converged") and row.get("x") is not None:
-                    i = int(row["point"])
-                    states[index[i]].append((tuple(row["values"][n] for n in structural),
-                                             [row["values"][n] for n in names], row["x"], False, int(rank[i])))
-            # the case's own equilibrium starts every chain, resumed or not
-            base_struct = tuple(float(case[n]) for n in structural)
-            anchor = execu.submit(_solve_anchor, task_base).result()
-            if anchor is not None:
-                for st in states:
-                    st.append((base_struct, anchor[0], anchor[1], True, -1))
-            bsize = int(batch) if batch else (1 if isinstance(execu, Serial) else 4)
-            pending = [[] for _ in range(n_chains)]
-            for i in todo:
-                pending[index[i]].append(i)
-            chains = [(pending[ci], states[ci]) for ci in range(n_chains) if pending[ci]]
-            _run_chains(execu, chains, bsize, vals, keys, pidx, sidx, span, task_base, journal, bar, rank, rows_new)
+        bar = _Progress(npts, 0, progress)
+        if start_workers not in ("auto", "always"):
+            raise CaseError("start_workers", str(start_workers), "'auto' or 'always'")
+        execu = _Executors(workers, dask, batch, start_workers == "always")
+        base_struct = tuple(float(case[n]) for n in structural)
+        _run_rounds(execu, vals, keys, shape, pidx, sidx, span, names, structural, task_base, journal, done, bar,
+                    rows_new, base_struct, latest)
+        n_workers = execu.used
         if retry_failed:
             current = dict(done)
-            for r in rows_new:
-                current.setdefault(r["key"], r)
-            failed = [(i, current[keys[i]]) for i in order if keys[i] in current and
+            current.update(latest)
+            failed = [(i, current[keys[i]]) for i in range(npts) if keys[i] in current and
                       not current[keys[i]].get("converged")]
             bar.total += len(failed)
-            bsize = int(batch) if batch else 1
-            _run_retries(execu, failed, bsize, vals, keys, task_base, journal, bar, rows_retry)
+            if failed:
+                runner, _ = execu.for_round(len(failed))
+                _run_retries(runner, failed, int(batch) if batch else 1, vals, keys, task_base, journal, bar,
+                             rows_retry)
     except BaseException as exc:
         if execu is not None:
             execu.close(cancel=True)
@@ -432,10 +423,10 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
     if bar is not None:
         bar.close()
     allrows = dict(done)
-    for r in rows_new:
-        allrows.setdefault(r["key"], r)
+    allrows.update(latest)               # a point's latest attempt is its row
     for r in rows_retry:
         allrows[r["key"]] = r
+    fresh = {r["key"] for r in rows_new + rows_retry}
     final = [allrows[k] for k in keys if k in allrows]
     df = _frame(final, all_names, list(base.y_names), spec)
     if journal is not None and not interrupted:
@@ -451,161 +442,194 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
         df["x"] = [np.asarray(r["x"], float) if r.get("converged") and r.get("x") is not None else None
                    for r in sorted(final, key=lambda r: r["point"])]
     df.attrs["summary"] = {"points": npts, "converged": nconv, "failed": len(df) - nconv,
-                           "computed": len(rows_new), "reused": npts - len(todo), "wall_s": wall,
+                           "computed": len(rows_new), "reused": len(set(allrows) - fresh), "wall_s": wall,
                            "retried": len(rows_retry), "recovered": sum(bool(r.get("converged")) for r in rows_retry),
                            "points_per_s": (len(rows_new) / wall) if wall > 0 else float("nan"),
                            "workers": n_workers, "tolerance": float(tol if tol is not None else case_tolerance(case)),
-                           "interrupted": interrupted}
+                           "interrupted": interrupted, "branches": branch_summary(df)}
     return df
 
 
-def _order(vals, shape, sidx, pidx, span, base, names):
-    n = len(vals)
-    if n == 0:
-        return np.zeros(0, int)
-    if shape is not None:
-        # grid: structural axes slowest, then the rest in the user's order
-        axes = list(sidx) + list(pidx)
-        perm_shape = [shape[a] for a in axes]
-        out = []
-        for flat in serpentine_order(perm_shape):
-            sub = np.unravel_index(flat, perm_shape)
-            full = [0] * len(shape)
-            for a, i in zip(axes, sub):
-                full[a] = int(i)
-            out.append(np.ravel_multi_index(full, shape))
-        return np.asarray(out, int)
-    # samples: grouped by structure; nearest neighbour within a group, from the case's own point
-    groups = {}
-    for i in range(n):
-        groups.setdefault(tuple(vals[i, sidx]), []).append(i)
-    start = np.array([base.p0[base.p_index(nm)] for nm in names]) / span if names else None
-    out = []
-    for g in sorted(groups):
-        ii = np.asarray(groups[g])
-        u = vals[np.ix_(ii, pidx)] / span if pidx else np.zeros((len(ii), 0))
-        out.extend(ii[nearest_neighbour_order(u, start)])
-    return np.asarray(out, int)
-
-
-class _History:
-    """Converged states of a chain, searched for the nearest one in O(n) numpy.
-
-    Each state has a rank: its point's position in the sweep's order (-1
-    for the anchor, the case's own equilibrium). A point looks only at
-    states of lower rank, nearest first, the anchor last and the lower
-    rank first on ties: so its start is the same whatever was computed
-    before an interruption and whatever was read back from the journal."""
-
-    def __init__(self, states, span):
-        self.span = np.asarray(span, float)
-        self.v = np.empty((max(16, len(states)), self.span.size))
-        self.sid, self.anchor, self.rank, self.items, self._ids = [], [], [], [], {}
-        for st in states:
-            self.add(*st)
-
-    def add(self, s, v, x, anchor, rank):
-        n = len(self.items)
-        if n == len(self.v):
-            self.v = np.concatenate([self.v, np.empty_like(self.v)])
-        self.v[n] = v
-        self.sid.append(self._ids.setdefault(tuple(s), len(self._ids)))
-        self.anchor.append(bool(anchor))
-        self.rank.append(int(rank))
-        self.items.append((tuple(s), list(v), x, bool(anchor), int(rank)))
-
-    def nearest(self, s, v, rank):
-        """Index of the nearest state with structure ``s`` and rank below ``rank``."""
-        n = len(self.items)
-        sid = self._ids.get(tuple(s))
-        if n == 0 or sid is None:
-            return None
-        d = _distances(self.v[:n], v, self.span)
-        d[(np.asarray(self.sid) != sid) | (np.asarray(self.rank) >= rank)] = np.inf
-        m = float(d.min())
-        if not math.isfinite(m):
-            return None
-        ties = np.flatnonzero(d == m)
-        return int(min(ties, key=lambda j: (self.anchor[j], self.rank[j])))
-
-
-def _run_chains(execu, chains, bsize, vals, keys, pidx, sidx, span, task_base, journal, bar, rank, out):
-    """Keep one batch per chain in flight; write rows as batches return; a
-    chain's next batch starts from that chain's converged points.
-
-    ``chains``: per chain, (its points still to compute, in order; the
-    states it starts with: the anchor and its points read back from the
-    journal)."""
-    hist = [_History(st, span) for _, st in chains]
-    queues = [deque(int(i) for i in c) for c, _ in chains]
-    inflight, retries, seen = {}, {}, set()
-
-    def make_task(ci, pts):
-        plist = []
-        for i in pts:
-            v, s = vals[i, pidx], tuple(float(a) for a in vals[i, sidx])
-            best = hist[ci].nearest(s, v, rank[i])
-            start = None
-            if best is not None:
-                st = hist[ci].items[best]
-                start = (list(st[0]), [float(a) for a in st[1]], [float(a) for a in st[2]], st[3], st[4])
-            plist.append((i, keys[i], [float(a) for a in v], list(s), int(rank[i]), start))
-        return dict(task_base, points=plist)
-
-    def submit_next(ci):
-        q = queues[ci]
-        if q:
-            pts = [q.popleft() for _ in range(min(bsize, len(q)))]
-            submit(ci, pts, make_task(ci, pts))
-
-    def submit(ci, pts, task):
-        inflight[execu.submit(run_batch, task)] = (ci, pts, task)
-
-    for ci in range(len(chains)):
-        submit_next(ci)
-    last_sync = time.perf_counter()
-    while inflight:
-        done, _ = execu.wait(list(inflight))
-        for f in done:
-            if f not in inflight:  # resubmitted after a pool restart
-                continue
-            ci, pts, task = inflight.pop(f)
-            try:
-                rows = f.result()
-            except Exception as exc:
-                n = retries.get((ci, pts[0]), 0)
-                if n < 2:
-                    retries[(ci, pts[0])] = n + 1
-                    if type(exc).__name__ == "BrokenProcessPool" and hasattr(execu, "restart"):
-                        # a worker process died: the pool and all its tasks are gone; start them again
-                        lost = [(ci, pts, task)] + list(inflight.values())
-                        inflight.clear()
-                        execu.restart()
-                        for item in lost:
-                            submit(*item)
-                    else:
-                        submit(ci, pts, task)
-                    continue
-                rows = [{"point": int(i), "key": keys[i], "values": dict(zip(task["all_names"], map(float, vals[i]))),
-                         "converged": False, "iterations": 0, "residual_norm": float("nan"), "method": "error",
-                         "reason": f"the worker failed three times: {type(exc).__name__}: {exc}", "outputs": {},
-                         "tried": "", "tolerance": float("nan")} for i in pts]
-            rows = [r for r in rows if r["key"] not in seen]
-            seen.update(r["key"] for r in rows)
-            for r in rows:
-                if r.get("converged") and r.get("x") is not None:
-                    hist[ci].add(tuple(float(r["values"][n]) for n in task["structural"]),
-                                 [r["values"][n] for n in task["names"]], r["x"], False, rank[int(r["point"])])
-            if journal:
-                journal.write(rows)
-                if time.perf_counter() - last_sync > 0.5:
-                    journal.sync()
-                    last_sync = time.perf_counter()
-            out.extend(rows)
-            bar.update(rows)
-            check_interrupt()
-            submit_next(ci)
+def branch_summary(df) -> dict:
+    """Per branch label: points, and how many are stable, unstable and of unknown stability."""
+    out = {}
+    for label, part in df[df["converged"]].groupby("branch", sort=True):
+        st = part["stable"]
+        out[str(label)] = {"points": int(len(part)), "stable": int((st == True).sum()),  # noqa: E712
+                           "unstable": int((st == False).sum()), "unknown": int(st.isna().sum())}  # noqa: E712
     return out
+
+
+class _Executors:
+    """Where a round runs: in process until the work is known to outweigh starting the workers (a
+    worker's spawn, imports and graph build, :data:`WORKER_START_S`), then in the local processes;
+    on Dask when asked. The rows are the same wherever they run."""
+
+    def __init__(self, workers, dask, batch, always=False):
+        self.serial, self.pool, self.workers, self.dask, self.batch = Serial(), None, int(workers), dask, batch
+        self.seconds, self.used, self.always = [], 1, always
+
+    def for_round(self, remaining: int):
+        if self.pool is None:
+            if self.dask is not None:
+                self.pool = Dask(self.dask)
+            elif self.workers > 1 and (self.always or self.seconds and remaining >= 2 * self.workers and
+                                       float(np.mean(self.seconds)) * remaining > WORKER_START_S * self.workers):
+                self.pool = Processes(self.workers)
+        if self.pool is not None:
+            self.used = self.pool.workers
+            return self.pool, int(self.batch) if self.batch else 4
+        return self.serial, int(self.batch) if self.batch else 1
+
+    @property
+    def workers_or_one(self):
+        return self.pool.workers if self.pool is not None else 1
+
+    def close(self, cancel=False):
+        if self.pool is not None:
+            self.pool.close(cancel=cancel)
+            self.pool = None
+
+
+WORKER_START_S = 2.0   # a spawned worker's start: imports and the first graph build (benchmarks/sweep.py)
+
+
+def _run_rounds(execu, vals, keys, shape, pidx, sidx, span, names, structural, task_base, journal, done, bar,
+                out, base_struct, latest):
+    """Reach the points round by round from the anchors (:mod:`.rounds`); rows to ``out`` and the journal.
+    ``done``: rows read back from the journal (reused where their parents are those of this run);
+    ``latest``: filled with key -> the row of the point's latest attempt, computed or read back (kept
+    as far as it got when interrupted)."""
+    n = len(vals)
+    nbrs = neighbour_graph(vals, shape, pidx, sidx, span)
+    groups = sorted({tuple(float(a) for a in vals[i, sidx]) for i in range(n)},
+                    key=lambda g: (g != base_struct, g))
+    reached, labels, anchors = {}, {}, {}
+    for gi, g in enumerate(groups):
+        node = -1 - gi
+        anchor = _solve_anchor(dict(task_base, anchor_structure=list(g)))        # in process
+        label = CASE_BRANCH if g == base_struct else CASE_BRANCH + "@" + ",".join(
+            f"{nm}={v:g}" for nm, v in zip(structural, g))
+        anchors[node] = (g, anchor)
+        if anchor is None:
+            continue
+        reached[node] = (list(anchor[0]), list(anchor[1]))
+        labels[node] = label
+        for i in anchor_links(vals, pidx, sidx, span, anchor[0], g, shape):
+            nbrs[i] = sorted(set(nbrs[i]) | {node})
+
+    def point_values(node):
+        return reached[node][0] if node < 0 else [float(a) for a in vals[node, pidx]]
+
+    def dist(i, j):
+        a = np.asarray(point_values(j), float) if j < 0 else vals[j, pidx]
+        return float(_distances(np.asarray(a, float).reshape(1, -1), vals[i, pidx], span)[0])
+
+    tried, retries = {}, {}
+    unreached = set(range(n))
+    last_sync = time.perf_counter()
+    while True:
+        attempts = next_round(unreached, reached, nbrs, tried, dist)
+        if not attempts:
+            break
+        snapshot = dict(reached)
+        todo = []
+        for i, parents in attempts:
+            tried.setdefault(i, set()).update(parents)
+            old = done.get(keys[i])
+            if old is not None and ("parents" not in old or list(old["parents"]) == list(parents)):
+                # journalled with these parents, or a finished run's row (its file holds final rows only)
+                _record(old, i, reached, unreached, labels, vals[i, pidx])   # this attempt's row is journalled
+                latest[keys[i]] = old
+                continue
+            usable = [(j, snapshot[j][0], snapshot[j][1]) for j in parents if snapshot[j][1] is not None]
+            # the branch a point joins: its nearest reached parent's (every parent of a round is on one
+            # sheet per structure here, the case's)
+            todo.append((i, keys[i], [float(a) for a in vals[i, pidx]], [float(a) for a in vals[i, sidx]],
+                         usable, labels[parents[0]]))
+        inflight = {}
+        runner, bsize = execu.for_round(len(unreached)) if todo else (None, 1)
+        queue = deque(todo[k:k + bsize] for k in range(0, len(todo), bsize))
+
+        def submit_next():
+            if queue:
+                chunk = queue.popleft()
+                inflight[runner.submit(run_steps, dict(task_base, attempts=chunk))] = chunk
+
+        for _ in range(max(1, runner.workers if runner is not None else 1)):
+            submit_next()
+        while inflight:
+            finished, _ = runner.wait(list(inflight))
+            for f in finished:
+                if f not in inflight:      # resubmitted after a pool restart
+                    continue
+                chunk = inflight.pop(f)
+                try:
+                    rows = f.result()
+                except Exception as exc:
+                    n = retries.get(chunk[0][0], 0)
+                    if n < 2:
+                        retries[chunk[0][0]] = n + 1
+                        if type(exc).__name__ == "BrokenProcessPool" and hasattr(runner, "restart"):
+                            # a worker process died: the pool and all its tasks are gone; start them again
+                            lost = [chunk] + list(inflight.values())
+                            inflight.clear()
+                            runner.restart()
+                            for c in lost:
+                                inflight[runner.submit(run_steps, dict(task_base, attempts=c))] = c
+                        else:
+                            inflight[runner.submit(run_steps, dict(task_base, attempts=chunk))] = chunk
+                        continue
+                    rows = [{"point": int(i), "key": k, "parents": [int(pp[0]) for pp in par],
+                             "values": dict(zip(task_base["all_names"], map(float, vals[i]))), "converged": False,
+                             "iterations": 0, "residual_norm": float("nan"), "method": "error",
+                             "reason": f"the worker failed three times: {type(exc).__name__}: {exc}", "outputs": {},
+                             "tried": "",
+                             "tolerance": float("nan"), "branch": "", "parent": -1}
+                            for i, k, _, _, par, _ in chunk]
+                for r in rows:
+                    _record(r, int(r["point"]), reached, unreached, labels, vals[int(r["point"]), pidx])
+                    execu.seconds.append(float(r.get("seconds", 0.0)))
+                    latest[r["key"]] = r
+                if journal:
+                    journal.write(rows, replace=True)
+                    if time.perf_counter() - last_sync > 0.5:
+                        journal.sync()
+                        last_sync = time.perf_counter()
+                out.extend(rows)
+                bar.update(rows)
+                if len(rows) < len(chunk):      # the worker stopped for a Ctrl-C
+                    check_interrupt()
+                    raise KeyboardInterrupt
+                check_interrupt()
+                submit_next()
+    missing = []
+    for i in sorted(unreached):
+        if i not in tried:     # no neighbour ever reached: say why
+            g = tuple(float(a) for a in vals[i, sidx])
+            node = -1 - groups.index(g)
+            why = ("the case's own equilibrium did not converge" if anchors[node][1] is None else
+                   "no neighbour of this point was reached on the case's branch")
+            missing.append({"point": int(i), "key": keys[i], "parents": [],
+                            "values": dict(zip(task_base["all_names"], map(float, vals[i]))), "converged": False,
+                            "iterations": 0, "residual_norm": float("nan"), "method": "branch",
+                            "reason": f"not reached on the case's branch: {why}", "outputs": {}, "tried": "",
+                            "tolerance": task_base["case_tol"], "branch": "", "parent": -1})
+    if missing:
+        if journal:
+            journal.write(missing, replace=True)
+        out.extend(missing)
+        bar.update(missing)
+        latest.update((r["key"], r) for r in missing)
+    return latest
+
+
+def _record(row, i, reached, unreached, labels, pv):
+    """A row that reached its point on a branch from the anchors makes the point a parent for later rounds."""
+    if row.get("converged") and str(row.get("branch", "")).startswith(CASE_BRANCH):
+        reached[i] = (list(pv), row.get("x"))
+        labels[i] = row["branch"]
+        unreached.discard(i)
 
 
 def _run_retries(execu, failed, bsize, vals, keys, task_base, journal, bar, out):
@@ -667,6 +691,11 @@ def _frame(rows, names, outputs, spec=None) -> pd.DataFrame:
     df["method"] = df["method"].fillna("").astype(str)
     df["tried"] = df["tried"].fillna("").astype(str)
     df["tolerance"] = df["tolerance"].astype(float)
+    df["branch"] = df["branch"].fillna("").astype(str)
+    df["parent"] = df["parent"].fillna(-1).astype(int)
+    df["stable"] = df["stable"].astype(object).where(df["stable"].notna(), None)
+    df["n_unstable"] = pd.array(df["n_unstable"].where(df["n_unstable"].notna(), None), dtype="Int64")
+    df["stability_value"] = df["stability_value"].astype(float)
     return df
 
 
@@ -678,6 +707,6 @@ def _write_parquet(df, out: Path):
     os.replace(tmp, out)
 
 
-__all__ = ["sweep", "parameter_columns", "run_batch", "retry_batch", "case_hash", "case_overrides", "point_key", "parse_grid", "parse_range", "split_range",
+__all__ = ["sweep", "parameter_columns", "run_steps", "retry_batch", "case_hash", "case_overrides", "point_key", "parse_grid", "parse_range", "split_range",
            "latin_hypercube", "grid_frame", "serpentine_order", "nearest_neighbour_order", "FIXED_COLUMNS",
            "STATUS_COLUMNS", "JOURNAL_VERSION"]

@@ -18,7 +18,7 @@ import pandas as pd
 from ...core.case import Case, CaseError
 from .lock import OutputLock
 
-JOURNAL_VERSION = 1
+JOURNAL_VERSION = 2   # 2: rows carry their branch, parents and state (branch-true sweeps)
 
 
 def case_hash(case: Case) -> str:
@@ -42,8 +42,8 @@ class Journal:
     """Rows appended to ``OUT.parts/rows.jsonl`` as they come (one JSON line each).
 
     The output is locked first (:class:`OutputLock`): a second run on the same
-    ``out`` refuses before it reads or removes anything. A row marked
-    ``retry`` (a failed point solved again) replaces the row of its key."""
+    ``out`` refuses before it reads or removes anything. A later row of a key (a point reached in a
+    later round, or a failed point solved again) replaces the earlier one."""
 
     def __init__(self, out: Path, meta: dict, resume: bool, flag: str = "out"):
         self.out = Path(out)
@@ -85,7 +85,12 @@ class Journal:
                                 f"the results in {self.dir} are of another case or grid (case hash "
                                 f"{old.get('case_hash')} over {', '.join(old.get('names', []))}); "
                                 "run without resuming to start again")
-            self.meta = {**meta, **{k: v for k, v in old.items() if k in ("chains",)}}
+            if old.get("version") != meta.get("version"):
+                raise CaseError("resume", str(self.out),
+                                f"the results in {self.dir} were written by another version of the sweep (journal "
+                                f"version {old.get('version')}, this one {meta.get('version')}); run without "
+                                "resuming to start again")
+            self.meta = dict(meta)
         if self.path.exists():
             with open(self.path, encoding="utf-8") as fh:
                 for line in fh:
@@ -93,10 +98,7 @@ class Journal:
                         row = json.loads(line)
                     except json.JSONDecodeError:  # a line cut short by a kill
                         continue
-                    if row.get("retry"):
-                        self.rows[row.get("key")] = row
-                    else:
-                        self.rows.setdefault(row.get("key"), row)
+                    self.rows[row.get("key")] = row      # a point's later attempt (or retry) replaces it
         if self.out.exists():  # a finished run: its rows (without states) under the journal's own
             try:
                 df = pd.read_parquet(self.out)
@@ -141,7 +143,8 @@ def _row_from_record(rec, meta):
     return {"point": int(rec["point"]), "key": rec["key"], "values": {n: float(rec[cols[n]]) for n in names},
             "converged": bool(rec["converged"]), "iterations": int(rec["iterations"]),
             "residual_norm": float(rec["residual_norm"]), "method": rec["method"], "reason": rec["reason"] or "",
-            **{k: rec[k] for k in ("tolerance", "tried") if k in rec and rec[k] is not None},
+            **{k: rec[k] for k in ("tolerance", "tried", "branch", "parent", "stable", "n_unstable", "stability_value")
+               if k in rec and rec[k] is not None},
             "outputs": {o: float(rec[o]) for o in outputs if o in rec and rec["converged"]}}
 
 
