@@ -374,3 +374,31 @@ def test_with_x_gives_each_converged_state():
         else:
             assert r.x is None
     assert df["converged"].tolist() == [True, False, False]
+
+
+# ---------------------------------------------------------------------------- branch identity (issue: branch-true studies)
+def test_printed_seed_span_sweep_stays_on_the_case_branch():
+    """The printed seed over span 30-45 mm: every converged row is on the case's branch (autorotating,
+    cone 5-35 deg), none is the near-non-spinning root a cold or jumping solve lands on below the fold at
+    34.709 mm; the points beyond the fold are not converged and say so; every row has branch and stable."""
+    df = sweep(PRINTED, grid={"span": "30 mm:45 mm:10"}, progress=False)
+    assert {"branch", "stable", "parent", "n_unstable", "stability_value"} <= set(df.columns)
+    on = df[df["converged"]]
+    assert (on["branch"] == "A").all() and on["stable"].notna().all()
+    assert (on["cone_angle_deg"].between(5, 35)).all() and (on["spin_rate_rad_s"] > 10).all()
+    assert (on["span_m"] >= 0.0347).all() and (df.loc[~df["converged"], "span_m"] < 0.0347).all()
+    assert not df["converged"].all()
+    at35 = on[np.isclose(on["span_m"], 0.035)].iloc[0]
+    sol = direct(PRINTED, span=0.035)         # the case's own solve there is on the same branch
+    assert at35["spin_rate_rad_s"] == pytest.approx(sol.outputs["spin_rate_rad_s"], rel=1e-8)
+    assert bool(at35["stable"]) == bool(sol.stable)
+
+
+def test_rows_are_identical_with_one_and_two_workers():
+    grid = {"mass": "0.30 g:0.40 g:9", "span": "30 mm:45 mm:10"}
+    a = sweep(PRINTED, grid=grid, progress=False)
+    b = sweep(PRINTED, grid=grid, workers=2, progress=False, start_workers="always")
+    assert b.attrs["summary"]["workers"] == 2
+    pd.testing.assert_frame_equal(a, b)
+    assert set(a.loc[a["converged"], "branch"]) == {"A"}
+    assert (a.loc[a["converged"], "cone_angle_deg"] > 1).all()   # no near-non-spinning root on the branch

@@ -693,7 +693,8 @@ def _frame(rows, names, outputs, spec=None) -> pd.DataFrame:
     df["tolerance"] = df["tolerance"].astype(float)
     df["branch"] = df["branch"].fillna("").astype(str)
     df["parent"] = df["parent"].fillna(-1).astype(int)
-    df["stable"] = df["stable"].astype(object).where(df["stable"].notna(), None)
+    df["stable"] = pd.array([None if v is None or (isinstance(v, float) and math.isnan(v)) else bool(v)
+                             for v in df["stable"]], dtype="boolean")
     df["n_unstable"] = pd.array(df["n_unstable"].where(df["n_unstable"].notna(), None), dtype="Int64")
     df["stability_value"] = df["stability_value"].astype(float)
     return df
