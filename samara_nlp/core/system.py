@@ -34,7 +34,7 @@ CSE_EVALUATIONS = 8000
 class _Graph:
     """The compiled CasADi Functions of one model structure (shared)."""
 
-    _DERIVED = ("jacobian", "jacobian_p", "outputs_jacobians", "newton_data", "fast_newton")
+    _DERIVED = ("jacobian", "jacobian_p", "outputs_jacobians", "newton_data", "fast_newton", "residual_p_direction")
 
     def __init__(self, name, x, p, r, y, prof, x_scale, r_scale, tables=None, block=None):
         self.name = name
@@ -83,6 +83,14 @@ class _Graph:
         x, p = self.x_sym, self.p_sym
         return ca.Function("jacobian_p", [x, p], [ca.jacobian(self.r_expr, p)], ["x", "p"], ["Jp"],
                            self._options())
+
+    @cached_property
+    def residual_p_direction(self):
+        """(dr/dp) dp by forward differentiation of the graph: a path's tangent without forming dr/dp."""
+        x, p = self.x_sym, self.p_sym
+        dp = (ca.SX if isinstance(p, ca.SX) else ca.MX).sym("dp", p.numel())
+        return ca.Function("residual_p_direction", [x, p, dp], [ca.jtimes(self.r_expr, p, dp)], ["x", "p", "dp"],
+                           ["dr"], self._options())
 
     @cached_property
     def outputs_jacobians(self):

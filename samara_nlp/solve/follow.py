@@ -29,7 +29,7 @@ class FollowOptions:
     """Step control of :func:`follow` (fractions are of the whole segment)."""
 
     first: float = 1.0              # the first sub-step tries the whole segment
-    min_step: float = 1.0 / 4096    # smaller than this, the branch is taken not to reach the point
+    min_step: float = 1.0 / 1024    # smaller than this, the branch is taken not to reach the point
     max_steps: int = 400            # accepted sub-steps
     corrector_iterations: int = 8
     contraction: float = 0.5        # |update_k+1| <= contraction |update_k|
@@ -50,26 +50,27 @@ class FollowResult:
     jacobians: int
     det_sign: float                 # sign of det(dr/dx) along the branch
     x_last: np.ndarray | None = None  # the last point reached on the branch (at t)
+    lu: object = None               # reached: the factors of dr/dx at the solution (for a next step)
 
 
 def _inf(v):
     return float(np.max(np.abs(v))) if v.size else 0.0
 
 
-def _linearize(system, x, p):
-    f, lu, _ = SystemNewton(system, p).linearize(x)
+def _linearize(system, x, p, rs):
+    f, lu, _ = SystemNewton(system, p, rs).linearize(x)
     return np.asarray(f, float), lu
 
 
 def _tangent(system, x, p, lu, dp):
     """dx/dt along p(t) with dp/dt = dp, from the factors ``lu`` of dr/dx at (x, p)."""
-    rhs = np.asarray(system.jacobian_p(x, p) @ dp, float).reshape(-1)
+    rhs = system.graph.fast("residual_p_direction")(x, p, dp)[0]
     return -np.asarray(lu.lu.solve(rhs), float).reshape(-1)
 
 
-def _correct(system, x0, p, xsc, tol, opts, move, lb, ub):
+def _correct(system, x0, p, rs, xsc, tol, opts, move, lb, ub):
     """Undamped Newton from the predictor; (x, lu, iterations) or (None, why, iterations)."""
-    prob = SystemNewton(system, p)
+    prob = SystemNewton(system, p, rs)
     x, prev = x0, None
     for k in range(opts.corrector_iterations + 1):
         _interrupt.check()
@@ -108,16 +109,24 @@ def _worst_at(system, x, p, n=3) -> str:
         f"{system.r_names[i]} = {r[i]:.3g} (scaled {sc[i]:.2g})" for i in order)
 
 
-def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEFAULT) -> FollowResult:
-    """Follow the equilibrium ``(x_start, p_start)`` (converged) of ``system`` to the parameters ``p``."""
+def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEFAULT,
+           start_lu=None) -> FollowResult:
+    """Follow the equilibrium ``(x_start, p_start)`` (converged) of ``system`` to the parameters ``p``.
+    ``start_lu``: the factors of dr/dx at the start, where a caller kept them from reaching it
+    (:attr:`FollowResult.lu`); the same numbers as factorising again."""
     xs_, ps_ = np.asarray(x_start, float), np.asarray(p_start, float)
     p = np.asarray(p, float)
     dp = p - ps_
-    xsc = np.maximum(system.scales(ps_)[0], 1e-300)
+    xsc, rs0 = system.scales(ps_)
+    xsc = np.maximum(xsc, 1e-300)
+    rs1 = system.scales(p)[1]     # the target's: its convergence test is the one finish() re-checks
     lb = None if system.x_lb is None else np.asarray(system.x_lb, float)
     ub = None if system.x_ub is None else np.asarray(system.x_ub, float)
-    f, lu = _linearize(system, xs_, ps_)
-    njac = 1
+    if start_lu is not None:
+        lu, f, njac = start_lu, np.zeros(1), 0
+    else:
+        f, lu = _linearize(system, xs_, ps_, rs0)
+        njac = 1
     if lu is None or lu.singular or _inf(f) > 10 * tol:
         why = "the start is not a regular equilibrium (its Jacobian is singular)" if (lu is None or lu.singular) \
             else f"the start is not an equilibrium (scaled residual {_inf(f):.3g})"
@@ -136,7 +145,8 @@ def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEF
         pt = ps_ + tn * dp
         xp = x + (tn - t) * v
         move = _inf((tn - t) * v / xsc)
-        xn, res, k = _correct(system, xp, pt, xsc, tol, opts, move, lb, ub)
+        # intermediate sub-steps are scaled as at the start (scales vary slowly along a segment)
+        xn, res, k = _correct(system, xp, pt, rs1 if tn >= 1.0 else rs0, xsc, tol, opts, move, lb, ub)
         njac += k
         iters_total += k
         if xn is not None and float(res.lu.sign) != sign0:
@@ -159,7 +169,8 @@ def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEF
     sol = finish(system, x, p, "branch", iters_total, "converged", tol, njac, njac, stability=False)
     if sol.converged:
         attach_stability(sol, system, lu=last_lu.lu)
-    return FollowResult(sol, sol.converged, 1.0, "" if sol.converged else sol.message, steps, njac, sign0, x)
+    return FollowResult(sol, sol.converged, 1.0, "" if sol.converged else sol.message, steps, njac, sign0, x,
+                        last_lu if sol.converged else None)
 
 
 __all__ = ["follow", "FollowOptions", "FollowResult", "DEFAULT"]

@@ -41,10 +41,10 @@ class SystemNewton:
     per graph (:class:`~samara_nlp.numerics.linalg.SparseFactory`).
     """
 
-    def __init__(self, system, p):
+    def __init__(self, system, p, r_scale=None):
         self.g = system.graph
         self.p = np.asarray(p, float)
-        _, self.rs = system.scales(self.p)
+        self.rs = system.scales(self.p)[1] if r_scale is None else r_scale
         self.sparse = system.nx > DENSE_LIMIT
         self.fast = self.g.fast_newton
         self.jpat = self.fast.patterns[1]

@@ -132,11 +132,15 @@ def run(args) -> int:
               f"wall time: {s['wall_s']:.2f} s  {s['points_per_s']:.1f} points/s  "
               f"({s['computed']} computed, {s['reused']} from the journal; {s['workers']} worker"
               f"{'s' if s['workers'] != 1 else ''}; tolerance {s['tolerance']:g})")
-        for label, b in s["branches"].items():
+        for b in s["branches"]:
+            label = b["branch"]
             what = {"A": "the case's branch", "cold": "solved cold, not connected to the case's equilibrium"}.get(
                 label, "the case's branch at another structure" if label.startswith("A@") else "")
-            print(f"branch {label} ({what}): {b['points']} points, {b['stable']} stable, {b['unstable']} unstable"
-                  + (f", {b['unknown']} of unknown stability" if b["unknown"] else ""))
+            print(f"branch {label} ({what}): {b['points']} points, {b['n_stable']} stable, {b['n_unstable']} "
+                  "unstable" + (f", {b['n_unknown']} of unknown stability" if b["n_unknown"] else ""))
+        if s["failed"]:
+            print(f"not converged: {s['failed']} points (beyond a fold of the case's branch, or failed: column "
+                  "'reason')")
         if s.get("retried"):
             print(f"retried cold with the full chain: {s['retried']} failed points, {s['recovered']} now converged")
         print(f"results: {args.out}")

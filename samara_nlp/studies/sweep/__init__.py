@@ -54,6 +54,11 @@ STATUS_COLUMNS = ["converged", "iterations", "residual_norm", "method", "reason"
                   "parent", "stable", "n_unstable", "stability_value"]
 CASE_BRANCH = "A"
 _CACHE: dict = {}
+# in a process: the Jacobian factors at each point it reached, for the steps that start there (small
+# systems only; the numbers are those of factorising again, so the rows do not depend on where they ran)
+_FACTORS: dict = {}
+FACTORS_MAX_UNKNOWNS = 200
+MAX_FACTORS_KEPT = 2500
 _MISSING = {"tolerance": float("nan"), "tried": "", "branch": "", "parent": -1, "stable": None, "n_unstable": None,
             "stability_value": float("nan")}
 
@@ -129,7 +134,11 @@ def run_steps(task: dict) -> list:
             for node, pvals, x in parents:
                 ps = system.p0.copy()
                 ps[idx] = np.asarray(pvals, float)
-                res = follow(system, np.asarray(x, float), ps, p, tol=tol)
+                x = np.asarray(x, float)
+                kept = _FACTORS.get((task.get("sweep_id"), id(system), node))
+                lu0 = kept[2] if kept is not None and np.array_equal(kept[0], x) and np.array_equal(kept[1], ps) \
+                    else None
+                res = follow(system, x, ps, p, tol=tol, start_lu=lu0)
                 src = "the case's equilibrium" if node < 0 else f"point {node}"
                 tried.append(f"from {src}: {'reached' if res.reached else 'not reached'} ({res.steps} steps)")
                 if res.reached:
@@ -141,6 +150,10 @@ def run_steps(task: dict) -> list:
             if got is not None:
                 node, res = got
                 sol = res.solution
+                if system.nx <= FACTORS_MAX_UNKNOWNS and res.lu is not None:
+                    if len(_FACTORS) > 4 * MAX_FACTORS_KEPT:
+                        _FACTORS.clear()
+                    _FACTORS[(task.get("sweep_id"), id(system), int(index))] = (sol.x_vec.copy(), p.copy(), res.lu)
                 row.update(converged=True, iterations=int(sol.iterations), residual_norm=float(sol.residual_norm),
                            method="branch", reason="", tolerance=float(sol.tolerance), branch=branch, parent=int(node),
                            stable=sol.stable, n_unstable=sol.n_unstable,
@@ -381,7 +394,9 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
         task_base = {"case_path": case_path, "overrides": over_text, "names": names, "structural": structural,
                      "structural_units": [spec.parameter(n).unit for n in structural], "all_names": all_names,
                      "span": span.tolist(), "method": method, "tol": tol, "evaluations": evaluations,
-                     "case_tol": float(tol if tol is not None else case_tolerance(case))}
+                     "case_tol": float(tol if tol is not None else case_tolerance(case)),
+                     "sweep_id": f"{os.getpid()}:{time.monotonic_ns()}"}
+        _FACTORS.clear()
         # the caller's own case and system serve the in-process solves (no rebuild, even if not on disk)
         _CACHE[(case_path, tuple(sorted((k, str(v)) for k, v in over_text.items())), ())] = (case, base)
         bar = _Progress(npts, 0, progress)
@@ -450,13 +465,13 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
     return df
 
 
-def branch_summary(df) -> dict:
-    """Per branch label: points, and how many are stable, unstable and of unknown stability."""
-    out = {}
+def branch_summary(df) -> list:
+    """Per branch label: its points, and how many are stable, unstable and of unknown stability."""
+    out = []
     for label, part in df[df["converged"]].groupby("branch", sort=True):
         st = part["stable"]
-        out[str(label)] = {"points": int(len(part)), "stable": int((st == True).sum()),  # noqa: E712
-                           "unstable": int((st == False).sum()), "unknown": int(st.isna().sum())}  # noqa: E712
+        out.append({"branch": str(label), "points": int(len(part)), "n_stable": int((st == True).sum()),  # noqa: E712
+                    "n_unstable": int((st == False).sum()), "n_unknown": int(st.isna().sum())})  # noqa: E712
     return out
 
 
