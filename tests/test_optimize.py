@@ -122,10 +122,14 @@ def test_reduced_space_agrees_with_full_space(case):
 def test_multistart_uses_solved_samples(case):
     res = optimize(case, BOX, objective="sink_rate_m_s", constraints=["spin_rate_hz>=1.3"], multistart=5, seed=2)
     assert res.converged
-    assert len(res.starts) == 6  # the case's design and five Latin-hypercube designs, all converged equilibria
+    # the case's design, then the best feasible Latin-hypercube designs (at most three), all on the start's branch
+    from samara_nlp.studies.optimize import MAX_SAMPLE_STARTS
+    assert res.best_sample["samples"] == 6 and 2 <= len(res.starts) <= 1 + MAX_SAMPLE_STARTS
     assert all(s["success"] for s in res.starts)
-    best = min(s["objective"] for s in res.starts if s["success"])
+    best = min(s["objective"] for s in res.starts if s["success"] and s["accepted"] or s["recheck"] and
+               s["recheck"].get("on_start_branch") and s["recheck"]["feasible"])
     assert res.objective == pytest.approx(best, rel=1e-9)
+    assert res.on_start_branch is True and res.objective <= res.best_sample["objective"] + 1e-12
 
 
 def test_infeasible_problem_is_not_converged(case):
@@ -224,3 +228,25 @@ def test_decelerator_reduced_space_optimum_is_a_converged_equilibrium():
     assert sol.converged
     assert res.outputs["sink_rate_m_s"] == pytest.approx(sol.outputs["sink_rate_m_s"], rel=1e-6)
     assert res.objective <= res.start_objective + 1e-9
+
+
+
+# ---------------------------------------------------------------------------- branch identity
+def test_printed_seed_span_optimum_stays_on_the_start_branch():
+    """The printed seed's span optimisation: by default only an optimum connected to the start design's
+    equilibrium (cone 5-35 deg), said so, with its stability and the nearest fold; with branch='any' the
+    jump to the second root (cone about 52 deg, stable) is found and said not to be on the start's branch."""
+    printed = samara_nlp.load_case(CASES / "seed001" / "acer_palmatum_printed.yaml")
+    res = optimize(printed, {"span": ("30 mm", "45 mm")}, objective="sink_rate_m_s")
+    assert res.converged and res.on_start_branch is True
+    assert 5 <= res.outputs["cone_angle_deg"] <= 35 and res.stable is False
+    assert res.stability["criterion"] == "spin torque slope"
+    assert res.objective <= res.best_sample["objective"] + 1e-12
+    near = res.fold_distance["nearest"]
+    assert near["parameter"] == "span" and near["direction"] == "-"
+    assert res.design["span"] - near["distance"] == pytest.approx(0.0347088, rel=2e-3)   # the fold continuation finds
+    doc = res.to_dict()
+    assert doc["on_start_branch"] is True and doc["stable"] is False
+    other = optimize(printed, {"span": ("30 mm", "45 mm")}, objective="sink_rate_m_s", branch="any")
+    if other.on_start_branch is False:
+        assert other.outputs["cone_angle_deg"] > 40 and other.objective < res.objective

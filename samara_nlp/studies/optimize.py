@@ -60,7 +60,8 @@ from ..core.units import UnitError, parse_quantity, ureg
 from ..solve.derivatives import SingularJacobianError, solution_derivative
 from .. import build
 from ..solve import solve
-from .neighbour import Neighbourhood, solve_near
+from ..solve import case_tolerance
+from ..solve.follow import follow
 from .sampling import latin_hypercube
 from .sweep import parameter_columns, sweep
 from .sweep.grid import parse_range
@@ -295,6 +296,13 @@ class OptimizationResult:
     interrupted: bool = False
     design_units: dict = field(default_factory=dict)
     x_units: dict = field(default_factory=dict)
+    on_start_branch: bool | None = None    # connected to the start design's equilibrium (branch_check)
+    branch_reason: str = ""
+    stable: bool | None = None
+    stability: dict | None = None
+    fold_distance: dict | None = None      # the nearest fold along each design parameter (fold_distance)
+    best_sample: dict | None = None        # the best feasible start design on the start's branch
+    branch: str = "start"
 
     def to_dict(self) -> dict:
         """The JSON contract of ``samara optimize --json`` (keep field names stable)."""
@@ -316,6 +324,13 @@ class OptimizationResult:
             "constraints": self.constraints,
             "active_constraints": self.active_constraints,
             "sensitivities": self.sensitivities,
+            "on_start_branch": self.on_start_branch,
+            "branch_reason": self.branch_reason,
+            "branch": self.branch,
+            "stable": self.stable,
+            "stability": self.stability,
+            "fold_distance": self.fold_distance,
+            "best_sample": self.best_sample,
             "ipopt": self.ipopt,
             "starts": self.starts,
             "wall_s": self.wall_s,
@@ -381,6 +396,7 @@ class _Problem:
         self._sym = (zx, zd, r, fexpr, cexpr)
         self._full = None
         self.reduced_evaluations = 0
+        self.tol = case_tolerance(system)
 
     def p(self, d):
         p = self.p_base.copy()
@@ -441,21 +457,20 @@ class _Problem:
         return out
 
     def equilibrium(self, zdv):
-        """x at the scaled design zdv: from the nearest solved design by the sweep's
-        predictor, Newton and continuation (never a cold start); None if that fails."""
+        """x at the scaled design zdv on the start's branch: followed from the nearest design solved
+        so far (every one of them reached the same way from the start, :func:`follow`), never a cold
+        start; None where the branch does not reach (beyond a fold: IPOPT then steps back)."""
         zdv = np.asarray(zdv, float).reshape(-1)
         for zc, xc in self._cache:
             if np.array_equal(zc, zdv):
                 return xc
         zc, xc = min(self._cache, key=lambda e: float(np.sum((e[0] - zdv) ** 2)))
         self.reduced_evaluations += 1
-        d, dc = zdv * self.ds, zc * self.ds
-        ctx = Neighbourhood(self.case, self.system, self.dnames, self.didx, self.ds)
-        sol, _, _ = solve_near(ctx, d, [(self.p(dc), xc, False)], None, None)
-        if not sol.converged:
+        res = follow(self.system, xc, self.p(zc * self.ds), self.p(zdv * self.ds), tol=self.tol)
+        if not res.reached:
             return None
-        self._cache.append((zdv.copy(), sol.x_vec.copy()))
-        return sol.x_vec
+        self._cache.append((zdv.copy(), res.solution.x_vec.copy()))
+        return res.solution.x_vec
 
     def reduced_values(self, zdv):
         x = self.equilibrium(zdv)
@@ -548,13 +563,85 @@ class _ReducedJacobian(ca.Callback):
         return [ca.DM(gf), ca.DM(gc) if self.nc else ca.DM(0, self.nd)]
 
 
+# ============================================================================ branch identity
+SAME_ROOT = 1e-6       # scaled max-norm distance under which two equilibria at one design are the same
+
+
+def branch_check(prob, x_ref, d_ref, x_opt, d_opt):
+    """Is ``(x_opt, d_opt)`` on the branch of the start equilibrium ``(x_ref, d_ref)``? Followed
+    (:func:`follow`) along the straight segment in the design, then along paths that move one design
+    parameter at a time (every order, up to three parameters). Returns (True/False, how, x reached)."""
+    import itertools
+
+    d_ref, d_opt = np.asarray(d_ref, float), np.asarray(d_opt, float)
+    paths = [[d_opt]]
+    if 1 < prob.nd <= 3:
+        for order in itertools.permutations(range(prob.nd)):
+            way, w = [], d_ref.copy()
+            for j in order:
+                w = w.copy()
+                w[j] = d_opt[j]
+                way.append(w)
+            paths.append(way)
+    why, other = "", None
+    for k, path in enumerate(paths):
+        x, d = np.asarray(x_ref, float), d_ref
+        for w in path:
+            if np.array_equal(w, d):
+                continue
+            res = follow(prob.system, x, prob.p(d), prob.p(w), tol=prob.tol)
+            if not res.reached:
+                why = why or res.reason
+                break
+            x, d = res.solution.x_vec, w
+        else:
+            gap = float(np.max(np.abs((x - np.asarray(x_opt, float)) / prob.xs)))
+            how = "the straight segment" if k == 0 else "a path one design parameter at a time"
+            if gap <= SAME_ROOT:
+                return True, f"followed from the start equilibrium along {how} in the design", x
+            other = other or (f"the start's branch reaches the optimum design along {how} at another equilibrium "
+                              f"(scaled distance {gap:.3g} from the optimum's)", x)
+    if other is not None:
+        return False, other[0], other[1]
+    return False, f"not reached from the start equilibrium: {why}", None
+
+
+def fold_distance(prob, x, d):
+    """How far the equilibrium ``(x, d)`` is from the nearest fold along each design parameter, up
+    and down to the box's edge (followed; ``None`` where the branch reaches the edge)."""
+    d = np.asarray(d, float)
+    rows = []
+    for j, n in enumerate(prob.dnames):
+        for sign, edge in ((+1, prob.hi[j]), (-1, prob.lo[j])):
+            span = abs(edge - d[j])
+            if span <= 1e-12 * max(prob.ds[j], 1e-300):
+                continue
+            w = d.copy()
+            w[j] = edge
+            res = follow(prob.system, np.asarray(x, float), prob.p(d), prob.p(w), tol=prob.tol)
+            dist = None if res.reached else float(res.t * span)
+            rows.append({"parameter": n, "direction": "+" if sign > 0 else "-", "distance": dist,
+                         "fraction_of_box": None if dist is None else dist / float(prob.hi[j] - prob.lo[j]),
+                         "note": "no fold up to the box's edge" if res.reached else res.reason.split(" (")[0]})
+    found = [r for r in rows if r["distance"] is not None]
+    nearest = min(found, key=lambda r: r["fraction_of_box"]) if found else None
+    return {"nearest": nearest, "directions": rows}
+
+
 # ============================================================================ the optimiser
 FORMULATIONS = ("full", "reduced", "auto")
 
 
+BRANCHES = ("start", "any")
+AUTO_MULTISTART_MAX_DESIGN = 4     # boxes of up to this many design parameters get a sampled global start
+AUTO_SAMPLES_PER_PARAMETER = 12
+MAX_SAMPLE_STARTS = 3              # IPOPT runs from the best feasible samples (besides the case's design)
+
+
 def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = "min", constraints=(), *,
-             multistart: int = 0, starts=None, seed: int = 0, overrides: dict | None = None,
+             multistart: int | None = None, starts=None, seed: int = 0, overrides: dict | None = None,
              formulation: str = "auto", active_tol: float = 1e-6, feas_tol: float = 1e-7,
+             branch: str = "start", require_stable: bool = False, fold_margin: float | None = None,
              progress=None) -> OptimizationResult:
     """Optimise ``objective`` over the ``design`` box subject to the equilibrium and ``constraints``.
 
@@ -571,6 +658,15 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
     gradients by the implicit function theorem, limited-memory Hessian: for
     models too stiff for the full-space NLP) or ``"auto"`` (full, then
     reduced from the same starts if no full-space run passes the re-check).
+    ``branch``: ``"start"`` (default) accepts only an optimum connected to the start design's
+    equilibrium through equilibria with a regular Jacobian (:func:`branch_check`; the reduced
+    formulation follows the branch by construction), ``"any"`` any equilibrium (then said whether
+    it is on the start's branch). ``require_stable``: accept only a stable optimum (the model's
+    criterion); ``fold_margin``: only one at least that fraction of the box from the nearest fold
+    along every design parameter. ``multistart=None`` (default): a box of at most
+    :data:`AUTO_MULTISTART_MAX_DESIGN` parameters gets :data:`AUTO_SAMPLES_PER_PARAMETER` Latin-hypercube
+    designs per parameter, reached on the start's branch by the sweep; IPOPT then starts from the case's
+    design and the best feasible samples, and the result is never worse than the best feasible sample.
     ``progress``: a callback ``(stage, done, total, note)`` told the start
     designs' equilibria and each IPOPT run. An interrupt (a deferred Ctrl-C)
     between runs keeps the best run so far (``interrupted`` is then set); one
@@ -591,11 +687,13 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
     names = _names(system, case)
     obj = Expression(objective, names, "objective")
     cons = [c if isinstance(c, Constraint) else parse_constraint(c, system, case) for c in constraints]
-    try:
-        multistart = int(multistart)
-    except (TypeError, ValueError):
-        multistart = -1
-    if multistart < 0:
+    if branch not in BRANCHES:
+        raise CaseError("branch", str(branch), f"one of {', '.join(BRANCHES)}")
+    if fold_margin is not None and not (isinstance(fold_margin, (int, float)) and 0 < float(fold_margin) < 1):
+        raise CaseError("fold_margin", str(fold_margin), "a fraction of the box between 0 and 1")
+    if multistart is None:
+        multistart = AUTO_SAMPLES_PER_PARAMETER * len(box) if len(box) <= AUTO_MULTISTART_MAX_DESIGN else 0
+    if isinstance(multistart, bool) or not isinstance(multistart, (int, np.integer)) or multistart < 0:
         raise CaseError("multistart", str(multistart), "a whole number >= 0")
 
     # -- starts: the case's design clipped into the box, samples, given designs; solved as equilibria
@@ -620,9 +718,27 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
                         f"{len(eq)} start designs converged (the case's: {eq['reason'].iloc[0]})")
     ref = ok.iloc[0]
     d_ref = np.array([ref[n] for n in dnames], float)
+    x_ref = np.asarray(ref["x"], float)
     prob = _Problem(system, case, dnames, box, obj, sense, cons, ref["x"], d_ref)
     f_start = prob.values(ref["x"], d_ref)[0] if bool(eq["converged"].iloc[0]) else float("nan")
-    start_list = [(np.asarray(r["x"], float), np.array([r[n] for n in dnames], float)) for _, r in ok.iterrows()]
+    # every start is on the start's branch (the sweep reached it from the case's equilibrium); the
+    # feasible samples ranked by objective, the best few kept as IPOPT starts
+    scored = []
+    for k, r in ok.iterrows():
+        xr, dr = np.asarray(r["x"], float), np.array([r[n] for n in dnames], float)
+        fv, cv = prob.values(xr, dr)
+        scored.append((k, xr, dr, fv, bool(math.isfinite(fv) and _feasible(cons, cv, prob.cs, feas_tol))))
+    first = [sc for sc in scored if sc[0] == ref.name]
+    samples = sorted((sc for sc in scored if sc[0] != ref.name and sc[4]), key=lambda sc: prob.sign * sc[3])
+    if starts is None and len(samples) > MAX_SAMPLE_STARTS:
+        samples = samples[:MAX_SAMPLE_STARTS]
+    start_list = [(sc[1], sc[2]) for sc in first + samples]
+    best_sample = None
+    feasible = [sc for sc in scored if sc[4]]
+    if feasible:
+        b = min(feasible, key=lambda sc: prob.sign * sc[3])
+        best_sample = {"design": {n: float(v) for n, v in zip(dnames, b[2])}, "objective": float(b[3]),
+                       "samples": int(len(eq)), "feasible": len(feasible)}
 
     def rank(o):
         return (not o["success"], prob.sign * o["f"] if math.isfinite(o["f"]) else math.inf)
@@ -652,24 +768,54 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
             c_chk = prob.values(sol.x_vec, o["d"])[1] if sol.converged else None
             feas = sol.converged and _feasible(cons, c_chk, prob.cs, feas_tol)
             o["recheck"] = {"converged": bool(sol.converged), "feasible": bool(feas), "message": sol.message}
-            if best is None or (o["success"] and feas):
+            ok_run = o["success"] and feas
+            if sol.converged:
+                on, how, _ = branch_check(prob, x_ref, d_ref, sol.x_vec, o["d"])
+                o["recheck"].update(on_start_branch=bool(on), branch_reason=how, stable=sol.stable)
+                if branch == "start" and not on:
+                    ok_run = False
+                if require_stable and sol.stable is not True:
+                    ok_run = False
+                if ok_run and fold_margin is not None:
+                    near = fold_distance(prob, sol.x_vec, o["d"])["nearest"]
+                    o["recheck"]["fold_distance"] = near
+                    if near is not None and near["fraction_of_box"] < fold_margin:
+                        ok_run = False
+            o["accepted"] = bool(ok_run)
+            if best is None or ok_run:
                 best, checked = o, (sol, feas)
-            if o["success"] and feas:
+            if ok_run:
                 break
         return runs, best, checked
 
     runs, best, (sol, feas) = attempt("reduced" if formulation == "reduced" else "full")
     notes = []
-    if formulation == "auto" and not stopped and not (best["success"] and sol.converged and feas):
-        notes.append(f"the full-space NLP failed ({_why(best, sol, feas)}); solved in the reduced space")
-        more, best, (sol, feas) = attempt("reduced")
+    if formulation == "auto" and not stopped and not best.get("accepted"):
+        notes.append(f"the full-space NLP gave no acceptable optimum ({_why(best, sol, feas)}); solved in the "
+                     "reduced space, which follows the start's branch")
+        more, best2, checked2 = attempt("reduced")
         runs += more
-    converged = bool(best["success"] and sol.converged and feas)
+        if best2.get("accepted") or not best.get("accepted"):
+            best, (sol, feas) = best2, checked2
+    converged = bool(best.get("accepted"))
+    if not sol.converged:
+        pass
+    elif sol.stability_criterion is None:
+        from ..solve.newton import attach_stability
+
+        attach_stability(sol, system)
+    rc = best.get("recheck", {})
+    on_branch = rc.get("on_start_branch")
+    folds = fold_distance(prob, sol.x_vec, best["d"]) if sol.converged else None
+    if best_sample is not None and converged and prob.sign * (prob.values(sol.x_vec, best["d"])[0]
+                                                              - best_sample["objective"]) > 1e-9 * prob.fs:
+        notes.append(f"the optimum is worse than the best feasible sample ({best_sample['objective']:.6g} at "
+                     f"{best_sample['design']})")
     if converged:
         message = (f"optimum found ({best['formulation']} IPOPT: {best['status']}, {best['iterations']} "
                    f"iterations); the equilibrium re-solved by Newton at the optimum design: {sol.message}")
     else:
-        message = f"not converged ({best['formulation']}): {_why(best, sol, feas)}"
+        message = f"not converged ({best['formulation']}): {_why(best, sol, feas, branch, require_stable, fold_margin)}"
     if notes:
         message = "; ".join(notes) + "; " + message
     if stopped:
@@ -688,8 +834,13 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
         start_design={n: float(v) for n, v in zip(dnames, d_start)}, start_objective=f_start,
         ipopt={k: best[k] for k in ("formulation", "status", "success", "iterations", "evaluations", "seconds")},
         starts=[{"design": o["start"], "formulation": o["formulation"], "status": o["status"],
-                 "success": o["success"], "objective": o["f"], "recheck": o.get("recheck")} for o in runs],
+                 "success": o["success"], "objective": o["f"], "recheck": o.get("recheck"),
+                 "accepted": bool(o.get("accepted"))} for o in runs],
         equilibrium=sol, wall_s=time.perf_counter() - t0, tolerance=float(sol.tolerance), interrupted=bool(stopped),
+        on_start_branch=on_branch, branch_reason=rc.get("branch_reason", ""), stable=sol.stable if sol.converged
+        else None, stability={"criterion": sol.stability_criterion, "stable": sol.stable, "n_unstable": sol.n_unstable,
+                              "value": sol.stability_value} if sol.converged else None,
+        fold_distance=folds, best_sample=best_sample, branch=branch,
         design_units={n: case.spec.parameter(n).unit if case.spec.parameter(n) else "" for n in dnames},
         x_units={n: next((u.unit for u in case.spec.unknowns if u.name == n), "") for n in system.x_names})
 
@@ -701,12 +852,21 @@ def _starts_progress(progress):
     return lambda stage, done, total, note="": progress("start designs", done, total, note)
 
 
-def _why(run, sol, feas):
+def _why(run, sol, feas, branch="any", require_stable=False, fold_margin=None):
     why = [] if run["success"] else [f"IPOPT: {run['status']}"]
+    rc = run.get("recheck", {})
     if not sol.converged:
         why.append(f"Newton re-check at the design: {sol.message}")
     elif not feas:
         why.append("a constraint is violated at the re-solved equilibrium")
+    elif branch == "start" and not rc.get("on_start_branch", True):
+        why.append(f"the optimum is not on the start's branch ({rc.get('branch_reason')}; branch='any' accepts it)")
+    elif require_stable and sol.stable is not True:
+        why.append("the optimum is not stable")
+    elif fold_margin is not None and rc.get("fold_distance") and \
+            rc["fold_distance"]["fraction_of_box"] < fold_margin:
+        why.append(f"the optimum is {rc['fold_distance']['fraction_of_box']:.3g} of the box from a fold "
+                   f"(< {fold_margin:g})")
     return "; ".join(why) or "no run passed the re-check"
 
 

@@ -29,8 +29,16 @@ def register(subparsers):
     p.add_argument("--constraint", action="append", metavar="EXPR>=VALUE",
                    help='e.g. "spin_rate_hz>=12.38", "cone_angle_deg<=30", "mass/span^2 == 0.2585 kg/m^2" '
                    "(repeatable)")
-    p.add_argument("--multistart", metavar="N", default="0",
-                   help="Latin-hypercube start designs over the box, solved as equilibria first (default 0)")
+    p.add_argument("--multistart", metavar="N", default=None,
+                   help="Latin-hypercube start designs over the box, reached on the start's branch first (default: "
+                   "12 per design parameter for a box of up to 4 parameters, else 0)")
+    p.add_argument("--any-branch", action="store_true",
+                   help="accept an optimum on any equilibrium (default: only one connected to the start design's "
+                   "equilibrium through equilibria without crossing a fold)")
+    p.add_argument("--require-stable", action="store_true", help="accept only a stable optimum (the model's criterion)")
+    p.add_argument("--fold-margin", metavar="F", default=None,
+                   help="accept only an optimum at least F (a fraction of the box, 0 < F < 1) from the nearest fold "
+                   "along every design parameter")
     p.add_argument("--seed", metavar="S", default="0", help="seed of the multistart samples (default 0)")
     p.add_argument("--formulation", choices=["full", "reduced", "auto"], default="auto",
                    help="full: one NLP in design and unknowns; reduced: IPOPT over the design with the equilibrium "
@@ -59,7 +67,15 @@ def run(args) -> int:
         raise CaseError("--design", None, "at least one NAME=LOW:HIGH (e.g. span=30 mm:45 mm)")
     if not (args.minimize or args.maximize):
         raise CaseError("--minimize", None, "an output to minimise (or --maximize OUTPUT)")
-    multistart = _whole(args.multistart, "--multistart")
+    multistart = _whole(args.multistart, "--multistart") if args.multistart is not None else None
+    fold_margin = None
+    if args.fold_margin is not None:
+        try:
+            fold_margin = float(args.fold_margin)
+        except ValueError:
+            fold_margin = float("nan")
+        if not 0 < fold_margin < 1:
+            raise CaseError("--fold-margin", str(args.fold_margin), "a fraction of the box between 0 and 1")
     seed = _whole(args.seed, "--seed")
     case = load_from_args(args)
     box = {}
@@ -74,7 +90,8 @@ def run(args) -> int:
     constraints = [parse_constraint(c, system, case, where="--constraint") for c in args.constraint or []]
     res = optimize(case, box, objective=args.minimize or args.maximize, sense=sense,
                    constraints=constraints, multistart=multistart, seed=seed, formulation=args.formulation,
-                   progress=args.progress)
+                   branch="any" if args.any_branch else "start", require_stable=args.require_stable,
+                   fold_margin=fold_margin, progress=args.progress)
     code = 130 if res.interrupted else (0 if res.converged else 3)
     if res.interrupted:
         print(f"samara optimize: {res.message.split(':')[0]}; the best of those is reported", file=sys.stderr)
@@ -96,6 +113,25 @@ def run(args) -> int:
     print()
     print(f"objective {res.objective_name}: {fmt(res.start_objective)} -> {fmt(res.objective)}"
           + (f" {unit}" if unit else ""))
+    if res.best_sample is not None:
+        print(f"best feasible start sample on the start's branch: {fmt(res.best_sample['objective'])}"
+              + (f" {unit}" if unit else "") + f" ({res.best_sample['feasible']} of {res.best_sample['samples']} "
+              "start designs feasible)")
+    if res.on_start_branch is not None:
+        print(f"on the start's branch: {'yes' if res.on_start_branch else 'NO'} ({res.branch_reason})")
+    if res.stability is not None:
+        from ...solve.stability import Stability
+
+        st = res.stability
+        print(Stability(st["criterion"] or "none", st["stable"], st["n_unstable"], st["value"]).text())
+    if res.fold_distance is not None:
+        near = res.fold_distance["nearest"]
+        if near is None:
+            print("nearest fold: none along any design parameter up to the box's edges")
+        else:
+            u = case.spec.parameter(near["parameter"]).unit or ""
+            print(f"nearest fold: {near['parameter']} {near['direction']}{fmt(near['distance'])} {u} "
+                  f"({100 * near['fraction_of_box']:.3g} % of the box)")
     print()
     rows = [[e["name"], e["value"], "yes" if e["active"] else "no", e["d_objective_d_bound"],
              e["units"] if e["d_objective_d_bound"] not in (None, 0.0) else ""] for e in res.sensitivities
