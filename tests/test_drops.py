@@ -182,7 +182,7 @@ def test_render_track_kinematics_recovers_descent_spin_and_coning(rendered):
 
 # ---------------------------------------------------------------------------- the loop closed on a simulated drop
 SIM_FPS, SIM_SCALE = 1500.0, 7.5e-4            # the slides' camera rate; 0.75 mm per px (the 36.8 mm span: 49 px)
-SIM_T0, SIM_DURATION = 4.0, 0.15               # s: 0.94 s into autorotation (from 3.06 s), 6 revolutions
+SIM_T0, SIM_DURATION = 5.0, 0.15               # s: 1.3 s into autorotation (from 3.69 s), 7 revolutions
 
 
 @pytest.fixture(scope="module")

@@ -8,6 +8,9 @@ options:
   planform: samara_flex_law   # [samara-flex] App. B chord law (Fig. 7)
   inertia: samara_flex_mass   # I_y3y3 of the [samara-flex] eqs. 19-21 mass model about the spin axis
   inflow: dynamic             # [samara-dyn]: v_i' = (dT_BET - F_P dT_MT) / dm_A
+  annulus_radius: coned       # the annuli the coned blade sweeps (radius r cos(theta))
+  mass_centre: offset         # spin axis through the mass centre of the eqs. 19-21 masses: 0.100 R outboard of the
+                              # report's centre of rotation (derived in the model, not a case number)
 parameters:
   mass:              {value: 0.35 g,       source: "[samara-flex] Table 1; App. B mass = 0.00035 (as cases/seed001/acer_palmatum.yaml)"}
   span:              {value: 36.8 mm,      source: "[samara-flex] Table 1 (radius R); App. B span = 0.0368"}

@@ -5,7 +5,11 @@ Frame and the consistent reading of the slides (every departure is listed in
 docs/samara_dynamics.md):
 
 * Inertial axes with Z down; the blade's pivot (the spin axis, through the
-  centre of mass) descends at ``v0`` (positive down). Body axes by the
+  centre of mass) descends at ``v0`` (positive down). The mass centre sits
+  ``d = mass_centre_offset R`` along the span from the blade's root (0 in the
+  slides' model and the controls model); element arms are ``r - d``, so the
+  elements between the root and the mass centre turn on the other side of
+  the axis. Moments are taken about the mass centre: the weight has none. Body axes by the
   yaw-pitch-roll sequence of the slides' Fig. 1: yaw ``phi`` (spin, rate
   ``phi_dot`` > 0), coning ``theta`` (pitch about the hinge; positive lifts
   the tip, as observed coning is), roll ``psi`` about the span axis x3
@@ -105,6 +109,11 @@ class Blade:
         self.s, self.panel, self.edges = s, idx, edges
         L = self.R - self.r0
         self.r = self.r0 + L * ca.DM(s)
+        # the spin axis passes through the mass centre, d along the span from the blade's root
+        # (the slides' pivot; 0 there): every arm and radius is measured from it
+        self.d = P.get("mass_centre_offset", 0.0) * self.R
+        self.arm = self.r - self.d
+        self.R_tip = self.R - self.d
         self.W = L * ca.DM(w)
         self.chord = chord(planform, s, P, self.r0, self.R)
         self.m, self.g, self.rho, self.cd0 = P["mass"], P["gravity"], P["air_density"], P["profile_drag"]
@@ -120,7 +129,7 @@ class Blade:
         """Body components (v_y, v_z) of each element's velocity relative to the air."""
         ct, cp, sp = ca.cos(theta), ca.cos(self.psi), ca.sin(self.psi)
         u = v0 - v_i
-        r = self.r
+        r = self.arm
         vy = u * ct * sp + r * (spin * ct * cp - theta_dot * sp)
         vz = u * ct * cp - r * (theta_dot * cp + spin * ct * sp)
         return vy, vz
@@ -128,7 +137,7 @@ class Blade:
     def loads(self, v0, spin, theta, theta_dot, v_i=0):
         vy, vz = self.velocities(v0, spin, theta, theta_dot, v_i)
         dFy, dFz, U = section_loads(vy, vz, self.chord, self.rho, self.cd0)
-        W, r = self.W, self.r
+        W, r = self.W, self.arm
         F_y, F_z = ca.sum1(W * dFy), ca.sum1(W * dFz)
         M_y, M_z = -ca.sum1(W * r * dFz), ca.sum1(W * r * dFy)
         ct, cp, sp = ca.cos(theta), ca.cos(self.psi), ca.sin(self.psi)
@@ -150,7 +159,7 @@ class Blade:
 
     def outputs(self, v0, spin, theta, theta_dot, L):
         """The outputs both models report (names carry units)."""
-        P, R = self.P, self.R
+        P, R = self.P, self.R_tip
         deg = 180 / np.pi
         lam = v0 / (R * spin)                                     # tip-speed ratio lambda_e = v0 / (R phi_dot)
         xb = lam / 0.9                                            # [samara-dyn]: v0 / (r phi_dot) at r = 0.9 R
@@ -169,7 +178,7 @@ class Blade:
             "cl_75": lift_coefficient(L["alpha"][k75]), "alpha_75_deg": L["alpha"][k75] * deg,
             "thrust_n": L["thrust"], "weight_n": self.m * self.g,
             "hinge_moment_n_m": Mh, "spin_moment_n_m": Mn,
-            "form_factor": 3 * self.I_y / (self.m * R ** 2), "blade_area_m2": self.area,
+            "form_factor": 3 * self.I_y / (self.m * self.R ** 2), "blade_area_m2": self.area,
         }
 
 

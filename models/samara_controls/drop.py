@@ -53,6 +53,9 @@ PARAMETERS = [p for p in controls.PARAMETERS if p.name != "panels"] + [
     ParamSpec("seed_arm_fraction", "", "radius of the seed's half of the mass behind the axis, as a fraction of R "
               "([samara-flex] eq. 21)", min=0, min_inclusive=True, max=1,
               needed=lambda o: o.get("inertia") == "samara_flex_mass"),
+    ParamSpec("mass_centre_offset", "", "distance of the mass centre (the spin axis) from the blade's root along the "
+              "span, as a fraction of R", min=-1, max=1,
+              needed=lambda o: o.get("mass_centre", "offset") == "offset" and o.get("inertia") != "samara_flex_mass"),
     ParamSpec("inflow_smoothing", "m/s", "width of the smoothed |v0 - v_i| in the momentum thrust", min=0,
               required=False),
     ParamSpec("annuli", "", "annuli of the dynamic inflow (blade quadrature panels)", min=1, integer=True,
@@ -76,6 +79,13 @@ OPTIONS = [
                "App. B thickness map, half at seed_arm_fraction R behind the axis)"),
     OptionSpec("inflow", ("dynamic", "quasi_steady"), "dynamic",
                "dynamic: the slides' apparent-mass ODE per annulus; quasi_steady: dT_BET = F_P dT_MT (a DAE)"),
+    OptionSpec("annulus_radius", ("coned", "span"), "coned",
+               "coned: the annuli the coned blade sweeps (radius r cos(theta), area and apparent mass with it); span: "
+               "the annuli in the span coordinate, as the slides write dm_A (over-counts the disk by 1/cos^2(theta))"),
+    OptionSpec("mass_centre", ("offset", "axis"), "offset",
+               "offset: the spin axis through the mass centre the seed's mass model places along the span "
+               "(samara_flex_mass: derived from [samara-flex] eqs. 19-21; rod, lamina: mass_centre_offset); axis: the "
+               "slides' pivot at the blade root taken as the mass centre"),
 ]
 
 UNKNOWNS = controls.UNKNOWNS + [UnknownSpec("inflow", "m/s", "induced velocity of every annulus (one start value)")]
@@ -89,26 +99,51 @@ def parameter_names(options):
             and p.name != "inflow_smoothing"] + ["inflow_smoothing"]
 
 
-def samara_flex_pitch_inertia(P):
-    """I_y3y3 about the spin axis of the [samara-flex] mass model (eqs. 19-21)."""
+def samara_flex_mass_moments():
+    """First and second moments (in R, R^2) of the wing's mass fractions of the [samara-flex]
+    mass model (eq. 19: thickness per radial station over the summed thickness)."""
     from samara_nlp.models.seed001.model import thickness_map   # the report's map itself, by reference
 
     t = thickness_map()
     col = t.sum(axis=0)
     mp = col / col.sum()
     s = np.linspace(0.0, 1.0, mp.size)
+    return float(np.sum(mp * s)), float(np.sum(mp * s ** 2))
+
+
+def samara_flex_mass_centre(P):
+    """Mass centre of the [samara-flex] mass model, as a fraction of R from its centre of rotation:
+    half the mass on the wing (eqs. 19-20, first moment s1 R) and half at seed_arm_fraction R behind
+    (eq. 21), so d = (s1 - seed_arm_fraction) / 2. The report takes its centre of rotation as the
+    mass centre, which its own masses put 0.10 R outboard."""
+    s1, _ = samara_flex_mass_moments()
+    return 0.5 * (s1 - P["seed_arm_fraction"])
+
+
+def samara_flex_pitch_inertia(P, about_mass_centre=False):
+    """I_y3y3 of the [samara-flex] mass model (eqs. 19-21) about its centre of rotation, or about
+    the mass centre (parallel axes: minus M d^2)."""
+    _, s2 = samara_flex_mass_moments()
     M, R = P["mass"], P["span"]
-    return 0.5 * M * R ** 2 * (float(np.sum(mp * s ** 2)) + P["seed_arm_fraction"] ** 2)
+    I = 0.5 * M * R ** 2 * (s2 + P["seed_arm_fraction"] ** 2)
+    if about_mass_centre:
+        I = I - M * (samara_flex_mass_centre(P) * R) ** 2
+    return I
 
 
 @lru_cache(maxsize=None)
-def template(planform: str, inertia: str, inflow: str, n_annuli: int) -> DynamicSystem:
-    opts = {"planform": planform, "inertia": inertia, "inflow": inflow}
+def template(planform: str, inertia: str, inflow: str, n_annuli: int, annulus_radius: str = "coned",
+             mass_centre: str = "offset") -> DynamicSystem:
+    opts = {"planform": planform, "inertia": inertia, "inflow": inflow, "annulus_radius": annulus_radius,
+            "mass_centre": mass_centre}
     names = parameter_names(opts)
     p = ca.SX.sym("p", len(names))
     P = {n: p[i] for i, n in enumerate(names)}
+    offset = mass_centre == "offset"
     if inertia == "samara_flex_mass":
-        P["pitch_inertia"] = samara_flex_pitch_inertia(P)
+        P["pitch_inertia"] = samara_flex_pitch_inertia(P, about_mass_centre=offset)
+        if offset:
+            P["mass_centre_offset"] = samara_flex_mass_centre(P)
     b = Blade(P, planform, "rod" if inertia == "samara_flex_mass" else inertia, n_annuli)
     x = ca.SX.sym("x", 4)
     v0, spin, theta, theta_dot = x[0], x[1], x[2], x[3]
@@ -116,20 +151,28 @@ def template(planform: str, inertia: str, inflow: str, n_annuli: int) -> Dynamic
     vi_at = vi[[int(k) for k in b.panel]]                     # the inflow each blade element sees
     L = b.loads(v0, spin, theta, theta_dot, vi_at)
     v0_acc, spin_acc, th_acc = b.accelerations(spin, theta, theta_dot, L)
-    # annuli: the blade's panels
-    e = b.r0 + (b.R - b.r0) * ca.DM(b.edges)
-    r1, r2 = e[:-1], e[1:]
+    # annuli: the blade's panels, at their distance from the spin axis (a panel behind the mass
+    # centre sweeps its own annulus, overlapping the inboard ones: the disk of radius d, 1-2 % of it,
+    # is counted twice); "coned": the radius the coned blade sweeps, |arm| cos(theta)
+    e = b.r0 + (b.R - b.r0) * ca.DM(b.edges) - b.d
+    a1, a2 = e[:-1], e[1:]
+    straddles = a1 * a2 < 0
+    r1 = ca.if_else(straddles, 0, ca.fmin(ca.fabs(a1), ca.fabs(a2)))
+    r2 = ca.fmax(ca.fabs(a1), ca.fabs(a2))
+    arm_m = 0.5 * (a1 + a2)                                    # signed arm of the annulus midpoint
+    ct = ca.cos(theta)
+    cone = ct if annulus_radius == "coned" else 1.0
     rm = 0.5 * (r1 + r2)
-    dA = np.pi * (r2 ** 2 - r1 ** 2)
-    dmA = annulus_apparent_mass(b.rho, r1, r2)
+    dA = np.pi * (r2 ** 2 - r1 ** 2) * cone ** 2
+    dmA_span = annulus_apparent_mass(b.rho, r1, r2)
+    dmA = dmA_span * cone ** 3
     onehot = np.zeros((n_annuli, len(b.panel)))
     onehot[b.panel.astype(int), np.arange(len(b.panel))] = 1.0
     dT_bet = ca.mtimes(ca.DM(onehot), b.W * L["dT"])
-    ct = ca.cos(theta)
-    U_P = (v0 - vi) * ct - rm * theta_dot                      # up-flow at the annulus midpoint
-    U_T = rm * spin * ct
+    U_P = (v0 - vi) * ct - arm_m * theta_dot                   # up-flow at the annulus midpoint
+    U_T = arm_m * spin * ct
     sin_phi = U_P / ca.sqrt(U_P ** 2 + U_T ** 2 + 1e-12)
-    F_P = prandtl_tip_loss_sin(rm, b.R, sin_phi, N_BLADES, SIN_SMOOTHING)
+    F_P = prandtl_tip_loss_sin(rm, b.R_tip, sin_phi, N_BLADES, SIN_SMOOTHING)   # (R - r) / R: the cone cancels
     dT_mt = momentum_thrust_annulus(b.rho, dA, vi, v0, -1.0, P["inflow_smoothing"])
     balance = dT_bet - F_P * dT_mt
     # outputs
@@ -143,7 +186,7 @@ def template(planform: str, inertia: str, inflow: str, n_annuli: int) -> Dynamic
     y["tip_loss_75"] = F_P[min(int(0.75 * n_annuli), n_annuli - 1)]     # the annulus holding 0.75 R
     for k in range(n_annuli):
         y[f"wake_ratio_{k + 1}"] = ratio[k]
-    vh = ca.sqrt(b.m * b.g / (2 * b.rho * np.pi * b.R ** 2))     # hover induced velocity: the inflow's scale
+    vh = ca.sqrt(b.m * b.g / (2 * b.rho * np.pi * b.R_tip ** 2))     # hover induced velocity: the inflow's scale
     vs = ca.sqrt(2 * b.m * b.g / (b.rho * b.area))
     ws = vs / b.R
     vi_names = [f"inflow_{k + 1}" for k in range(n_annuli)]
@@ -151,15 +194,16 @@ def template(planform: str, inertia: str, inflow: str, n_annuli: int) -> Dynamic
     common = dict(p_names=names, p0=np.zeros(len(names)), units=units, y=ca.vertcat(*y.values()), y_names=list(y),
                   profiles=ca.horzcat(rm, dT_bet, F_P * dT_mt, F_P, vi, ratio),
                   profile_columns=["r_m", "dT_bet_n", "dT_momentum_n", "tip_loss", "inflow_m_s", "wake_ratio"],
-                  info={"planform": planform, "inertia": inertia, "inflow": inflow, "annuli": n_annuli})
-    name = f"samara_drop[{planform},{inertia},{inflow},{n_annuli}]"
+                  info={"planform": planform, "inertia": inertia, "inflow": inflow, "annuli": n_annuli,
+                        "annulus_radius": annulus_radius, "mass_centre": mass_centre})
+    name = f"samara_drop[{planform},{inertia},{inflow},{n_annuli},{annulus_radius},{mass_centre}]"
     lb4, ub4 = [-np.inf, -np.inf, -np.pi / 2, -np.inf], [np.inf, np.inf, np.pi / 2, np.inf]
     xs4 = ca.vertcat(vs, ws, 0.3, ws)
     fs4 = ca.vertcat(b.g, ws * ws, ws, ws * ws)
     if inflow == "dynamic":
         f = ca.vertcat(v0_acc, spin_acc, theta_dot, th_acc, balance / dmA)
         return DynamicSystem(name, ca.vertcat(x, vi), p, f, xd_names=STATES + vi_names, xd_scale=ca.vertcat(xs4, vh * ca.DM.ones(n_annuli)),
-                             f_scale=ca.vertcat(fs4, b.m * b.g / ca.sum1(dmA) * ca.DM.ones(n_annuli)),
+                             f_scale=ca.vertcat(fs4, b.m * b.g / ca.sum1(dmA_span) * ca.DM.ones(n_annuli)),
                              x_lb=lb4 + [-np.inf] * n_annuli, x_ub=ub4 + [np.inf] * n_annuli, **common)
     f = ca.vertcat(v0_acc, spin_acc, theta_dot, th_acc)
     return DynamicSystem(name, x, p, f, z=vi, g=balance, xd_names=STATES,
@@ -185,7 +229,7 @@ def estimate(case, names):
 def dynamics(case) -> DynamicSystem:
     o = case.options
     n = int(case.get("annuli", DEFAULT_ANNULI))
-    t = template(o["planform"], o["inertia"], o["inflow"], n)
+    t = template(o["planform"], o["inertia"], o["inflow"], n, o["annulus_radius"], o["mass_centre"])
     values = {k: case.get(k) for k in t.p_names}
     if values["inflow_smoothing"] is None:
         values["inflow_smoothing"] = 1e-3
