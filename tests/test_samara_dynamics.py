@@ -281,7 +281,7 @@ def test_perturbed_equilibrium_settles_back_to_the_integrator_tolerance(palmatum
     x0 = sol.x_vec * (1 + 0.01 * np.cos(np.arange(sol.x_vec.size)))       # 1 % off, every state
     tb = simulate(s.dynamics, 20.0, x0=x0, n_out=20, rtol=1e-10, atol=1e-10)
     x_end = tb.iloc[-1, 1:1 + s.nx].to_numpy(float)
-    # slowest decay exp(-1.39 t): 1e-2 e^-28 ~ 1e-14 at 20 s, below the tolerance
+    # slowest decay exp(-1.14 t): 1e-2 e^-23 ~ 1e-12 at 20 s, below the tolerance
     assert np.max(np.abs(x_end - sol.x_vec) / xs) < 1e-8
 
 
@@ -293,8 +293,84 @@ def test_drop_settles_on_the_equilibrium_to_the_integrator_tolerance(palmatum):
     xs, _ = s.scales()
     x_end = np.array([last["sink_rate_m_s"], last["spin_rate_rad_s"], last["cone_angle_rad"], last["cone_rate_rad_s"]]
                      + [last[f"inflow_{k + 1}_m_s"] for k in range(20)])
-    # the slowest mode decays as exp(-1.39 t): e^-41 at 30 s, far below the tolerance
+    # the slowest mode decays as exp(-1.14 t): e^-34 at 30 s, far below the tolerance
     assert np.max(np.abs(x_end - sol.x_vec) / xs) < 1e-7
+
+
+# ----------------------------------------------------------------------------- drop physics of issue 28
+def test_coned_annuli_sweep_cos2_of_the_span_disk(palmatum):
+    """The momentum thrust of every annulus on the coned radius is the span annulus' times cos^2(theta)
+    (area pi (r2^2 - r1^2) cos^2 theta, same v_i and V), at a coned mid-drop state."""
+    s, sol = palmatum
+    span = build(load_case(DROP / "acer_palmatum.yaml", {"annulus_radius": "span"}))
+    x = sol.x_vec.copy()
+    x[:4] = [0.8, 30.0, 0.9, 0.0]
+    a, b = s.profile_table(x), span.profile_table(x)
+    assert np.allclose(a["dT_momentum_n"] / a["tip_loss"], np.cos(0.9) ** 2 * b["dT_momentum_n"] / b["tip_loss"],
+                       rtol=1e-12)
+    assert np.allclose(a["dT_bet_n"], b["dT_bet_n"], rtol=1e-12)          # the blade elements do not change
+
+
+def test_samara_flex_mass_centre_and_inertia_from_the_point_masses():
+    """[samara-flex] eqs. 19-21 as point masses (half the mass on the 80 wing stations by thickness,
+    half at 0.15822 R behind the centre of rotation): their centre is 0.100 R outboard, and the
+    model's I about it is their second moment about it (not the report's centre of rotation)."""
+    from samara_nlp.models.samara_controls.drop import samara_flex_mass_centre, samara_flex_pitch_inertia
+    from samara_nlp.models.seed001.model import thickness_map
+
+    case = load_case(DROP / "acer_palmatum.yaml")
+    P = {k: case[k] for k in ("mass", "span", "seed_arm_fraction")}
+    M, R = P["mass"], P["span"]
+    col = thickness_map().sum(axis=0)
+    x = np.concatenate([np.linspace(0, R, col.size), [-P["seed_arm_fraction"] * R]])
+    m = np.concatenate([0.5 * M * col / col.sum(), [0.5 * M]])
+    xc = float(np.sum(m * x) / M)
+    assert xc / R == pytest.approx(samara_flex_mass_centre(P), rel=1e-12)
+    assert 0.09 < xc / R < 0.11
+    assert samara_flex_pitch_inertia(P, about_mass_centre=True) == pytest.approx(float(np.sum(m * (x - xc) ** 2)),
+                                                                                  rel=1e-12)
+    assert samara_flex_pitch_inertia(P) == pytest.approx(float(np.sum(m * x ** 2)), rel=1e-12)
+
+
+@pytest.mark.parametrize("name", list(TABLE2))
+def test_table2_mass_centre_offset_follows_the_two_mass_rule(name):
+    """The case's mass-centre offset d: a point mass at the root plus a uniform wing of mass fraction
+    b = 2 d / L has Table 2's I11 about its mass centre, m L^2 (b / 3 - b^2 / 4)."""
+    i11, _, _, span = TABLE2[name]
+    case = load_case(DROP / f"{name}.yaml")
+    b = 2 * case["mass_centre_offset"]
+    assert case["mass"] * span ** 2 * (b / 3 - b * b / 4) == pytest.approx(i11, rel=2e-3)
+
+
+def test_a41_drop_moments_are_taken_about_the_mass_centre():
+    """With the axis through the mass centre the steady hinge moment (element arms r - d) balances
+    the centrifugal I phi_dot^2 sin(theta) cos(theta) with Table 2's I11 (about the mass centre); the
+    drop equilibrium is stable and its spin is slower than with the pivot at the root (the tip is
+    0.88 R from the axis)."""
+    s = build(load_case(DROP / "A41.yaml"))
+    sol = solve(s)
+    assert sol.converged and sol.stable
+    y, x = sol.outputs, sol.x
+    I = s.parameters()["pitch_inertia"]
+    assert y["hinge_moment_n_m"] == pytest.approx(I * x["spin_rate"] ** 2 * np.sin(x["cone_angle"])
+                                                  * np.cos(x["cone_angle"]), rel=1e-8)
+    assert y["thrust_n"] == pytest.approx(y["weight_n"], rel=1e-10)
+    root = solve(build(load_case(DROP / "A41.yaml", {"mass_centre": "axis"})))
+    assert root.converged and x["spin_rate"] < 0.9 * root.x["spin_rate"]
+
+
+def test_drop_settling_is_the_slowest_eigenvalue(palmatum):
+    """Why the drop settles in seconds: after the flip the distance from the equilibrium decays at
+    the rate of the equilibrium's slowest eigenvalue (the spin-up; measured here on the trajectory's
+    spin deficit between 2 and 5 s, against `samara solve`'s eigenvalue)."""
+    s, sol = palmatum
+    tb = simulate(s.dynamics, 5.0, n_out=500)
+    w_eq = sol.outputs["spin_rate_rad_s"]
+    t = tb["t_s"].to_numpy()
+    k = (t >= 2.0) & (t <= 5.0)
+    rate = np.polyfit(t[k], np.log(np.abs(w_eq - tb["spin_rate_rad_s"].to_numpy()[k])), 1)[0]
+    slow = float(np.max(sol.eigenvalues.real))
+    assert rate == pytest.approx(slow, rel=0.03)
 
 
 # ----------------------------------------------------------------------------- the CLI
