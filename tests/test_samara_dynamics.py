@@ -373,6 +373,51 @@ def test_drop_settling_is_the_slowest_eigenvalue(palmatum):
     assert rate == pytest.approx(slow, rel=0.03)
 
 
+RABAULT = DROP / "rabault_flat_psi35.yaml"
+
+
+def test_rabault_seed_two_rigid_blades_carry_the_weight():
+    """The double-winged seed (coning held, 2 blades): states sink, spin and the inflow only; the two
+    blades' thrust carries the net weight, the spin moment vanishes, the equilibrium is stable and does
+    not depend on the spin inertia (only the transient does)."""
+    s = build(load_case(RABAULT))
+    assert list(s.dynamics.xd_names[:2]) == ["sink_rate", "spin_rate"] and s.nx == 2 + 20
+    sol = solve(s)
+    assert sol.converged and sol.stable
+    y = sol.outputs
+    assert y["thrust_n"] == pytest.approx(y["weight_n"], rel=1e-10)
+    assert y["cone_angle_deg"] == pytest.approx(55.0)
+    one = solve(build(load_case(RABAULT, {"blades": 1})))
+    assert one.converged and one.outputs["sink_rate_m_s"] > 1.2 * y["sink_rate_m_s"]   # one wing carries it all
+    heavy = solve(s.with_parameters({"spin_inertia": 10 * s.parameters()["spin_inertia"]}), x0=sol.x_vec)
+    assert np.allclose(heavy.x_vec, sol.x_vec, rtol=1e-9)
+    assert heavy.eigenvalues.real.max() > sol.eigenvalues.real.max()               # slower spin-up
+
+
+def test_rigid_seed_sink_and_spin_scale_as_the_root_of_the_mass():
+    """A rigid seed (no coning freedom) at fixed geometry: every force is rho U^2 times a function of
+    the velocity ratios, so mass m -> k m scales sink and spin by sqrt(k) (the model's exponent 1/2,
+    against the drops' 0.31 and the slides' +-15 % for +-70 %; docs/samara_dynamics.md)."""
+    s = build(load_case(RABAULT))
+    sol = solve(s)
+    m = s.parameters()["mass"]
+    for k in (0.3, 1.7, 3.5):
+        sk = solve(s.with_parameters({"mass": k * m}), x0=sol.x_vec)
+        assert sk.converged
+        for name in ("sink_rate_m_s", "spin_rate_rad_s"):
+            assert sk.outputs[name] / sol.outputs[name] == pytest.approx(np.sqrt(k), rel=2e-3)
+
+
+def test_rabault_drop_from_rest_reaches_the_equilibrium():
+    s = build(load_case(RABAULT))
+    sol = solve(s)
+    tb = simulate(s.dynamics, 20.0, n_out=200)
+    assert tb.attrs["status"] == "completed"
+    last = tb.iloc[-1]
+    assert last["sink_rate_m_s"] == pytest.approx(sol.outputs["sink_rate_m_s"], rel=1e-3)
+    assert last["spin_rate_rad_s"] == pytest.approx(sol.outputs["spin_rate_rad_s"], rel=1e-3)
+
+
 # ----------------------------------------------------------------------------- the CLI
 class _Run:
     def __init__(self, code, out, err):

@@ -60,14 +60,22 @@ PARAMETERS = [p for p in controls.PARAMETERS if p.name != "panels"] + [
               required=False),
     ParamSpec("annuli", "", "annuli of the dynamic inflow (blade quadrature panels)", min=1, integer=True,
               structural=True, required=False),
+    ParamSpec("blades", "", "identical blades (wings) spaced evenly around the spin axis", min=1, min_inclusive=True,
+              integer=True,
+              structural=True, required=False),
+    ParamSpec("held_cone_angle", "rad", "coning angle the seed's rigid shape holds (coning: held)", min=-np.pi / 2,
+              max=np.pi / 2, min_inclusive=False, max_inclusive=False, needed=lambda o: o.get("coning") == "held"),
+    ParamSpec("spin_inertia", "kg m^2", "moment of inertia of the whole seed about the spin axis (coning: held)",
+              min=0, needed=lambda o: o.get("coning") == "held"),
     ParamSpec("release.cone_angle", "rad", "coning angle at release", min=-np.pi / 2, max=np.pi / 2,
-              min_inclusive=False, max_inclusive=False),
+              min_inclusive=False, max_inclusive=False, needed=lambda o: o.get("coning", "free") == "free"),
     ParamSpec("release.spin_rate", "rad/s", "spin rate at release", required=False),
     ParamSpec("release.sink_rate", "m/s", "sink rate at release", required=False),
 ]
 # the pitch inertia of the samara_flex_mass option comes from the [samara-flex] mass model instead
+_free = lambda o: o.get("coning", "free") == "free"               # noqa: E731
 PARAMETERS = [p if p.name != "pitch_inertia" else ParamSpec(
-    "pitch_inertia", "kg m^2", p.description, min=0, needed=lambda o: o.get("inertia") != "samara_flex_mass")
+    "pitch_inertia", "kg m^2", p.description, min=0, needed=lambda o: o.get("inertia") != "samara_flex_mass" and _free(o))
     for p in PARAMETERS]
 
 OPTIONS = [
@@ -82,6 +90,9 @@ OPTIONS = [
     OptionSpec("annulus_radius", ("coned", "span"), "coned",
                "coned: the annuli the coned blade sweeps (radius r cos(theta), area and apparent mass with it); span: "
                "the annuli in the span coordinate, as the slides write dm_A (over-counts the disk by 1/cos^2(theta))"),
+    OptionSpec("coning", ("free", "held"), "free",
+               "free: each blade cones about the mass centre (the slides' hinge equation); held: a rigid seed whose "
+               "shape holds the cone (held_cone_angle), turning with spin_inertia (a double-winged seed)"),
     OptionSpec("mass_centre", ("offset", "axis"), "offset",
                "offset: the spin axis through the mass centre the seed's mass model places along the span "
                "(samara_flex_mass: derived from [samara-flex] eqs. 19-21; rod, lamina: mass_centre_offset); axis: the "
@@ -92,6 +103,7 @@ UNKNOWNS = controls.UNKNOWNS + [UnknownSpec("inflow", "m/s", "induced velocity o
 
 OUTPUTS = BLADE_OUTPUTS + ["wake_ratio", "windmill_brake", "inflow_mean_m_s", "tip_loss_75"]
 NOT_IN_P = ("release.cone_angle", "release.spin_rate", "release.sink_rate")
+HELD_STATES = ["sink_rate", "spin_rate"]
 
 
 def parameter_names(options):
@@ -133,24 +145,34 @@ def samara_flex_pitch_inertia(P, about_mass_centre=False):
 
 @lru_cache(maxsize=None)
 def template(planform: str, inertia: str, inflow: str, n_annuli: int, annulus_radius: str = "coned",
-             mass_centre: str = "offset") -> DynamicSystem:
+             mass_centre: str = "offset", coning: str = "free", n_blades: int = N_BLADES) -> DynamicSystem:
     opts = {"planform": planform, "inertia": inertia, "inflow": inflow, "annulus_radius": annulus_radius,
-            "mass_centre": mass_centre}
+            "mass_centre": mass_centre, "coning": coning}
     names = parameter_names(opts)
     p = ca.SX.sym("p", len(names))
     P = {n: p[i] for i, n in enumerate(names)}
+    held = coning == "held"
+    if held:      # the per-blade rod inertia with the seed's spin inertia (only the form_factor output reads it)
+        P["pitch_inertia"] = P["spin_inertia"] / (n_blades * ca.cos(P["held_cone_angle"]) ** 2)
     offset = mass_centre == "offset"
     if inertia == "samara_flex_mass":
         P["pitch_inertia"] = samara_flex_pitch_inertia(P, about_mass_centre=offset)
         if offset:
             P["mass_centre_offset"] = samara_flex_mass_centre(P)
     b = Blade(P, planform, "rod" if inertia == "samara_flex_mass" else inertia, n_annuli)
-    x = ca.SX.sym("x", 4)
-    v0, spin, theta, theta_dot = x[0], x[1], x[2], x[3]
+    if held:
+        x = ca.SX.sym("x", 2)
+        v0, spin, theta, theta_dot = x[0], x[1], P["held_cone_angle"], 0
+    else:
+        x = ca.SX.sym("x", 4)
+        v0, spin, theta, theta_dot = x[0], x[1], x[2], x[3]
     vi = ca.SX.sym("vi", n_annuli)
     vi_at = vi[[int(k) for k in b.panel]]                     # the inflow each blade element sees
     L = b.loads(v0, spin, theta, theta_dot, vi_at)
-    v0_acc, spin_acc, th_acc = b.accelerations(spin, theta, theta_dot, L)
+    _, spin_acc, th_acc = b.accelerations(spin, theta, theta_dot, L)
+    v0_acc = b.g - n_blades * L["thrust"] / b.m                  # every blade carries the same thrust
+    if held:      # the whole seed about the axis: I_spin phi'' = N cos(theta) (M_y3 sin psi + M_z3 cos psi)
+        spin_acc = n_blades * ca.cos(theta) * b.hinge_and_spin_moments(L)[1] / P["spin_inertia"]
     # annuli: the blade's panels, at their distance from the spin axis (a panel behind the mass
     # centre sweeps its own annulus, overlapping the inboard ones: the disk of radius d, 1-2 % of it,
     # is counted twice); "coned": the radius the coned blade sweeps, |arm| cos(theta)
@@ -168,15 +190,16 @@ def template(planform: str, inertia: str, inflow: str, n_annuli: int, annulus_ra
     dmA = dmA_span * cone ** 3
     onehot = np.zeros((n_annuli, len(b.panel)))
     onehot[b.panel.astype(int), np.arange(len(b.panel))] = 1.0
-    dT_bet = ca.mtimes(ca.DM(onehot), b.W * L["dT"])
+    dT_bet = n_blades * ca.mtimes(ca.DM(onehot), b.W * L["dT"])
     U_P = (v0 - vi) * ct - arm_m * theta_dot                   # up-flow at the annulus midpoint
     U_T = arm_m * spin * ct
     sin_phi = U_P / ca.sqrt(U_P ** 2 + U_T ** 2 + 1e-12)
-    F_P = prandtl_tip_loss_sin(rm, b.R_tip, sin_phi, N_BLADES, SIN_SMOOTHING)   # (R - r) / R: the cone cancels
+    F_P = prandtl_tip_loss_sin(rm, b.R_tip, sin_phi, n_blades, SIN_SMOOTHING)   # (R - r) / R: the cone cancels
     dT_mt = momentum_thrust_annulus(b.rho, dA, vi, v0, -1.0, P["inflow_smoothing"])
     balance = dT_bet - F_P * dT_mt
     # outputs
     y = b.outputs(v0, spin, theta, theta_dot, L)
+    y["thrust_n"] = n_blades * L["thrust"]                    # the seed's, all blades
     vd = ca.sqrt(v0 ** 2 + 1e-12)
     wt = dT_bet / ca.sqrt(ca.sumsqr(dT_bet) + 1e-30)
     ratio = ca.fabs(vi) / vd
@@ -195,18 +218,26 @@ def template(planform: str, inertia: str, inflow: str, n_annuli: int, annulus_ra
                   profiles=ca.horzcat(rm, dT_bet, F_P * dT_mt, F_P, vi, ratio),
                   profile_columns=["r_m", "dT_bet_n", "dT_momentum_n", "tip_loss", "inflow_m_s", "wake_ratio"],
                   info={"planform": planform, "inertia": inertia, "inflow": inflow, "annuli": n_annuli,
-                        "annulus_radius": annulus_radius, "mass_centre": mass_centre})
-    name = f"samara_drop[{planform},{inertia},{inflow},{n_annuli},{annulus_radius},{mass_centre}]"
-    lb4, ub4 = [-np.inf, -np.inf, -np.pi / 2, -np.inf], [np.inf, np.inf, np.pi / 2, np.inf]
-    xs4 = ca.vertcat(vs, ws, 0.3, ws)
-    fs4 = ca.vertcat(b.g, ws * ws, ws, ws * ws)
+                        "annulus_radius": annulus_radius, "mass_centre": mass_centre, "coning": coning,
+                        "blades": n_blades})
+    name = (f"samara_drop[{planform},{inertia},{inflow},{n_annuli},{annulus_radius},{mass_centre},{coning},"
+            f"{n_blades}]")
+    if held:
+        states, lb4, ub4 = HELD_STATES, [-np.inf, -np.inf], [np.inf, np.inf]
+        xs4, fs4, rhs4 = ca.vertcat(vs, ws), ca.vertcat(b.g, ws * ws), [v0_acc, spin_acc]
+    else:
+        states = STATES
+        lb4, ub4 = [-np.inf, -np.inf, -np.pi / 2, -np.inf], [np.inf, np.inf, np.pi / 2, np.inf]
+        xs4 = ca.vertcat(vs, ws, 0.3, ws)
+        fs4 = ca.vertcat(b.g, ws * ws, ws, ws * ws)
+        rhs4 = [v0_acc, spin_acc, theta_dot, th_acc]
     if inflow == "dynamic":
-        f = ca.vertcat(v0_acc, spin_acc, theta_dot, th_acc, balance / dmA)
-        return DynamicSystem(name, ca.vertcat(x, vi), p, f, xd_names=STATES + vi_names, xd_scale=ca.vertcat(xs4, vh * ca.DM.ones(n_annuli)),
+        f = ca.vertcat(*rhs4, balance / dmA)
+        return DynamicSystem(name, ca.vertcat(x, vi), p, f, xd_names=states + vi_names, xd_scale=ca.vertcat(xs4, vh * ca.DM.ones(n_annuli)),
                              f_scale=ca.vertcat(fs4, b.m * b.g / ca.sum1(dmA_span) * ca.DM.ones(n_annuli)),
                              x_lb=lb4 + [-np.inf] * n_annuli, x_ub=ub4 + [np.inf] * n_annuli, **common)
-    f = ca.vertcat(v0_acc, spin_acc, theta_dot, th_acc)
-    return DynamicSystem(name, x, p, f, z=vi, g=balance, xd_names=STATES,
+    f = ca.vertcat(*rhs4)
+    return DynamicSystem(name, x, p, f, z=vi, g=balance, xd_names=states,
                          z_names=vi_names, g_names=[f"momentum_balance_{k + 1}" for k in range(n_annuli)],
                          xd_scale=xs4, z_scale=vh * ca.DM.ones(n_annuli), f_scale=fs4,
                          g_scale=b.m * b.g / n_annuli * ca.DM.ones(n_annuli),
@@ -229,17 +260,20 @@ def estimate(case, names):
 def dynamics(case) -> DynamicSystem:
     o = case.options
     n = int(case.get("annuli", DEFAULT_ANNULI))
-    t = template(o["planform"], o["inertia"], o["inflow"], n, o["annulus_radius"], o["mass_centre"])
+    nb = int(case.get("blades", N_BLADES))
+    held = o["coning"] == "held"
+    t = template(o["planform"], o["inertia"], o["inflow"], n, o["annulus_radius"], o["mass_centre"], o["coning"], nb)
     values = {k: case.get(k) for k in t.p_names}
     if values["inflow_smoothing"] is None:
         values["inflow_smoothing"] = 1e-3
     p0 = np.array([values[k] for k in t.p_names], float)
     guess = estimate(case, [k for k in t.p_names if k != "inflow_smoothing"])
     guess.update({k: v.value for k, v in case.initial_guess.items()})
-    g4 = [guess[k] for k in ("sink_rate", "spin_rate", "cone_angle", "cone_rate")]
+    states = HELD_STATES if held else STATES
+    g4 = [guess[k] for k in states]
     eq_guess = np.array(g4 + [guess["inflow"]] * n, float)
-    release = np.array([case.get("release.sink_rate", 0.0), case.get("release.spin_rate", 0.0),
-                        case["release.cone_angle"], 0.0], float)
+    release = [case.get("release.sink_rate", 0.0), case.get("release.spin_rate", 0.0)]
+    release = np.array(release if held else release + [case["release.cone_angle"], 0.0], float)
     if o["inflow"] == "dynamic":
         initial, z0 = np.concatenate([release, np.zeros(n)]), None
     else:
