@@ -19,11 +19,14 @@ from samara_nlp import build, load_case, solve
 from samara_nlp.simulate import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
+SLIDES = {"annulus_radius": "span", "mass_centre": "axis", "wake": "momentum"}
 CONFIGS = {
-    "slides (span annuli, pivot = root)": {"annulus_radius": "span", "mass_centre": "axis"},
-    "+ annuli on the coned radius": {"annulus_radius": "coned", "mass_centre": "axis"},
-    "+ axis through the mass centre": {"annulus_radius": "span", "mass_centre": "offset"},
-    "both (the model now)": {"annulus_radius": "coned", "mass_centre": "offset"},
+    "slides (span annuli, pivot = root, momentum wake)": SLIDES,
+    "+ annuli on the coned radius": dict(SLIDES, annulus_radius="coned"),
+    "+ axis through the mass centre": dict(SLIDES, mass_centre="offset"),
+    "+ turbulent-wake thrust (Buhl)": dict(SLIDES, wake="turbulent"),
+    "coned + mass centre": dict(SLIDES, annulus_radius="coned", mass_centre="offset"),
+    "all three (the model now)": {"annulus_radius": "coned", "mass_centre": "offset", "wake": "turbulent"},
 }
 
 
@@ -40,7 +43,7 @@ def run(path, overrides, t_end):
     fall = float(np.trapezoid(tb["sink_rate_m_s"][t <= t_set], t[t <= t_set])) if np.isfinite(t_set) else np.nan
     k1 = int(np.argmin(np.abs(t - 1.0)))
     err1 = {k: abs(tb[k].iloc[k1] / y[k] - 1) for k in ("sink_rate_m_s", "spin_rate_rad_s")}
-    return dict(sink=y["sink_rate_m_s"], spin=y["spin_rate_rad_s"], cone=y["cone_angle_deg"],
+    return dict(wake=y["wake_ratio"], sink=y["sink_rate_m_s"], spin=y["spin_rate_rad_s"], cone=y["cone_angle_deg"],
                 slow=float(np.max(sol.eigenvalues.real)), stable=sol.stable, t_set=t_set, fall=fall,
                 cone_max=float(tb["cone_angle_deg"].max()), sink1=err1["sink_rate_m_s"], spin1=err1["spin_rate_rad_s"])
 
@@ -51,18 +54,18 @@ def main():
     ap.add_argument("--t-end", type=float, default=8.0)
     a = ap.parse_args()
     print("| case | configuration | sink [m/s] | spin [rad/s] | cone [deg] | slowest eigenvalue [1/s] | stable | "
-          "2 % settling [s] | fall by then [m] | peak cone [deg] | sink / spin off at 1 s [%] |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "2 % settling [s] | fall by then [m] | peak cone [deg] | sink / spin off at 1 s [%] | wake ratio v_i/V |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in a.cases:
         path = ROOT / "cases" / "samara_drop" / f"{name}.yaml"
         for label, over in CONFIGS.items():
             r = run(path, over, a.t_end)
             if r is None:
-                print(f"| {name} | {label} | not converged | | | | | | | | |")
+                print(f"| {name} | {label} | not converged | | | | | | | | | |")
                 continue
             print(f"| {name} | {label} | {r['sink']:.3f} | {r['spin']:.1f} | {r['cone']:.1f} | {r['slow']:.3f} | "
                   f"{r['stable']} | {r['t_set']:.2f} | {r['fall']:.2f} | {r['cone_max']:.1f} | "
-                  f"{100 * r['sink1']:.1f} / {100 * r['spin1']:.1f} |", flush=True)
+                  f"{100 * r['sink1']:.1f} / {100 * r['spin1']:.1f} | {r['wake']:.2f} |", flush=True)
 
 
 if __name__ == "__main__":

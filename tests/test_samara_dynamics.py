@@ -373,6 +373,26 @@ def test_drop_settling_is_the_slowest_eigenvalue(palmatum):
     assert rate == pytest.approx(slow, rel=0.03)
 
 
+def test_turbulent_wake_thrust_joins_momentum_theory_and_reaches_ct_2():
+    """Buhl's (2005) correction: momentum theory F 4 a (1 - a) up to a = 0.4, then a parabola with the
+    same value and slope there and C_T = 2 at a = 1 (F = 1), where momentum theory gives 0."""
+    from samara_nlp.aero import momentum_thrust_annulus, turbulent_wake_thrust_annulus
+
+    rho, dA, V = 1.2, 0.01, 2.0
+    v, F = ca.SX.sym("v"), ca.SX.sym("F")
+    T = turbulent_wake_thrust_annulus(rho, dA, v, V, F)
+    f = ca.Function("f", [v, F], [T, ca.jacobian(T, v)])
+    q = 0.5 * rho * dA * V ** 2
+    for Fk in (1.0, 0.7):
+        lo, hi = (np.array([float(c) for c in f(a * V, Fk)]) for a in (0.4 - 1e-9, 0.4 + 1e-9))
+        assert lo == pytest.approx(hi, rel=1e-6)
+        assert lo[0] == pytest.approx(q * Fk * 4 * 0.4 * 0.6, rel=1e-6)
+        for a in (0.1, 0.3):
+            assert float(f(a * V, Fk)[0]) == pytest.approx(Fk * float(momentum_thrust_annulus(rho, dA, a * V, V)), rel=1e-12)
+    assert float(f(V, 1.0)[0]) == pytest.approx(2 * q, rel=1e-12)
+    assert float(momentum_thrust_annulus(rho, dA, V, V)) == 0.0
+
+
 RABAULT = DROP / "rabault_flat_psi35.yaml"
 
 

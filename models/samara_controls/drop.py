@@ -35,7 +35,8 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from samara_nlp.aero import annulus_apparent_mass, momentum_thrust_annulus, prandtl_tip_loss_sin
+from samara_nlp.aero import (annulus_apparent_mass, momentum_thrust_annulus, prandtl_tip_loss_sin,
+                             turbulent_wake_thrust_annulus)
 from samara_nlp.core import DynamicSystem, EquilibriumSystem, ModelSpec, OptionSpec, ParamSpec, UnknownSpec
 
 from . import model as controls
@@ -90,6 +91,9 @@ OPTIONS = [
     OptionSpec("annulus_radius", ("coned", "span"), "coned",
                "coned: the annuli the coned blade sweeps (radius r cos(theta), area and apparent mass with it); span: "
                "the annuli in the span coordinate, as the slides write dm_A (over-counts the disk by 1/cos^2(theta))"),
+    OptionSpec("wake", ("turbulent", "momentum"), "turbulent",
+               "turbulent: momentum theory up to an induction v_i / V of 0.4, Buhl's (2005) turbulent-wake-state thrust "
+               "beyond; momentum: the slides' dT_MT alone (its thrust peaks at v_i = V / 2 and falls to 0 at v_i = V)"),
     OptionSpec("coning", ("free", "held"), "free",
                "free: each blade cones about the mass centre (the slides' hinge equation); held: a rigid seed whose "
                "shape holds the cone (held_cone_angle), turning with spin_inertia (a double-winged seed)"),
@@ -145,9 +149,10 @@ def samara_flex_pitch_inertia(P, about_mass_centre=False):
 
 @lru_cache(maxsize=None)
 def template(planform: str, inertia: str, inflow: str, n_annuli: int, annulus_radius: str = "coned",
-             mass_centre: str = "offset", coning: str = "free", n_blades: int = N_BLADES) -> DynamicSystem:
+             mass_centre: str = "offset", coning: str = "free", n_blades: int = N_BLADES,
+             wake: str = "turbulent") -> DynamicSystem:
     opts = {"planform": planform, "inertia": inertia, "inflow": inflow, "annulus_radius": annulus_radius,
-            "mass_centre": mass_centre, "coning": coning}
+            "mass_centre": mass_centre, "coning": coning, "wake": wake}
     names = parameter_names(opts)
     p = ca.SX.sym("p", len(names))
     P = {n: p[i] for i, n in enumerate(names)}
@@ -195,8 +200,11 @@ def template(planform: str, inertia: str, inflow: str, n_annuli: int, annulus_ra
     U_T = arm_m * spin * ct
     sin_phi = U_P / ca.sqrt(U_P ** 2 + U_T ** 2 + 1e-12)
     F_P = prandtl_tip_loss_sin(rm, b.R_tip, sin_phi, n_blades, SIN_SMOOTHING)   # (R - r) / R: the cone cancels
-    dT_mt = momentum_thrust_annulus(b.rho, dA, vi, v0, -1.0, P["inflow_smoothing"])
-    balance = dT_bet - F_P * dT_mt
+    if wake == "turbulent":
+        FdT_mt = turbulent_wake_thrust_annulus(b.rho, dA, vi, v0, F_P, P["inflow_smoothing"])
+    else:
+        FdT_mt = F_P * momentum_thrust_annulus(b.rho, dA, vi, v0, -1.0, P["inflow_smoothing"])
+    balance = dT_bet - FdT_mt
     # outputs
     y = b.outputs(v0, spin, theta, theta_dot, L)
     y["thrust_n"] = n_blades * L["thrust"]                    # the seed's, all blades
@@ -215,13 +223,13 @@ def template(planform: str, inertia: str, inflow: str, n_annuli: int, annulus_ra
     vi_names = [f"inflow_{k + 1}" for k in range(n_annuli)]
     units = dict(controls.UNITS, **{n: "m/s" for n in vi_names})
     common = dict(p_names=names, p0=np.zeros(len(names)), units=units, y=ca.vertcat(*y.values()), y_names=list(y),
-                  profiles=ca.horzcat(rm, dT_bet, F_P * dT_mt, F_P, vi, ratio),
+                  profiles=ca.horzcat(rm, dT_bet, FdT_mt, F_P, vi, ratio),
                   profile_columns=["r_m", "dT_bet_n", "dT_momentum_n", "tip_loss", "inflow_m_s", "wake_ratio"],
                   info={"planform": planform, "inertia": inertia, "inflow": inflow, "annuli": n_annuli,
                         "annulus_radius": annulus_radius, "mass_centre": mass_centre, "coning": coning,
-                        "blades": n_blades})
+                        "blades": n_blades, "wake": wake})
     name = (f"samara_drop[{planform},{inertia},{inflow},{n_annuli},{annulus_radius},{mass_centre},{coning},"
-            f"{n_blades}]")
+            f"{n_blades},{wake}]")
     if held:
         states, lb4, ub4 = HELD_STATES, [-np.inf, -np.inf], [np.inf, np.inf]
         xs4, fs4, rhs4 = ca.vertcat(vs, ws), ca.vertcat(b.g, ws * ws), [v0_acc, spin_acc]
@@ -262,7 +270,8 @@ def dynamics(case) -> DynamicSystem:
     n = int(case.get("annuli", DEFAULT_ANNULI))
     nb = int(case.get("blades", N_BLADES))
     held = o["coning"] == "held"
-    t = template(o["planform"], o["inertia"], o["inflow"], n, o["annulus_radius"], o["mass_centre"], o["coning"], nb)
+    t = template(o["planform"], o["inertia"], o["inflow"], n, o["annulus_radius"], o["mass_centre"], o["coning"], nb,
+                 o["wake"])
     values = {k: case.get(k) for k in t.p_names}
     if values["inflow_smoothing"] is None:
         values["inflow_smoothing"] = 1e-3

@@ -49,6 +49,24 @@ def momentum_thrust_annulus(rho, annulus_area, induced_velocity, free_stream, si
     return 2.0 * rho * annulus_area * induced_velocity * ca.sqrt(rad + smoothing ** 2)
 
 
+def turbulent_wake_thrust_annulus(rho, annulus_area, induced_velocity, free_stream, tip_loss, smoothing=0.0,
+                                  a_c=0.4):
+    """Momentum-side thrust of an annulus in axial descent with the turbulent-wake-state correction
+    of Buhl (2005, NREL/TP-500-36834, eq. 8): with the induction ``a = v_i / V``,
+
+        a <= a_c:  F dT_MT = F 2 rho dA v_i |V - v_i|                        (momentum theory)
+        a >  a_c:  1/2 rho dA (8/9 V^2 + (4 F - 40/9) v_i V + (50/9 - 4 F) v_i^2)   (Buhl, a_c = 0.4)
+
+    Momentum theory's thrust 1/2 rho dA V^2 4 a (1 - a) peaks at a = 1/2 and falls to 0 at a = 1,
+    where measured rotors keep C_T rising to 2 (the turbulent wake state); Buhl's parabola joins it
+    with the same value and slope at a = 0.4 and reaches C_T = 2 at a = 1 (F = 1). ``tip_loss`` is
+    Prandtl's F (inside Buhl's fit). Written in v_i and V (no division by V), so it holds at rest."""
+    mt = tip_loss * momentum_thrust_annulus(rho, annulus_area, induced_velocity, free_stream, -1.0, smoothing)
+    V, v, F = free_stream, induced_velocity, tip_loss
+    buhl = 0.5 * rho * annulus_area * (8.0 / 9.0 * V ** 2 + (4 * F - 40.0 / 9.0) * v * V + (50.0 / 9.0 - 4 * F) * v ** 2)
+    return ca.if_else(v > a_c * V, buhl, mt)
+
+
 def annulus_apparent_mass(rho, r1, r2):
     """Apparent mass of the air an annulus [r1, r2] moves, ``(8/3) rho (r2^3 - r1^3)`` ([samara-dyn]
     "Apparent mass"; for the whole disk it is the (8/3) rho R^3 of an impermeable disk)."""
