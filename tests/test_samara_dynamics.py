@@ -393,6 +393,20 @@ def test_turbulent_wake_thrust_joins_momentum_theory_and_reaches_ct_2():
     assert float(momentum_thrust_annulus(rho, dA, V, V)) == 0.0
 
 
+def test_drop_without_inflow_is_the_controls_model():
+    """Why the settled drop and the controls model differ: with the pivot at the root (mass_centre:
+    axis) and no induced velocity (v_i = 0 in every annulus), the drop's rigid-body equations vanish at
+    the controls model's equilibrium (same blade, same quadrature): the inflow is the only difference."""
+    c = build(load_case(CONTROLS / "A41.yaml", {"panels": 20}))
+    cs = solve(c)
+    d = build(load_case(DROP / "A41.yaml", {"mass_centre": "axis"}))
+    x = np.concatenate([cs.x_vec, np.zeros(20)])
+    r = d.eval_residual(x)[:4]
+    _, fs = d.scales()
+    assert np.max(np.abs(r / np.asarray(fs).ravel()[:4])) < 1e-9
+    assert np.max(np.abs(d.eval_residual(x)[4:])) > 1e-3          # ... but the annuli are not in balance there
+
+
 RABAULT = DROP / "rabault_flat_psi35.yaml"
 
 
