@@ -236,6 +236,23 @@ def test_drop_jacobians_match_finite_differences(inflow, palmatum):
     _check_parameter_jacobian(s, x2)
 
 
+@pytest.mark.parametrize("path, over", [(DROP / "A41.yaml", None), (DROP / "A41.yaml", {"inflow": "quasi_steady"}),
+                                        (DROP / "rabault_flat_psi35.yaml", None),
+                                        (DROP / "rabault_flat_psi35.yaml", {"inflow": "quasi_steady"})])
+def test_drop_jacobians_match_finite_differences_offset_and_held(path, over):
+    """The mass-centre offset (a case parameter for A41) and the held cone with two blades: exact
+    Jacobians in x and p against differences, at the equilibrium and at a mid-drop state."""
+    s = build(load_case(path, over))
+    sol = solve(s)
+    assert sol.converged
+    x = sol.x_vec.copy()
+    assert check_jacobian(s, x)[0] < 1e-6
+    x[0] *= 0.5                                    # mid-drop: slower, the inflow still the settled one
+    x[1] *= 0.7
+    assert check_jacobian(s, x)[0] < 1e-6
+    _check_parameter_jacobian(s, x)
+
+
 def test_quasi_steady_inflow_has_the_same_equilibrium(palmatum):
     s, sol = palmatum
     qs = build(load_case(DROP / "acer_palmatum.yaml", {"inflow": "quasi_steady"}))

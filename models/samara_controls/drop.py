@@ -55,7 +55,7 @@ PARAMETERS = [p for p in controls.PARAMETERS if p.name != "panels"] + [
               "([samara-flex] eq. 21)", min=0, min_inclusive=True, max=1,
               needed=lambda o: o.get("inertia") == "samara_flex_mass"),
     ParamSpec("mass_centre_offset", "", "distance of the mass centre (the spin axis) from the blade's root along the "
-              "span, as a fraction of R", min=-1, max=1,
+              "span, as a fraction of R", min=-1, max=1, max_inclusive=False,
               needed=lambda o: o.get("mass_centre", "offset") == "offset" and o.get("inertia") != "samara_flex_mass"),
     ParamSpec("inflow_smoothing", "m/s", "width of the smoothed |v0 - v_i| in the momentum thrust", min=0,
               required=False),
