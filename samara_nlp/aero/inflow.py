@@ -52,7 +52,7 @@ def momentum_thrust_annulus(rho, annulus_area, induced_velocity, free_stream, si
 def turbulent_wake_thrust_annulus(rho, annulus_area, induced_velocity, free_stream, tip_loss, smoothing=0.0,
                                   a_c=0.4):
     """Momentum-side thrust of an annulus in axial descent with the turbulent-wake-state correction
-    of Buhl (2005, NREL/TP-500-36834, eq. 8): with the induction ``a = v_i / V``,
+    of Buhl (2005, NREL/TP-500-36834): with the induction ``a = v_i / V``,
 
         a <= a_c:  F dT_MT = F 2 rho dA v_i |V - v_i|                        (momentum theory)
         a >  a_c:  1/2 rho dA (8/9 V^2 + (4 F - 40/9) v_i V + (50/9 - 4 F) v_i^2)   (Buhl, a_c = 0.4)
