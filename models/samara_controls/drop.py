@@ -8,16 +8,31 @@ quadrature panels, so each blade element sits in one annulus). Per annulus
 "Prandtl tip loss function", "Apparent mass"):
 
     v_i' = (dT_BET - F_P dT_MT) / dm_A
-    dT_BET = the blade elements' upward force in the annulus (N_b = 1 blade)
+    dT_BET = the blade elements' upward force in the annulus (N_b blades, ``blades``, default 1)
     dT_MT  = 2 rho dA v_i sqrt(V^2 + 2 V v_i sin(alpha_d) + v_i^2),  V = v0, alpha_d = -90 deg
     F_P    = (2/pi) acos(exp(-f)),  f = (N_b/2) (R - r) / (R sin(phi)),  at the annulus midpoint
-    dm_A   = (8/3) rho (r2^3 - r1^3),  dA = pi (r2^2 - r1^2)
+    dm_A   = (8/3) rho (r2^3 - r1^3) cos^3(theta),  dA = pi (r2^2 - r1^2) cos^2(theta)
 
 with the inflow angle phi of the element's velocity triangle and the
 elements seeing the descent relative to the air the annulus moves down,
 v0 - v_i. The slides print F_P dT_MT / dT_MT once ("Momentum theory
-thrust") and dT_MT without it elsewhere: dT_MT is used. The annuli are in
-the span coordinate, as the slides write them (not projected by cos theta).
+thrust") and dT_MT without it elsewhere: dT_MT is used.
+
+Issue 28's terms, each an option so that it can be switched off (the slides'
+model is ``annulus_radius: span``, ``mass_centre: axis``, ``wake: momentum``):
+
+* ``annulus_radius: coned``: r1, r2 are the radii the coned blade sweeps,
+  |arm| cos(theta) (the slides write the span coordinate, 1/cos^2 the disk);
+* ``mass_centre: offset``: the spin axis through the mass centre, d along the
+  span from the root (derived from the [samara-flex] masses for
+  ``samara_flex_mass``, else the ``mass_centre_offset`` parameter); arms are
+  r - d and the inertia is about the mass centre, so the weight has no moment;
+* ``wake: turbulent``: Buhl's (2005) turbulent-wake thrust above an induction
+  v_i / V of 0.4, where momentum theory's thrust turns down.
+
+Option ``coning: held`` with ``blades: N`` is a rigid seed of N identical
+wings (the Rabault double-winged seed): the cone is ``held_cone_angle``, the
+states are v0, phi_dot and the inflow, and I_spin phi'' = N cos(theta) M_spin.
 
 Option ``inflow``: ``dynamic`` (the slides' ODE, integrated by CVODES) or
 ``quasi_steady`` (v_i algebraic, dT_BET = F_P dT_MT at every instant: a DAE,
