@@ -236,6 +236,23 @@ def test_drop_jacobians_match_finite_differences(inflow, palmatum):
     _check_parameter_jacobian(s, x2)
 
 
+@pytest.mark.parametrize("path, over", [(DROP / "A41.yaml", None), (DROP / "A41.yaml", {"inflow": "quasi_steady"}),
+                                        (DROP / "rabault_flat_psi35.yaml", None),
+                                        (DROP / "rabault_flat_psi35.yaml", {"inflow": "quasi_steady"})])
+def test_drop_jacobians_match_finite_differences_offset_and_held(path, over):
+    """The mass-centre offset (a case parameter for A41) and the held cone with two blades: exact
+    Jacobians in x and p against differences, at the equilibrium and at a mid-drop state."""
+    s = build(load_case(path, over))
+    sol = solve(s)
+    assert sol.converged
+    x = sol.x_vec.copy()
+    assert check_jacobian(s, x)[0] < 1e-6
+    x[0] *= 0.5                                    # mid-drop: slower, the inflow still the settled one
+    x[1] *= 0.7
+    assert check_jacobian(s, x)[0] < 1e-6
+    _check_parameter_jacobian(s, x)
+
+
 def test_quasi_steady_inflow_has_the_same_equilibrium(palmatum):
     s, sol = palmatum
     qs = build(load_case(DROP / "acer_palmatum.yaml", {"inflow": "quasi_steady"}))
@@ -281,7 +298,7 @@ def test_perturbed_equilibrium_settles_back_to_the_integrator_tolerance(palmatum
     x0 = sol.x_vec * (1 + 0.01 * np.cos(np.arange(sol.x_vec.size)))       # 1 % off, every state
     tb = simulate(s.dynamics, 20.0, x0=x0, n_out=20, rtol=1e-10, atol=1e-10)
     x_end = tb.iloc[-1, 1:1 + s.nx].to_numpy(float)
-    # slowest decay exp(-1.39 t): 1e-2 e^-28 ~ 1e-14 at 20 s, below the tolerance
+    # slowest decay exp(-1.14 t): 1e-2 e^-23 ~ 1e-12 at 20 s, below the tolerance
     assert np.max(np.abs(x_end - sol.x_vec) / xs) < 1e-8
 
 
@@ -293,8 +310,163 @@ def test_drop_settles_on_the_equilibrium_to_the_integrator_tolerance(palmatum):
     xs, _ = s.scales()
     x_end = np.array([last["sink_rate_m_s"], last["spin_rate_rad_s"], last["cone_angle_rad"], last["cone_rate_rad_s"]]
                      + [last[f"inflow_{k + 1}_m_s"] for k in range(20)])
-    # the slowest mode decays as exp(-1.39 t): e^-41 at 30 s, far below the tolerance
+    # the slowest mode decays as exp(-1.14 t): e^-34 at 30 s, far below the tolerance
     assert np.max(np.abs(x_end - sol.x_vec) / xs) < 1e-7
+
+
+# ----------------------------------------------------------------------------- drop physics of issue 28
+def test_coned_annuli_sweep_cos2_of_the_span_disk(palmatum):
+    """The momentum thrust of every annulus on the coned radius is the span annulus' times cos^2(theta)
+    (area pi (r2^2 - r1^2) cos^2 theta, same v_i and V), at a coned mid-drop state."""
+    s, sol = palmatum
+    span = build(load_case(DROP / "acer_palmatum.yaml", {"annulus_radius": "span"}))
+    x = sol.x_vec.copy()
+    x[:4] = [0.8, 30.0, 0.9, 0.0]
+    a, b = s.profile_table(x), span.profile_table(x)
+    assert np.allclose(a["dT_momentum_n"] / a["tip_loss"], np.cos(0.9) ** 2 * b["dT_momentum_n"] / b["tip_loss"],
+                       rtol=1e-12)
+    assert np.allclose(a["dT_bet_n"], b["dT_bet_n"], rtol=1e-12)          # the blade elements do not change
+
+
+def test_samara_flex_mass_centre_and_inertia_from_the_point_masses():
+    """[samara-flex] eqs. 19-21 as point masses (half the mass on the 80 wing stations by thickness,
+    half at 0.15822 R behind the centre of rotation): their centre is 0.100 R outboard, and the
+    model's I about it is their second moment about it (not the report's centre of rotation)."""
+    from samara_nlp.models.samara_controls.drop import samara_flex_mass_centre, samara_flex_pitch_inertia
+    from samara_nlp.models.seed001.model import thickness_map
+
+    case = load_case(DROP / "acer_palmatum.yaml")
+    P = {k: case[k] for k in ("mass", "span", "seed_arm_fraction")}
+    M, R = P["mass"], P["span"]
+    col = thickness_map().sum(axis=0)
+    x = np.concatenate([np.linspace(0, R, col.size), [-P["seed_arm_fraction"] * R]])
+    m = np.concatenate([0.5 * M * col / col.sum(), [0.5 * M]])
+    xc = float(np.sum(m * x) / M)
+    assert xc / R == pytest.approx(samara_flex_mass_centre(P), rel=1e-12)
+    assert 0.09 < xc / R < 0.11
+    assert samara_flex_pitch_inertia(P, about_mass_centre=True) == pytest.approx(float(np.sum(m * (x - xc) ** 2)),
+                                                                                  rel=1e-12)
+    assert samara_flex_pitch_inertia(P) == pytest.approx(float(np.sum(m * x ** 2)), rel=1e-12)
+
+
+@pytest.mark.parametrize("name", list(TABLE2))
+def test_table2_mass_centre_offset_follows_the_two_mass_rule(name):
+    """The case's mass-centre offset d: a point mass at the root plus a uniform wing of mass fraction
+    b = 2 d / L has Table 2's I11 about its mass centre, m L^2 (b / 3 - b^2 / 4)."""
+    i11, _, _, span = TABLE2[name]
+    case = load_case(DROP / f"{name}.yaml")
+    b = 2 * case["mass_centre_offset"]
+    assert case["mass"] * span ** 2 * (b / 3 - b * b / 4) == pytest.approx(i11, rel=2e-3)
+
+
+def test_a41_drop_moments_are_taken_about_the_mass_centre():
+    """With the axis through the mass centre the steady hinge moment (element arms r - d) balances
+    the centrifugal I phi_dot^2 sin(theta) cos(theta) with Table 2's I11 (about the mass centre); the
+    drop equilibrium is stable and its spin is slower than with the pivot at the root (the tip is
+    0.88 R from the axis)."""
+    s = build(load_case(DROP / "A41.yaml"))
+    sol = solve(s)
+    assert sol.converged and sol.stable
+    y, x = sol.outputs, sol.x
+    I = s.parameters()["pitch_inertia"]
+    assert y["hinge_moment_n_m"] == pytest.approx(I * x["spin_rate"] ** 2 * np.sin(x["cone_angle"])
+                                                  * np.cos(x["cone_angle"]), rel=1e-8)
+    assert y["thrust_n"] == pytest.approx(y["weight_n"], rel=1e-10)
+    root = solve(build(load_case(DROP / "A41.yaml", {"mass_centre": "axis"})))
+    assert root.converged and x["spin_rate"] < 0.9 * root.x["spin_rate"]
+
+
+def test_drop_settling_is_the_slowest_eigenvalue(palmatum):
+    """Why the drop settles in seconds: after the flip the distance from the equilibrium decays at
+    the rate of the equilibrium's slowest eigenvalue (the spin-up; measured here on the trajectory's
+    spin deficit between 2 and 5 s, against `samara solve`'s eigenvalue)."""
+    s, sol = palmatum
+    tb = simulate(s.dynamics, 5.0, n_out=500)
+    w_eq = sol.outputs["spin_rate_rad_s"]
+    t = tb["t_s"].to_numpy()
+    k = (t >= 2.0) & (t <= 5.0)
+    rate = np.polyfit(t[k], np.log(np.abs(w_eq - tb["spin_rate_rad_s"].to_numpy()[k])), 1)[0]
+    slow = float(np.max(sol.eigenvalues.real))
+    assert rate == pytest.approx(slow, rel=0.03)
+
+
+def test_turbulent_wake_thrust_joins_momentum_theory_and_reaches_ct_2():
+    """Buhl's (2005) correction: momentum theory F 4 a (1 - a) up to a = 0.4, then a parabola with the
+    same value and slope there and C_T = 2 at a = 1 (F = 1), where momentum theory gives 0."""
+    from samara_nlp.aero import momentum_thrust_annulus, turbulent_wake_thrust_annulus
+
+    rho, dA, V = 1.2, 0.01, 2.0
+    v, F = ca.SX.sym("v"), ca.SX.sym("F")
+    T = turbulent_wake_thrust_annulus(rho, dA, v, V, F)
+    f = ca.Function("f", [v, F], [T, ca.jacobian(T, v)])
+    q = 0.5 * rho * dA * V ** 2
+    for Fk in (1.0, 0.7):
+        lo, hi = (np.array([float(c) for c in f(a * V, Fk)]) for a in (0.4 - 1e-9, 0.4 + 1e-9))
+        assert lo == pytest.approx(hi, rel=1e-6)
+        assert lo[0] == pytest.approx(q * Fk * 4 * 0.4 * 0.6, rel=1e-6)
+        for a in (0.1, 0.3):
+            assert float(f(a * V, Fk)[0]) == pytest.approx(Fk * float(momentum_thrust_annulus(rho, dA, a * V, V)), rel=1e-12)
+    assert float(f(V, 1.0)[0]) == pytest.approx(2 * q, rel=1e-12)
+    assert float(momentum_thrust_annulus(rho, dA, V, V)) == 0.0
+
+
+def test_drop_without_inflow_is_the_controls_model():
+    """Why the settled drop and the controls model differ: with the pivot at the root (mass_centre:
+    axis) and no induced velocity (v_i = 0 in every annulus), the drop's rigid-body equations vanish at
+    the controls model's equilibrium (same blade, same quadrature): the inflow is the only difference."""
+    c = build(load_case(CONTROLS / "A41.yaml", {"panels": 20}))
+    cs = solve(c)
+    d = build(load_case(DROP / "A41.yaml", {"mass_centre": "axis"}))
+    x = np.concatenate([cs.x_vec, np.zeros(20)])
+    r = d.eval_residual(x)[:4]
+    _, fs = d.scales()
+    assert np.max(np.abs(r / np.asarray(fs).ravel()[:4])) < 1e-9
+    assert np.max(np.abs(d.eval_residual(x)[4:])) > 1e-3          # ... but the annuli are not in balance there
+
+
+RABAULT = DROP / "rabault_flat_psi35.yaml"
+
+
+def test_rabault_seed_two_rigid_blades_carry_the_weight():
+    """The double-winged seed (coning held, 2 blades): states sink, spin and the inflow only; the two
+    blades' thrust carries the net weight, the spin moment vanishes, the equilibrium is stable and does
+    not depend on the spin inertia (only the transient does)."""
+    s = build(load_case(RABAULT))
+    assert list(s.dynamics.xd_names[:2]) == ["sink_rate", "spin_rate"] and s.nx == 2 + 20
+    sol = solve(s)
+    assert sol.converged and sol.stable
+    y = sol.outputs
+    assert y["thrust_n"] == pytest.approx(y["weight_n"], rel=1e-10)
+    assert y["cone_angle_deg"] == pytest.approx(55.0)
+    one = solve(build(load_case(RABAULT, {"blades": 1})))
+    assert one.converged and one.outputs["sink_rate_m_s"] > 1.2 * y["sink_rate_m_s"]   # one wing carries it all
+    heavy = solve(s.with_parameters({"spin_inertia": 10 * s.parameters()["spin_inertia"]}), x0=sol.x_vec)
+    assert np.allclose(heavy.x_vec, sol.x_vec, rtol=1e-9)
+    assert heavy.eigenvalues.real.max() > sol.eigenvalues.real.max()               # slower spin-up
+
+
+def test_rigid_seed_sink_and_spin_scale_as_the_root_of_the_mass():
+    """A rigid seed (no coning freedom) at fixed geometry: every force is rho U^2 times a function of
+    the velocity ratios, so mass m -> k m scales sink and spin by sqrt(k) (the model's exponent 1/2,
+    against the drops' 0.31 and the slides' +-15 % for +-70 %; docs/samara_dynamics.md)."""
+    s = build(load_case(RABAULT))
+    sol = solve(s)
+    m = s.parameters()["mass"]
+    for k in (0.3, 1.7, 3.5):
+        sk = solve(s.with_parameters({"mass": k * m}), x0=sol.x_vec)
+        assert sk.converged
+        for name in ("sink_rate_m_s", "spin_rate_rad_s"):
+            assert sk.outputs[name] / sol.outputs[name] == pytest.approx(np.sqrt(k), rel=2e-3)
+
+
+def test_rabault_drop_from_rest_reaches_the_equilibrium():
+    s = build(load_case(RABAULT))
+    sol = solve(s)
+    tb = simulate(s.dynamics, 20.0, n_out=200)
+    assert tb.attrs["status"] == "completed"
+    last = tb.iloc[-1]
+    assert last["sink_rate_m_s"] == pytest.approx(sol.outputs["sink_rate_m_s"], rel=1e-3)
+    assert last["spin_rate_rad_s"] == pytest.approx(sol.outputs["spin_rate_rad_s"], rel=1e-3)
 
 
 # ----------------------------------------------------------------------------- the CLI
