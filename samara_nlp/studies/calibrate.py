@@ -37,7 +37,8 @@ import pandas as pd
 from ..core.case import Case, CaseError, load_case
 from ..numerics.bridge import csc, dense
 from ..numerics.linalg import lu as factor
-from .neighbour import Neighbourhood, solve_near
+from ..solve import case_tolerance
+from ..solve.follow import follow
 
 MODES = ("offset", "scale", "value")
 IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "show_eval_warnings": False,
@@ -111,13 +112,14 @@ class _Case:
             if np.array_equal(tc, theta):
                 return xc
         tc, xc = min(self.cache, key=lambda e: float(np.sum((e[0] - theta) ** 2)))
-        ctx = Neighbourhood(self.case, self.system, self.names, self.idx, np.ones(len(self.names)))
-        sol, _, _ = solve_near(ctx, self.values(theta), [(self.p(tc), xc, False)], None, None)
+        # on the branch of the case's equilibrium: followed from the nearest evaluated theta (all of them
+        # reached so), never a cold solve; None beyond a fold (the fit then steps back)
+        res = follow(self.system, xc, self.p(tc), self.p(theta), tol=case_tolerance(self.system))
         self.solves += 1
-        if not sol.converged:
+        if not res.reached:
             return None
-        self.cache.append((np.array(theta, float), sol.x_vec.copy()))
-        return sol.x_vec
+        self.cache.append((np.array(theta, float), res.solution.x_vec.copy()))
+        return res.solution.x_vec
 
     def residuals(self, theta):
         """Weighted relative errors of the targets at theta (None if the equilibrium is lost)."""
@@ -360,11 +362,8 @@ def predict(case, shared_values: dict, modes: dict, outputs, *, reference="measu
     sol = None
     if x0 is not None:
         own = build(c)
-        names = list(shared_values)
-        idx = [own.p_index(n) for n in names]
-        ctx = Neighbourhood(c, own, names, idx, np.ones(len(names)))
-        sol, _, _ = solve_near(ctx, np.array([system.p0[i] for i in idx]), [(own.p0, np.asarray(x0, float), False)],
-                               None, None)
+        res = follow(own, np.asarray(x0, float), own.p0, system.p0, tol=case_tolerance(own))   # one structure
+        sol = res.solution if res.reached else None
     if sol is None or not sol.converged:
         sol = solve(system)
     ref = c.reference.get(reference)

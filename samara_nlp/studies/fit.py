@@ -40,7 +40,8 @@ from scipy import stats
 
 from ..core.case import CaseError
 from ..core.units import UnitError, to_si, ureg
-from ..solve import solve
+from ..solve import case_tolerance, solve
+from ..solve.follow import follow
 from ..solve.derivatives import solution_derivative
 
 log = logging.getLogger(__name__)
@@ -234,6 +235,20 @@ def fit(system, case, df: pd.DataFrame, free, *, outputs=None, where="data", tol
         f"IPOPT: {st.get('return_status')}" if not st.get("success") else
         "an equilibrium did not re-converge at the fitted parameters: " +
         "; ".join(f"row {k + 1}: {s.message}" for k, s in enumerate(sols) if not s.converged))
+    # branch identity: every point's fitted equilibrium must be the one its starting equilibrium is followed to
+    # (the full-space NLP may have moved a point onto another root of the model)
+    on_branch = []
+    for k, s in enumerate(sols):
+        if not s.converged:
+            on_branch.append(None)
+            continue
+        fr = follow(system, X0[k], P[k], P_opt[k], tol=case_tolerance(system))
+        on_branch.append(bool(fr.reached and np.max(np.abs((fr.solution.x_vec - s.x_vec) / xs0[k])) <= 1e-6))
+    off = [k + 1 for k, b in enumerate(on_branch) if b is False]
+    if converged and off:
+        converged = False
+        message = (f"the fitted equilibria of row(s) {', '.join(map(str, off))} are not on the branch of their "
+                   "starting equilibria (another root of the model): not a fit of the case's branch")
     # exact Jacobian of the reduced residuals (implicit function theorem)
     rows, resid, table = [], [], []
     for k, s in enumerate(sols):
@@ -248,7 +263,9 @@ def fit(system, case, df: pd.DataFrame, free, *, outputs=None, where="data", tol
             rows.append(dy[j] / W[k, j])
             resid.append((ymod[j] - Y[k, j]) / W[k, j])
             table.append({"row": k + 1, "output": target, "measured": Y[k, j], "model": ymod[j],
-                          "sigma": W[k, j], "weighted_residual": (ymod[j] - Y[k, j]) / W[k, j]})
+                          "sigma": W[k, j], "weighted_residual": (ymod[j] - Y[k, j]) / W[k, j],
+                          "branch": "A" if on_branch[k] else ("other" if on_branch[k] is False else ""),
+                          "stable": s.stable})
     Jr = np.array(rows)
     e = np.array(resid)
     ssr = float(e @ e)

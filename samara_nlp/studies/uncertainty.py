@@ -270,6 +270,8 @@ def solve_samples(case, samples: pd.DataFrame, *, workers: int = 1, params=None,
     iterations = np.zeros(len(table), int)
     reason = np.where(inside, "", "outside the parameter's bounds").astype(object)
     method = np.full(len(table), "", dtype=object)
+    branch = np.full(len(table), "", dtype=object)
+    stable = np.full(len(table), None, dtype=object)
     Y = np.full((len(table), len(y_names)), np.nan)
     backend = "none (no sample inside the bounds)"
     interrupted = False
@@ -286,6 +288,8 @@ def solve_samples(case, samples: pd.DataFrame, *, workers: int = 1, params=None,
         iterations[rows] = res["iterations"].to_numpy(int)
         reason[rows] = res["reason"].to_numpy(object)
         method[rows] = res["method"].to_numpy(object)
+        branch[rows] = res["branch"].to_numpy(object)
+        stable[rows] = [None if v is pd.NA or v is None else bool(v) for v in res["stable"].astype(object)]
         Y[rows[ok]] = res.loc[ok, y_names].to_numpy(float)
         n = res.attrs.get("summary", {}).get("workers", workers)
         backend = f"samara_nlp.studies.sweep, {n} worker{'s' if n != 1 else ''}"
@@ -296,6 +300,10 @@ def solve_samples(case, samples: pd.DataFrame, *, workers: int = 1, params=None,
     table["iterations"] = iterations
     table["method"] = method
     table["reason"] = reason
+    # every sample is reached on the case's branch from its equilibrium (the sweep's rule): a sample beyond
+    # a fold is not converged, never another root; its stability by the model's criterion
+    table["branch"] = branch
+    table["stable"] = pd.array(list(stable), dtype="boolean")
     for k, o in enumerate(y_names):
         table[o] = Y[:, k]
     table.attrs["interrupted"] = interrupted
