@@ -128,6 +128,9 @@ def cmd_sensitivity(args):
 
 
 # ----------------------------------------------------------------------------
+SAMPLE_LOSS_LIMIT = 0.05     # more samples than this share lost (not converged) makes the run incomplete: exit 3
+
+
 def cmd_uncertainty(args):
     from ... import build, solve
     from ..common import jsonable as _jsonable, load_from_args
@@ -167,7 +170,12 @@ def cmd_uncertainty(args):
     if args.samples_table:
         write_frame(res.samples, args.samples_table)
     incomplete = n > 0 and res.n_converged < 2
-    code = 130 if res.interrupted else (EXIT_NOT_CONVERGED if incomplete else EXIT_OK)
+    inside = n - res.n_outside
+    lossy = n > 0 and inside > 0 and res.n_unconverged > SAMPLE_LOSS_LIMIT * inside
+    code = 130 if res.interrupted else (EXIT_NOT_CONVERGED if (incomplete or lossy) else EXIT_OK)
+    st = res.samples["stable"] if "stable" in res.samples else None
+    n_stable = int((st == True).sum()) if st is not None else 0          # noqa: E712
+    n_unstable = int((st == False).sum()) if st is not None else 0       # noqa: E712
     if res.interrupted:
         kept = f"; they are in {args.samples_table}" if args.samples_table else ""
         print(f"samara uncertainty: interrupted: the statistics below are of the {res.n_converged} samples solved "
@@ -191,7 +199,8 @@ def cmd_uncertainty(args):
                "parameters": [q.describe() for q in res.parameters],
                "samples": {"requested": n, "converged": res.n_converged, "not_converged": res.n_unconverged,
                            "outside_bounds": res.n_outside, "seed": seed, "design": "Latin hypercube",
-                           "solver": res.backend},
+                           "solver": res.backend, "branch": "A", "n_stable": n_stable, "n_unstable": n_unstable,
+                           "complete": not (incomplete or lossy)},
                "outputs": outs}
         print(json.dumps(_jsonable(doc), indent=2))
         return code
@@ -206,6 +215,8 @@ def cmd_uncertainty(args):
         print(f"samples: {n} Latin hypercube (seed {seed}), {res.n_converged} converged, {res.n_unconverged} not "
               f"converged, {res.n_outside} outside the parameters' bounds; only converged samples enter the "
               f"statistics [{res.backend}, {res.seconds['sampled']:.1f} s]")
+        print(f"every sample reached on the case's branch from its equilibrium (a sample beyond a fold is not "
+              f"converged); of the converged: {n_stable} stable, {n_unstable} unstable")
     else:
         print("samples: none (--samples 0): linearised estimate only")
     print("linearised: mean and sd from the exact sensitivities, percentiles of the linear model")
@@ -229,6 +240,9 @@ def cmd_uncertainty(args):
         print(f"\nsamples written to {args.samples_table}")
     if incomplete:
         print(f"samara: only {res.n_converged} of {n} samples converged: no sampled statistics", file=sys.stderr)
+    elif lossy:
+        print(f"samara: {res.n_unconverged} of {inside} samples inside the bounds did not converge (more than "
+              f"{100 * SAMPLE_LOSS_LIMIT:g} %): the sampled statistics leave them out (exit 3)", file=sys.stderr)
     return code
 
 
