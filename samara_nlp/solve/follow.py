@@ -29,7 +29,8 @@ class FollowOptions:
     """Step control of :func:`follow` (fractions are of the whole segment)."""
 
     first: float = 1.0              # the first sub-step tries the whole segment
-    min_step: float = 1.0 / 1024    # smaller than this, the branch is taken not to reach the point
+    min_step: float = 1.0 / 1024    # smaller than this (a fraction of the segment) and than min_change ...
+    min_change: float = 1e-6        # ... (the parameters' relative change), the branch does not reach
     max_steps: int = 400            # accepted sub-steps
     corrector_iterations: int = 8
     contraction: float = 0.5        # |update_k+1| <= contraction |update_k|
@@ -132,6 +133,7 @@ def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEF
             else f"the start is not an equilibrium (scaled residual {_inf(f):.3g})"
         return FollowResult(None, False, 0.0, why, 0, njac, 0.0, xs_)
     sign0 = float(lu.lu.sign)
+    rel = _inf(dp / np.maximum(np.maximum(np.abs(ps_), np.abs(p)), 1e-300))    # the segment's relative length
     t, x, h, steps = 0.0, xs_.copy(), float(opts.first), 0
     v = _tangent(system, x, ps_, lu, dp) if np.any(dp) else np.zeros_like(x)
     last_lu, iters_total = lu, 0
@@ -155,7 +157,7 @@ def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEF
         if xn is None:
             why = res
             h *= 0.5
-            if h < opts.min_step:
+            if h < opts.min_step and h * rel < opts.min_change:
                 speed = _inf(v / xsc)
                 return FollowResult(None, False, t, f"the branch does not reach the point: it stops at {t:.4g} of "
                                     f"the segment ({why}; |dx/dt| = {speed:.3g} in scaled units there); "

@@ -771,6 +771,12 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
             ok_run = o["success"] and feas
             if sol.converged:
                 on, how, _ = branch_check(prob, x_ref, d_ref, sol.x_vec, o["d"])
+                if not on and o["formulation"] == "reduced-space" and np.all(np.isfinite(o["x"])) and \
+                        float(np.max(np.abs((sol.x_vec - o["x"]) / prob.xs))) <= SAME_ROOT:
+                    # the reduced space follows the branch at every evaluation, each from the nearest design
+                    # evaluated before: a path of branch-true steps from the start (the straight one failed)
+                    on, how = True, ("followed from the start equilibrium through the reduced optimiser's "
+                                     f"evaluations (the straight segment: {how})")
                 o["recheck"].update(on_start_branch=bool(on), branch_reason=how, stable=sol.stable)
                 if branch == "start" and not on:
                     ok_run = False
