@@ -107,7 +107,10 @@ def test_transition_regions_on_synthetic_free_fall_with_spin_wobble(tmp_path):
     assert k["free_fall_end_s"] == pytest.approx(V / GRAVITY * np.arccosh(np.sqrt(2)), abs=0.5 / spin + 0.02)
     assert k["descent_speed_m_s"] == pytest.approx(V, rel=0.01)
     assert k["rotation_rate_hz"] == pytest.approx(spin, rel=0.005)
-    assert k["rotation_harmonic"] == 1 and k["rotation_source"] == "tips followed"
+    # the tracks are followed (they cross); the rate comes from their extent, which repeats
+    # every half revolution whatever the labels, confirmed by the once-per-revolution mean offset
+    assert k["rotation_source"] == "tips followed" and k["rotation_harmonic"] == 2
+    assert "agree" in k["rotation_evidence"]
     assert k["precession_radius_m"] == pytest.approx(0.5e-3, rel=0.05)
 
 
@@ -130,7 +133,9 @@ def test_reader_conventions_frame_column_pixels_and_depth(tmp_path):
     tr = read_trajectory(p, fps=fps, scale=1e-4)
     k = analyse(tr, None).values
     assert k["descent_speed_m_s"] == pytest.approx(0.05, rel=1e-3)
-    assert k["rotation_harmonic"] == 3 and k["rotation_rate_hz"] == pytest.approx(f_rot, rel=0.005)
+    # a symmetric three-bladed seed: the tips' extent repeats every sixth of a revolution
+    assert k["rotation_harmonic"] == 6 and k["rotation_rate_hz"] == pytest.approx(f_rot, rel=0.005)
+    assert k["rotation_source"] == "tips labelled by position"
     assert k["thrust_n"] is None
 
 

@@ -453,6 +453,7 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
     if window.sum() < MIN_SPECTRUM_FRAMES:
         window[:] = True
     vals.update(_rotation(traj, window, blades, where))
+    vals["rotation_sense"] = _sense(vals)
     vals.update(_coning(traj, window))
     vals.update(_precession(traj, window, vals.get("rotation_rate_hz")))
     series = pd.DataFrame({
@@ -467,7 +468,8 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
 def _rotation(traj, window, blades, where):
     t = traj.t[window]
     out = {"rotation_rate_hz": None, "rotation_rate_sd_hz": None, "rotation_source": None,
-           "rotation_harmonic": None, "spectral_resolution_hz": None, "blades": blades}
+           "rotation_harmonic": None, "rotation_line": None, "rotation_evidence": None,
+           "spectral_resolution_hz": None, "blades": blades}
     if traj.alpha is not None:
         a = traj.alpha[window]
         ok = np.isfinite(a)
@@ -476,6 +478,7 @@ def _rotation(traj, window, blades, where):
             if pk is not None:
                 out.update(rotation_rate_hz=pk.frequency_hz / 2, rotation_rate_sd_hz=_half(pk.sd_hz, 2),
                            rotation_source="orientation", rotation_harmonic=2,
+                           rotation_line="axis direction e^{2 i alpha} (harmonic 2: the fitted axis is undirected)",
                            spectral_resolution_hz=pk.resolution_hz / 2)
                 return out
         elif ok.sum() >= MIN_SPECTRUM_FRAMES:
@@ -484,10 +487,11 @@ def _rotation(traj, window, blades, where):
             if pk is not None:
                 out.update(rotation_rate_hz=pk.frequency_hz / 2, rotation_rate_sd_hz=_half(pk.sd_hz, 2),
                            rotation_source="orientation", rotation_harmonic=2,
+                           rotation_line="axis direction e^{2 i alpha} (harmonic 2: the fitted axis is undirected)",
                            spectral_resolution_hz=pk.resolution_hz / 2)
                 return out
     if traj.tips:
-        sigs, by_axis = [], {}
+        by_axis = {}
         for tip in traj.tips:
             for axis, (vals, unit) in tip.items():
                 if axis not in traj.horizontal:
@@ -498,19 +502,96 @@ def _rotation(traj, window, blades, where):
                 off = (vals - seed_vals)[window]
                 if np.sum(np.isfinite(off)) < MIN_SPECTRUM_FRAMES:
                     continue
-                sigs.append(off)
                 by_axis.setdefault(axis, []).append(off)
-        labelled = [_labelled_by_position(np.array(v)) for v in by_axis.values()]
-        if sigs:
+        if by_axis:
+            offsets = [np.array(v) for v in by_axis.values()]
             N = blades if blades is not None else len(traj.tips)
-            by_position = all(labelled)
-            harmonic = N if by_position else 1
-            pk = spectral_peak(t, sigs)
-            if pk is not None:
-                out.update(rotation_rate_hz=pk.frequency_hz / harmonic, rotation_rate_sd_hz=_half(pk.sd_hz, harmonic),
-                           rotation_source="tips labelled by position" if by_position else "tips followed",
-                           rotation_harmonic=harmonic, spectral_resolution_hz=pk.resolution_hz / harmonic, blades=N)
+            by_position = all(_labelled_by_position(o) for o in offsets)
+            source = "tips labelled by position" if by_position else "tips followed"
+            if all(o.shape[0] >= 2 for o in offsets):
+                out.update(_rotation_from_tip_lines(t, offsets, N), rotation_source=source, blades=N)
+            else:                # one tip: its own offset, harmonic N when it never changes side
+                harmonic = N if by_position else 1
+                pk = spectral_peak(t, [o[0] for o in offsets])
+                if pk is not None:
+                    out.update(rotation_rate_hz=pk.frequency_hz / harmonic,
+                               rotation_rate_sd_hz=_half(pk.sd_hz, harmonic), rotation_source=source,
+                               rotation_harmonic=harmonic, spectral_resolution_hz=pk.resolution_hz / harmonic,
+                               blades=N, rotation_line=f"offset of the one tip (harmonic {harmonic})")
     return out
+
+
+def _rotation_from_tip_lines(t, offsets, N):
+    """Rotation from two label-free signals of two or more tip tracks (per
+    horizontal axis, tips x frames, offsets from the seed):
+
+    - the tips' extent (max - min over the tips) repeats every half
+      revolution for any rigid seed turning about a vertical axis (a half
+      turn mirrors every offset), every 1/lcm(2, N) revolution for a
+      symmetric N-bladed one: its line is harmonic lcm(2, N);
+    - the tips' mean offset is one rigid vector turning once per
+      revolution: harmonic 1 (the seed's asymmetry, pod off the axis).
+
+    Neither depends on how the tracks are labelled. Each tip's own offset
+    holds both lines, and on unfolded (psi = 0) Rabault seeds the
+    once-per-revolution one is the stronger in 118 of 280 drops (measured):
+    halving the strongest line of the tips then reads the seed at half its
+    rate. When both lines are significant and agree within a spectral bin
+    the extent's gives the rate (twice the cycles); when they disagree, the
+    more significant one, and the output says so."""
+    h_ext = math.lcm(2, int(N))
+    ext = [np.max(o, axis=0) - np.min(o, axis=0) for o in offsets]       # NaN where a tip is lost
+    mean = [np.mean(o, axis=0) for o in offsets]
+    pe = spectral_peak(t, ext)
+    pm = spectral_peak(t, mean)
+    out = {}
+
+    def use(pk, h, line):
+        out.update(rotation_rate_hz=pk.frequency_hz / h, rotation_rate_sd_hz=_half(pk.sd_hz, h),
+                   rotation_harmonic=h, spectral_resolution_hz=pk.resolution_hz / h, rotation_line=line)
+
+    ext_line = f"extent of the tips (harmonic {h_ext})"
+    mean_line = "mean offset of the tips (harmonic 1)"
+    if pe is None and pm is None:
+        out["rotation_evidence"] = "no significant line in the tips' extent or mean offset"
+        return out
+    if pm is None:
+        use(pe, h_ext, ext_line)
+        out["rotation_evidence"] = "extent line only (no significant once-per-revolution line)"
+        return out
+    if pe is None:
+        use(pm, 1, mean_line)
+        out["rotation_evidence"] = "once-per-revolution line only (no significant extent line)"
+        return out
+    fe, fm = abs(pe.frequency_hz) / h_ext, abs(pm.frequency_hz)
+    if abs(fe - fm) <= pm.resolution_hz:
+        use(pe, h_ext, ext_line)
+        out["rotation_evidence"] = (f"extent line / {h_ext} ({fe:.4g} Hz) and once-per-revolution line "
+                                    f"({fm:.4g} Hz) agree")
+    elif pe.significance >= pm.significance:
+        use(pe, h_ext, ext_line)
+        out["rotation_evidence"] = (f"extent line / {h_ext} ({fe:.4g} Hz, {pe.significance:.3g}x the median power) "
+                                    f"preferred to the disagreeing once-per-revolution line ({fm:.4g} Hz, "
+                                    f"{pm.significance:.3g}x)")
+    else:
+        use(pm, 1, mean_line)
+        out["rotation_evidence"] = (f"once-per-revolution line ({fm:.4g} Hz, {pm.significance:.3g}x the median "
+                                    f"power) preferred to the disagreeing extent line / {h_ext} ({fe:.4g} Hz, "
+                                    f"{pe.significance:.3g}x)")
+    return out
+
+
+def _sense(vals):
+    """The sign convention of ``rotation_rate_hz``, in words: only the
+    orientation (a bottom view) shows the sense of the spin; tip tracks in
+    one side view give a rate without a sense (reported positive)."""
+    f = vals.get("rotation_rate_hz")
+    if f is None:
+        return None
+    if vals.get("rotation_source") == "orientation":
+        return ("counter-clockwise seen from above (positive)" if f > 0 else
+                "clockwise seen from above (negative)")
+    return "not observed (one side view shows the rate, not the sense); reported positive"
 
 
 def _labelled_by_position(offsets):

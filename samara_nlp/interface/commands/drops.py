@@ -288,8 +288,13 @@ def _print_drop(r):
     print(f"  thrust             {_fmt(r['thrust_n'], r['thrust_sd_n'], 1e3)} mN   "
           f"specific {_fmt(r['specific_thrust_n_per_kg'], r['specific_thrust_sd_n_per_kg'], 1.0)} N/kg")
     rot = _fmt(r["rotation_rate_hz"], r["rotation_rate_sd_hz"])
-    src = f"  [{r['rotation_source']}, harmonic {r['rotation_harmonic']}]" if r["rotation_source"] else ""
+    line = r.get("rotation_line") or f"harmonic {r['rotation_harmonic']}"
+    src = f"  [{r['rotation_source']}: {line}]" if r["rotation_source"] else ""
     print(f"  rotation rate      {rot} Hz{src}")
+    if r.get("rotation_sense"):
+        print(f"  rotation sense     {r['rotation_sense']}")
+    if r.get("rotation_evidence"):
+        print(f"  rotation evidence  {r['rotation_evidence']}")
     print(f"  cone angle         {_fmt(r['cone_angle_deg'], r['cone_angle_sd_deg'])} deg   "
           f"coning rate {_fmt(r['coning_rate_hz'], r['coning_rate_sd_hz'])} Hz")
     rad = (f"{_fmt(r['precession_radius_m'], None, 1e3)} mm" if r["precession_radius_m"] is not None else
