@@ -53,7 +53,17 @@ def study_file(folder) -> Path:
 
 
 def load_study(folder) -> list[dict]:
-    """Every drop: psi_deg, radius_curvature_mm, mass_g, key, u_mean_m_s, f_mean_hz and its table."""
+    """Every drop: psi_deg, radius_curvature_mm, mass_g, key, u_mean_m_s, f_mean_hz and its table.
+
+    ``folder``: the study's pickle (directly or under ``model/``), or a
+    folder of trajectory tables with the ``meta.csv`` that ``write_csvs``
+    writes (a copy of some or all drops)."""
+    meta = Path(folder) / "meta.csv"
+    if meta.is_file():
+        m = pd.read_csv(meta)
+        return [{**{k: r[k] for k in ("psi_deg", "radius_curvature_mm", "mass_g", "key", "u_mean_m_s",
+                                      "f_mean_hz", "name")},
+                 "table": pd.read_csv(Path(folder) / r["file"], comment="#")} for _, r in m.iterrows()]
     with open(study_file(folder), "rb") as fh:
         d = _ArraysOnly(fh, encoding="latin1").load()
     drops = []

@@ -3,6 +3,7 @@ synthetic data, the render -> track -> kinematics loop, statistics, and
 the commands' bad-input contract."""
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +32,8 @@ def test_rabault_example_speed_and_rotation_within_2_percent_of_the_source():
     assert k["descent_speed_m_s"] == pytest.approx(0.159334, rel=0.02)
     assert k["rotation_rate_hz"] == pytest.approx(1.8926, rel=0.02)
     assert k["rotation_harmonic"] == 2 and k["rotation_source"] == "tips labelled by position"
+    assert k["rotation_line"].startswith("extent of the tips") and "agree" in k["rotation_evidence"]
+    assert k["rotation_sense"].startswith("not observed")
     assert k["transition_time_s"] is None          # the stored record is the steady part
     assert k["frames_used"] == 77
     # steady descent: thrust carries the weight to within the acceleration's uncertainty
@@ -48,6 +51,69 @@ def test_rabault_source_speed_divides_by_the_number_of_rows():
     assert (y[0] - y[-1]) * 30 / len(df) / 1000 == pytest.approx(0.159334, abs=5e-7)
     chord = (y[0] - y[-1]) / 1000 / (df["t_s"].iloc[-1] - df["t_s"].iloc[0])
     assert chord == pytest.approx(0.159334 * 77 / 76, rel=2e-4)
+
+
+# ---------------------------------------------------------------------------- rotation: which line
+def _old_halving_rule(t, table):
+    """The rule before issue 28: the strongest line of the tips' own offsets, halved."""
+    offs = [(table[f"x_tip{j}_px"] - table["x_seed_px"]).to_numpy(float) for j in (1, 2)]
+    return spectral_peak(t, offs).frequency_hz / 2
+
+
+# an unfolded seed whose tracked point sits 12 mm off the wings' midpoint (the pod),
+# so each tip's once-per-revolution line is the stronger, as in 118 of the study's 280
+# unfolded drops; a folded (psi = 35 deg) one whose extent line dominates
+@pytest.mark.parametrize("kind, fold_deg, pod_mm, spin_hz, old_fails", [
+    ("unfolded", 0.0, 12.0, 1.3, True), ("folded", 35.0, 3.0, 0.6, False)])
+def test_rendered_double_wing_drops_rotation_from_the_right_line(kind, fold_deg, pod_mm, spin_hz, old_fails, tmp_path):
+    seed = R.Samara(span=0.03, root_chord=0.0056, max_chord=0.008, nut_radius=0.003, pitch=0.0)
+    motion = R.Helix(descent_speed=0.12, spin_rate=spin_hz, root_radius=0.0, cone=0.0, coning_amplitude=0.0)
+    tab = R.double_wing_side_tracks(seed, motion, fps=30.0, frames=120, scale=0.8e-3, fold=math.radians(fold_deg),
+                                    pod_offset=pod_mm * 1e-3, noise_px=0.3)
+    p = tmp_path / f"{kind}.csv"
+    tab.to_csv(p, index=False)
+    k = analyse(read_trajectory(p), 2e-3).values
+    old = _old_halving_rule(tab["t_s"].to_numpy(), tab)
+    assert (abs(old / spin_hz - 0.5) < 0.05) is old_fails      # the case the old rule reads at half the rate
+    assert k["rotation_rate_hz"] == pytest.approx(spin_hz, rel=0.01)
+    assert k["rotation_source"] == "tips labelled by position" and k["rotation_harmonic"] == 2
+    assert "agree" in k["rotation_evidence"]
+    assert k["descent_speed_m_s"] == pytest.approx(0.12, rel=0.01)
+
+
+RABAULT_DIR = os.environ.get("SAMARA_RABAULT_DIR")
+
+
+@pytest.fixture(scope="module")
+def rabault_study():
+    """Every drop of the study (SAMARA_RABAULT_DIR: the folder of its
+    all_results_experiments.pkl, or of trajectory tables with meta.csv),
+    analysed; benchmarks/rabault_drops.py reads and measures."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("rabault_drops", Path(__file__).resolve().parents[1] / "benchmarks"
+                                                  / "rabault_drops.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod, mod.measure(mod.load_study(RABAULT_DIR))
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not RABAULT_DIR, reason="SAMARA_RABAULT_DIR (the Rabault study's data) not set")
+def test_kinematics_on_the_study_drops_against_the_study_own_values(rabault_study):
+    """Issue 28's done-when, on the real unfolded and folded drops: descent
+    median error < 2 %, p90 < 5 %; rotation median < 2 % and at least 95 %
+    of the drops within 10 % of the study's f_mean (a drop without a rate
+    counts as a miss), for each fold angle present."""
+    mod, res = rabault_study
+    s = mod.summary(res)
+    print("\n", s)
+    assert s["u_median_pct"] < 2 and s["u_p90_pct"] < 5
+    assert s["f_median_pct"] < 2 and s["f_within_10pct"] >= 0.95
+    for psi, g in res.groupby("psi_deg"):                   # unfolded (0) and folded (35) alike
+        gs = mod.summary(g)
+        assert gs["f_within_10pct"] >= 0.95, (psi, gs)
+        assert gs["u_p90_pct"] < 5, (psi, gs)
 
 
 # ---------------------------------------------------------------------------- smoothing and spectra

@@ -258,3 +258,45 @@ def write_frames(frames, path, *, fps: float = 30.0, kind: str = "folder"):
         raise RuntimeError(f"{path}: OpenCV wrote {n} of {len(frames)} frames at {fps:g} fps; write a folder of "
                            "images instead (kind='folder')")
     return path
+
+
+def double_wing_side_tracks(seed: Samara, motion: Helix, *, fps: float, frames: int, scale: float,
+                            fold: float = 0.0, pod_offset: float = 0.0, noise_px: float = 0.0, rng=None):
+    """Position-labelled wing-tip tracks of a double-winged seed seen from
+    one side, as the Rabault records hold them (tip 1 the leftmost point of
+    the silhouette, tip 2 the rightmost, columns in whole pixels, heights in
+    mm): a table in the trajectory convention.
+
+    The seed: two wings of ``seed``'s planform at azimuths alpha and
+    alpha + pi (``motion.azimuth``), both raised by the fold angle ``fold``
+    (psi: 0 unfolded, the Rabault seeds' 35 deg folded), the axis falling as
+    ``motion.height``. The camera looks along y: column = x / scale. The
+    tracked seed point lies ``pod_offset`` (m) from the axis along wing 1, as
+    a pod centroid off the wings' midpoint does; it makes the tips'
+    once-per-revolution line, the extent of the tips (with the chord's
+    projection) their twice-per-revolution one."""
+    import pandas as pd
+
+    rng = np.random.default_rng(0) if rng is None else rng
+    t = np.arange(frames) / fps
+    o = _outline(seed)
+    left, right, pod = np.empty(frames), np.empty(frames), np.empty(frames)
+    for i, ti in enumerate(t):
+        a = float(motion.azimuth(ti))
+        xs = []
+        for k in (0, 1):
+            ak = a + k * math.pi
+            e1 = np.array([math.cos(fold) * math.cos(ak), math.cos(fold) * math.sin(ak), math.sin(fold)])
+            e3 = np.array([-math.sin(ak), math.cos(ak), 0.0])
+            xs.append(o[:, 0] * e1[0] + o[:, 1] * e3[0])
+        x = np.concatenate(xs)
+        left[i], right[i] = x.min(), x.max()
+        pod[i] = pod_offset * math.cos(a)
+    z = np.asarray(motion.height(t), float)
+
+    def px(v):
+        return np.round(v / scale + rng.normal(0.0, noise_px, v.size))
+
+    zmm = np.round(z * 1e3 + rng.normal(0.0, noise_px * scale * 1e3, z.size), 3)
+    return pd.DataFrame({"t_s": t, "x_seed_px": px(pod), "y_seed_mm": zmm, "x_tip1_px": px(left),
+                         "y_tip1_mm": zmm, "x_tip2_px": px(right), "y_tip2_mm": zmm})
