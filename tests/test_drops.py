@@ -635,6 +635,61 @@ def test_fit_command_json_and_unreachable_data(seed001, tmp_path, capsys):
     assert "--free: C_D0: a parameter of model samara_seed" in capsys.readouterr().err
 
 
+# ---------------------------------------------------------------------------- tracking under real lighting
+LIGHT_FPS, LIGHT_SCALE, LIGHT_FRAMES = 1500.0, 5e-4, 300        # the slides' camera rate, 0.5 mm per px
+LIGHT_MOTION = R.Helix(descent_speed=0.5, spin_rate=12.0, cone=math.radians(20), coning_amplitude=math.radians(3),
+                       coning_rate=2.0)
+LIGHT_W = int(2 * (R.Samara().span + R.Samara().nut_radius) / LIGHT_SCALE) + 16
+LIGHT_H = int((0.5 * LIGHT_FRAMES / LIGHT_FPS + 0.02) / LIGHT_SCALE) + 10
+STRUT = {"view": "front", "rows": (LIGHT_H // 2 - 20, LIGHT_H // 2 + 20), "grey": 40}
+
+
+def _render_light(tmp_path, **lighting):
+    F, B, truth = R.render(R.Samara(), LIGHT_MOTION, fps=LIGHT_FPS, frames=LIGHT_FRAMES, scale=LIGHT_SCALE,
+                           z_top=0.01, front=(LIGHT_W, LIGHT_H), bottom=(LIGHT_W, LIGHT_W), **lighting)
+    R.write_frames(F, tmp_path / "front")
+    R.write_frames(B, tmp_path / "bottom")
+    return F, B
+
+
+@pytest.mark.parametrize("lighting", [
+    {"gradient": 110.0}, {"flicker": (0.25, 100.0)}, {"strut": STRUT},
+    {"gradient": 110.0, "flicker": (0.25, 100.0), "strut": STRUT}], ids=["gradient", "flicker", "strut", "all"])
+def test_tracking_under_real_lighting(lighting, tmp_path):
+    """A rendered drop at 1500 fps and 0.5 mm/px: a +-110 grey-level
+    gradient, +-25 % flicker at 100 Hz, a strut the seed passes behind, and
+    all three: descent and rotation within 1 % (issue 28)."""
+    F, B = _render_light(tmp_path, **lighting)
+    df = track(tmp_path / "front", tmp_path / "bottom", fps=LIGHT_FPS, scale=LIGHT_SCALE, progress=False)
+    write_table(df, tmp_path / "traj.csv")
+    k = analyse(read_trajectory(tmp_path / "traj.csv"), 0.2e-3).values
+    assert k["descent_speed_m_s"] == pytest.approx(0.5, rel=0.01)
+    assert k["rotation_rate_hz"] == pytest.approx(12.0, rel=0.01)
+    assert k["rotation_source"] == "orientation"
+    if "strut" in lighting:
+        r0, r1 = STRUT["rows"]
+        F0, _, _ = R.render(R.Samara(), LIGHT_MOTION, fps=LIGHT_FPS, frames=LIGHT_FRAMES, scale=LIGHT_SCALE,
+                            z_top=0.01, front=(LIGHT_W, LIGHT_H), bottom=(8, 8))
+        seed_rows = [np.flatnonzero((f < 130).any(axis=1)) for f in F0]           # the seed without the strut
+        hidden = sum(1 for r in seed_rows if r.size and r.min() >= r0 and r.max() < r1)
+        assert 25 <= hidden <= 40                          # the strut hides the whole seed for ~30 frames
+        assert df["lost_front"].sum() >= hidden            # hidden and partly hidden: lost, not guessed
+        assert df.loc[df["lost_front"] == 1, "z_m"].isna().all()
+    else:
+        assert df["lost"].sum() == 0
+
+
+def test_tracking_raw_frames_under_a_gradient_finds_no_seed(tmp_path):
+    """The same gradient without the background step: the seed is found in
+    no frame (the failure issue 28 reported), so the test above needs it."""
+    from samara_nlp.drops.tracking import TrackOptions
+
+    _render_light(tmp_path, gradient=110.0)
+    with pytest.raises(DropDataError, match="found in none"):
+        track(tmp_path / "front", tmp_path / "bottom", fps=LIGHT_FPS, scale=LIGHT_SCALE, progress=False,
+              opts=TrackOptions(background="none"))
+
+
 def test_video_writer_never_drops_frames_silently(tmp_path):
     """OpenCV's AVI writer loses frames at 1500 fps (non-increasing timestamps): the renderer says so instead."""
     F = np.random.default_rng(0).integers(0, 255, (40, 30, 40), dtype=np.uint8)

@@ -186,11 +186,23 @@ def tracked_radius(seed: Samara, motion: Helix | SimulatedMotion) -> float:
 
 def render(seed: Samara, motion: Helix | SimulatedMotion, *, fps: float, frames: int, scale: float,
            front=(160, 100), bottom=(160, 100), z_top: float | None = None, blur_px: float = 1.0,
-           noise: float = 4.0, background: int = 200, ink: int = 60, rng=None):
+           noise: float = 4.0, background: int = 200, ink: int = 60, rng=None,
+           gradient: float = 0.0, flicker: tuple = (0.0, 100.0), strut: dict | None = None):
     """Front and bottom frame stacks (uint8, frames x H x W) and the truth.
 
     ``z_top``: height shown at the top row of the front view (default: a
-    little above the start). ``scale``: metres per pixel in both views."""
+    little above the start). ``scale``: metres per pixel in both views.
+
+    Lighting (a back-lit silhouette: the seed passes the fraction
+    ink/background of the light wherever the light is):
+    ``gradient``: the light rises linearly by 2 x ``gradient`` grey levels
+    across each view, from -gradient at the top-left corner to +gradient at
+    the bottom-right (clipped to 0..255 like a camera);
+    ``flicker``: (relative amplitude, frequency Hz), the light times
+    1 + amplitude sin(2 pi f t) (mains-driven lamps: 100 Hz);
+    ``strut``: a static opaque bar in front of the seed in one view,
+    ``{"view": "front", "rows": (r0, r1), "grey": 40}`` (or ``"cols"``), lit
+    like the rest."""
     import cv2
 
     rng = np.random.default_rng(0) if rng is None else rng
@@ -203,6 +215,10 @@ def render(seed: Samara, motion: Helix | SimulatedMotion, *, fps: float, frames:
     t = np.arange(frames) / fps
     F = np.empty((frames, fh, fw), np.uint8)
     B = np.empty((frames, bh, bw), np.uint8)
+    light = {}
+    for which, (w, h) in (("front", (fw, fh)), ("bottom", (bw, bh))):
+        ramp = (np.arange(h)[:, None] / max(h - 1, 1) + np.arange(w)[None, :] / max(w - 1, 1)) - 1.0
+        light[which] = (background + gradient * ramp).astype(np.float32)
     shift = 4                                   # sub-pixel polygon vertices (1/16 px)
     k = int(2 * math.ceil(3 * blur_px) + 1) if blur_px > 0 else 0
     for i, ti in enumerate(t):
@@ -222,8 +238,14 @@ def render(seed: Samara, motion: Helix | SimulatedMotion, *, fps: float, frames:
             c = tuple(int(round(v * (1 << shift))) for v in nut)
             cv2.circle(canvas, c, int(round(seed.nut_radius / scale * (1 << shift))), float(ink), -1,
                        lineType=cv2.LINE_AA, shift=shift)
+            if strut is not None and strut.get("view", "front") == which:
+                r0, r1 = strut.get("rows", (0, canvas.shape[0]))
+                c0, c1 = strut.get("cols", (0, canvas.shape[1]))
+                canvas[r0:r1, c0:c1] = float(strut.get("grey", 40))
             if k:
                 canvas = cv2.GaussianBlur(canvas, (k, k), blur_px)
+            if gradient or flicker[0]:
+                canvas *= light[which] * (1.0 + flicker[0] * math.sin(2 * math.pi * flicker[1] * ti)) / background
             canvas += rng.normal(0.0, noise, canvas.shape).astype(np.float32)
             img[i] = np.clip(np.round(canvas), 0, 255).astype(np.uint8)
     truth = {"t_s": t, "height_m": motion.height(t), "descent_speed_m_s": motion.descent_speed_at(t),

@@ -1,5 +1,24 @@
 """Tracking a falling seed in two orthographic views, [samara-dyn] "Feature
-extraction", "Contour and ellipse fit", "Computing alpha and beta".
+extraction", "Background removal", "Contour and ellipse fit", "Computing
+alpha and beta".
+
+Background (``TrackOptions.background = "median"``, the default; the
+slides' first step is to remove it): per view, the per-pixel median of up
+to ``background_frames`` frames spread over the record, each first divided
+by its own brightness (the median of the frame over the last estimate), so
+lamp flicker does not enter it; the seed moves, so it is in no pixel in
+most of those frames. Each frame is then divided by its brightness times
+the background: a silhouette's transmission, 1 where nothing is in front of
+the light, whatever the lighting's gradient or flicker, and the image
+segmented is |1 - that ratio| (saturated pixels, which hide any contrast,
+count as background). Static objects in front of the light (a strut, a
+holder) are in the background too; where they differ from the light's
+smooth field by more than ``occluder_contrast`` they form an occluder mask,
+(of at least ``occluder_min_area`` and touched by the seed in fewer than
+80 % of the sampled frames: a spot the seed always covers or touches is
+the seed itself, its pivot seen from below, and takes the smooth light), and a seed blob touching it is partly hidden: its view is lost in that
+frame rather than measured with a biased centre. ``"none"`` segments the
+raw frames (a uniformly lit record, or one too short for a background).
 
 Per frame and view: Gaussian blur, binary image by Otsu's threshold (the
 seed is the minority class, dark or bright), the largest external contour,
@@ -59,11 +78,118 @@ class TrackOptions:
     min_contrast: float = 15.0     # grey levels between the two Otsu classes
     min_sin_alpha: float = 0.3
     roi_margin: float = 1.0        # search window: the last blob, this many blob lengths around it (0: whole frame)
+    background: str = "median"     # "median": divide out a per-pixel median background; "none": raw frames
+    background_frames: int = 51    # frames sampled for the median
+    occluder_contrast: float = 0.25  # static objects differing from the smooth light by this fraction: occluders
+    occluder_min_area: float = 100.0  # px^2; smaller such spots are pixels the seed always covers (its spin axis)
 
 
-def find_blob(img, opts: TrackOptions = TrackOptions(), roi=None) -> Blob | None:
-    """The seed's ellipse in one greyscale frame, or None (lost)."""
+@dataclass
+class Background:
+    """One view's background: the light field (float), where it saturates,
+    and the static occluders in front of it."""
+
+    light: np.ndarray
+    saturated: np.ndarray
+    occluder: np.ndarray
+
+    def gain(self, img) -> float:
+        """The frame's brightness relative to the background (flicker)."""
+        ok = ~self.saturated & ~self.occluder & (self.light > 8)
+        if not ok.any():
+            return 1.0
+        return float(np.median(img[ok] / self.light[ok]))
+
+    def foreground(self, img) -> np.ndarray:
+        """|1 - frame / (gain x background)| as 8-bit grey levels (0: background)."""
+        g = self.gain(img)
+        ratio = img.astype(np.float32) / np.maximum(g * self.light, 1.0)
+        d = np.abs(1.0 - ratio)
+        d[(img >= 254) | self.saturated & (img >= 250)] = 0.0      # no contrast survives saturation
+        d[self.occluder] = 0.0                                       # nothing is seen through a strut
+        return np.clip(d * 255.0, 0, 255).astype(np.uint8)
+
+
+def estimate_background(frames, opts: TrackOptions = TrackOptions()) -> Background:
+    """The light behind the seed from brightness-normalised frames (a list
+    or array of greyscale frames, already sampled over the record)."""
     import cv2
+
+    stack = np.asarray(frames, np.float32)
+    med = np.median(stack, axis=0)
+    g = np.ones(len(stack), np.float32)
+    for _ in range(2):                      # brightness of each frame over the estimate, then the median again
+        ok = (med > 8) & (med < 250)
+        if not ok.any():
+            break
+        g = np.array([np.median(f[ok] / med[ok]) for f in stack], np.float32)
+        g = np.where(g > 0, g, 1.0)
+        med = np.median(stack / g[:, None, None], axis=0)
+    # the light is what a pixel shows when the seed is not in front of it: a dark
+    # silhouette's pixels are at their brightest then. Near a spinning seed's axis
+    # (the bottom view) the seed covers a pixel in most frames and a median keeps it;
+    # the 90th percentile reads the light wherever the seed leaves it 10 % of the time
+    norm = stack / g[:, None, None]
+    dev = norm - med
+    dark = np.sum(dev < -30) >= np.sum(dev > 30)
+    med = np.percentile(norm, 90 if dark else 10, axis=0).astype(np.float32)
+    saturated = med >= 250
+    # the light's smooth field: a median over a window of half the view's length, on a
+    # quarter-size image (a strut or holder narrower than a quarter of it stands out)
+    h, w = med.shape
+    small = cv2.resize(np.clip(med, 0, 255).astype(np.uint8), (max(w // 4, 1), max(h // 4, 1)),
+                       interpolation=cv2.INTER_AREA)
+    k = min(255, max(3, (max(small.shape) // 2) | 1))
+    smooth = cv2.resize(cv2.medianBlur(small, k), (w, h), interpolation=cv2.INTER_LINEAR).astype(np.float32)
+    odd = (np.abs(med / np.maximum(smooth, 1.0) - 1.0) > opts.occluder_contrast).astype(np.uint8)
+    occluder = np.zeros(med.shape, bool)
+    if odd.any():
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(odd, connectivity=8)
+        for j in range(1, n):
+            part = labels == j
+            if stats[j, cv2.CC_STAT_AREA] >= opts.occluder_min_area and not _seed_owned(part, norm, med):
+                occluder |= part
+            else:
+                # pixels the seed covers in every frame (round its own spin axis in the
+                # bottom view): not an object in front of the light; the light there is
+                # the smooth field's
+                med[part] = smooth[part]
+        if occluder.any():
+            occluder = cv2.dilate(occluder.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    return Background(med, saturated, occluder)
+
+
+def _seed_owned(part, frames, light, contrast=0.25, fraction=0.8):
+    """A static dark spot is the seed itself when the seed touches it in
+    (nearly) every frame: the pivot of a seed spinning about its root, seen
+    from below. A strut or holder is touched only while the seed passes."""
+    import cv2
+
+    ring = (cv2.dilate(part.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0) & ~part
+    if not ring.any():
+        return False
+    lit = light[ring]
+    touched = [np.mean(np.abs(f[ring] / np.maximum(lit, 1.0) - 1.0) > contrast) > 0.05 for f in frames]
+    return float(np.mean(touched)) >= fraction
+
+
+def find_blob(img, opts: TrackOptions = TrackOptions(), roi=None, background: Background | None = None) -> Blob | None:
+    """The seed's ellipse in one greyscale frame, or None (lost). With a
+    ``background``, the frame is segmented after dividing it out, and a blob
+    touching a static occluder is lost (partly hidden)."""
+    import cv2
+
+    if background is not None:
+        fgimg = background.foreground(img)
+        b = find_blob(fgimg, opts, roi)
+        if b is None:
+            return None
+        if background.occluder.any():
+            mask = np.zeros(img.shape, np.uint8)
+            cv2.ellipse(mask, ((b.col, b.row), (b.major + 4, b.minor + 4), math.degrees(b.angle)), 1, -1)
+            if np.any(background.occluder[mask > 0]):
+                return None                     # partly behind a static object: its centre would be biased
+        return b
 
     H, W = img.shape
     c0 = r0 = 0
@@ -113,6 +239,24 @@ def _roi(blob: Blob | None, shape, margin):
     return c0, r0, c1, r1
 
 
+def _backgrounds(fs, bs, total, opts):
+    """Both views' backgrounds from frames spread evenly over the record (a
+    first reading pass; a video of unknown length is read to its end)."""
+    n = total
+    if n is None:
+        n = sum(1 for _ in zip(fs, bs))
+    step = max(1, n // max(opts.background_frames, 1))
+    keep_f, keep_b = [], []
+    for i, (imf, imb) in enumerate(zip(fs, bs)):
+        if i % step == 0:
+            keep_f.append(imf)
+            keep_b.append(imb)
+    if len(keep_f) < 5:
+        log.warning("only %d frames: no background estimated (raw frames segmented)", len(keep_f))
+        return None, None
+    return estimate_background(keep_f, opts), estimate_background(keep_b, opts)
+
+
 def orientation(theta_bottom, theta_front, min_sin_alpha=0.3):
     """alpha, beta and the body axes x1, x2 from the two view angles (rad, world-frame angles)."""
     alpha = np.mod(theta_bottom, np.pi)
@@ -137,12 +281,17 @@ def track(front, bottom, *, fps: float, scale: float, opts: TrackOptions = Track
     if fs.count is not None and bs.count is not None and fs.count != bs.count:
         log.warning("front has %d frames, bottom %d: the shorter length is used", fs.count, bs.count)
     total = min(c for c in (fs.count, bs.count) if c is not None) if (fs.count or bs.count) else None
+    bg_f = bg_b = None
+    if opts.background == "median":
+        bg_f, bg_b = _backgrounds(fs, bs, total, opts)
+    elif opts.background != "none":
+        raise ValueError(f"background: 'median' or 'none', not {opts.background!r}")
     rows = []
     last_f = last_b = None
     Hf = fs.shape[0]
     for i, (imf, imb) in enumerate(zip(fs, bs)):
-        bf = find_blob(imf, opts, _roi(last_f, imf.shape, opts.roi_margin))
-        bb = find_blob(imb, opts, _roi(last_b, imb.shape, opts.roi_margin))
+        bf = find_blob(imf, opts, _roi(last_f, imf.shape, opts.roi_margin), bg_f)
+        bb = find_blob(imb, opts, _roi(last_b, imb.shape, opts.roi_margin), bg_b)
         last_f, last_b = bf, bb
         rows.append((i, bf, bb))
         if report is not None:

@@ -27,6 +27,9 @@ def register(subparsers):
     p.add_argument("--fps", required=True, help="camera frame rate, e.g. 1500 (or '1500 Hz')")
     p.add_argument("--scale", required=True, help='size of one pixel in both views, e.g. "0.1 mm"')
     p.add_argument("--out", required=True, metavar="TRAJ.csv", help="trajectory table (one row per frame)")
+    p.add_argument("--background", choices=("median", "none"), default="median",
+                   help="divide out the light behind the seed, estimated over the record (median, the default: "
+                        "survives gradients, flicker and struts), or segment the raw frames (none)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
     p.add_argument("--json", action="store_true", help="print a summary as JSON")
     p.set_defaults(func=run_track)
@@ -114,7 +117,7 @@ def _json_ready(v):
 def run_track(args) -> int:
     from ...drops.io import FrameSource
     from ..outputs import write_table
-    from ...drops.tracking import track
+    from ...drops.tracking import TrackOptions, track
 
     fps = _fps(args.fps)
     scale = _quantity(args.scale, "m", "--scale")
@@ -123,10 +126,13 @@ def run_track(args) -> int:
     check_writable(args.out, "--out", (".csv",))
     front = FrameSource(args.front, what="--front")
     bottom = FrameSource(args.bottom, what="--bottom")
-    df = track(front, bottom, fps=fps, scale=scale, progress=args.progress)
+    df = track(front, bottom, fps=fps, scale=scale, progress=args.progress,
+               opts=TrackOptions(background=args.background))
     header = [f"samara track: front {args.front}, bottom {args.bottom}; {fps:g} frames/s; one pixel = {scale:g} m",
               "world x, y horizontal, z up; bottom view (col, row) = (x, y), front view (col, row) = (y, -z)",
-              "lost = 1 where the seed was not found in a view (its positions left empty)"]
+              "lost = 1 where the seed was not found in a view, or was partly behind a static object "
+              "(its positions left empty)",
+              f"background: {args.background}"]
     write_table(df, args.out, header_lines=header)
     lost = int(df["lost"].sum())
     from ...core.names import SCHEMA_VERSION
