@@ -641,7 +641,7 @@ LIGHT_MOTION = R.Helix(descent_speed=0.5, spin_rate=12.0, cone=math.radians(20),
                        coning_rate=2.0)
 LIGHT_W = int(2 * (R.Samara().span + R.Samara().nut_radius) / LIGHT_SCALE) + 16
 LIGHT_H = int((0.5 * LIGHT_FRAMES / LIGHT_FPS + 0.02) / LIGHT_SCALE) + 10
-STRUT = {"view": "front", "rows": (LIGHT_H // 2 - 20, LIGHT_H // 2 + 20), "grey": 40}
+STRUT = {"view": "front", "rows": (LIGHT_H // 2 - 17, LIGHT_H // 2 + 17), "grey": 40}     # hides the seed 30 frames
 
 
 def _render_light(tmp_path, **lighting):

@@ -3,22 +3,26 @@ extraction", "Background removal", "Contour and ellipse fit", "Computing
 alpha and beta".
 
 Background (``TrackOptions.background = "median"``, the default; the
-slides' first step is to remove it): per view, the per-pixel median of up
-to ``background_frames`` frames spread over the record, each first divided
-by its own brightness (the median of the frame over the last estimate), so
-lamp flicker does not enter it; the seed moves, so it is in no pixel in
-most of those frames. Each frame is then divided by its brightness times
-the background: a silhouette's transmission, 1 where nothing is in front of
-the light, whatever the lighting's gradient or flicker, and the image
-segmented is |1 - that ratio| (saturated pixels, which hide any contrast,
-count as background). Static objects in front of the light (a strut, a
-holder) are in the background too; where they differ from the light's
-smooth field by more than ``occluder_contrast`` they form an occluder mask,
-(of at least ``occluder_min_area`` and touched by the seed in fewer than
-80 % of the sampled frames: a spot the seed always covers or touches is
-the seed itself, its pivot seen from below, and takes the smooth light), and a seed blob touching it is partly hidden: its view is lost in that
-frame rather than measured with a biased centre. ``"none"`` segments the
-raw frames (a uniformly lit record, or one too short for a background).
+slides' first step is to remove it): per view, up to ``background_frames``
+frames spread over the record, each divided by its own brightness (its
+median over the estimate: lamp flicker), give the light behind the seed
+as their 97th percentile per pixel (3rd for a bright seed): a pixel shows
+the light whenever the seed is not in front of it, and a slow fall (front
+view) or a spinning seed's axis (bottom view) covers pixels in many or
+most frames, which a median would keep. Each frame is then divided by its
+brightness times the light, a silhouette's transmission (1 where nothing
+is in front of the light, whatever the gradient or flicker), and the
+image segmented is 1 - that ratio for a dark seed (ratio - 1 for a bright
+one); saturated pixels show no contrast, and where the light itself
+saturates the camera only a darker pixel can be seed. Static objects in
+front of the light (a strut, a holder) are in that light too; where they
+differ from its smooth field by more than ``occluder_contrast`` over at
+least ``occluder_min_area`` they are occluders, unless the seed touches
+them in at least 80 % of the sampled frames (then they are the seed
+itself, its pivot seen from below, and take the smooth light). A blob
+touching an occluder is partly hidden: its view is lost in that frame
+rather than measured with a biased centre. ``"none"`` segments the raw
+frames (a uniformly lit record, or one too short for a background).
 
 Per frame and view: Gaussian blur, binary image by Otsu's threshold (the
 seed is the minority class, dark or bright), the largest external contour,
@@ -92,6 +96,7 @@ class Background:
     light: np.ndarray
     saturated: np.ndarray
     occluder: np.ndarray
+    dark: bool = True              # the seed is darker than the light (a silhouette)
 
     def gain(self, img) -> float:
         """The frame's brightness relative to the background (flicker)."""
@@ -101,11 +106,14 @@ class Background:
         return float(np.median(img[ok] / self.light[ok]))
 
     def foreground(self, img) -> np.ndarray:
-        """|1 - frame / (gain x background)| as 8-bit grey levels (0: background)."""
+        """How much darker (a bright seed: brighter) the frame is than its
+        brightness times the light, 1 - frame / (gain x light), as 8-bit grey
+        levels (0: background). Where the light saturates the camera its
+        true level is unknown but at least 255: only a darker pixel is seed."""
         g = self.gain(img)
         ratio = img.astype(np.float32) / np.maximum(g * self.light, 1.0)
-        d = np.abs(1.0 - ratio)
-        d[(img >= 254) | self.saturated & (img >= 250)] = 0.0      # no contrast survives saturation
+        d = np.maximum(1.0 - ratio, 0.0) if self.dark else np.maximum(ratio - 1.0, 0.0)
+        d[img >= 254] = 0.0                                          # no contrast survives saturation
         d[self.occluder] = 0.0                                       # nothing is seen through a strut
         return np.clip(d * 255.0, 0, 255).astype(np.uint8)
 
@@ -126,13 +134,12 @@ def estimate_background(frames, opts: TrackOptions = TrackOptions()) -> Backgrou
         g = np.where(g > 0, g, 1.0)
         med = np.median(stack / g[:, None, None], axis=0)
     # the light is what a pixel shows when the seed is not in front of it: a dark
-    # silhouette's pixels are at their brightest then. Near a spinning seed's axis
-    # (the bottom view) the seed covers a pixel in most frames and a median keeps it;
-    # the 90th percentile reads the light wherever the seed leaves it 10 % of the time
+    # silhouette's pixels are at their brightest then; the 97th percentile reads it
+    # wherever the seed leaves a pixel 3 % of the time
     norm = stack / g[:, None, None]
     dev = norm - med
-    dark = np.sum(dev < -30) >= np.sum(dev > 30)
-    med = np.percentile(norm, 90 if dark else 10, axis=0).astype(np.float32)
+    dark = bool(np.sum(dev < -30) >= np.sum(dev > 30))
+    med = np.percentile(norm, 97 if dark else 3, axis=0).astype(np.float32)
     saturated = med >= 250
     # the light's smooth field: a median over a window of half the view's length, on a
     # quarter-size image (a strut or holder narrower than a quarter of it stands out)
@@ -156,7 +163,7 @@ def estimate_background(frames, opts: TrackOptions = TrackOptions()) -> Backgrou
                 med[part] = smooth[part]
         if occluder.any():
             occluder = cv2.dilate(occluder.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
-    return Background(med, saturated, occluder)
+    return Background(med, saturated, occluder, dark)
 
 
 def _seed_owned(part, frames, light, contrast=0.25, fraction=0.8):
