@@ -205,6 +205,31 @@ def test_reader_conventions_frame_column_pixels_and_depth(tmp_path):
     assert k["thrust_n"] is None
 
 
+@pytest.mark.parametrize("coning_hz, duration_s, expect", [
+    (3.0, 1.5, "rate"), (8.0, 1.5, "spin harmonic"), (3.0, 0.8, "cycles")])
+def test_coning_rate_only_with_enough_cycles_and_off_the_spin_harmonics(coning_hz, duration_s, expect, tmp_path):
+    """Elevation wobbling at 3 Hz on a 4 Hz spin: a coning rate; at 8 Hz (twice
+    the spin, what a wing's projection makes): none, a spin harmonic; 2.4
+    cycles in the record: none, too few cycles."""
+    fps, spin = 300.0, 4.0
+    t = np.arange(int(duration_s * fps)) / fps
+    rng = np.random.default_rng(5)
+    a = np.mod(2 * np.pi * spin * t + 0.3, np.pi)                       # undirected, as track writes it
+    b = np.radians(20 + 4 * np.sin(2 * np.pi * coning_hz * t)) + rng.normal(0, 0.003, t.size)
+    b = np.where(np.mod(np.floor((2 * np.pi * spin * t + 0.3) / np.pi), 2) == 0, b, -b)   # the undirected fits' flips
+    df = pd.DataFrame({"t_s": t, "z_m": -0.02 * t + rng.normal(0, 1e-5, t.size), "x_m": 0 * t, "y_m": 0 * t,
+                       "alpha_rad": a, "beta_rad": b})
+    p = tmp_path / "cone.csv"
+    df.to_csv(p, index=False)
+    k = analyse(read_trajectory(p), None).values
+    assert k["rotation_rate_hz"] == pytest.approx(spin, rel=1e-3)
+    assert k["cone_angle_deg"] == pytest.approx(20.0, abs=0.5)
+    if expect == "rate":
+        assert k["coning_rate_hz"] == pytest.approx(coning_hz, rel=0.02) and k["coning_reason"] is None
+    else:
+        assert k["coning_rate_hz"] is None and expect in k["coning_reason"]
+
+
 # ---------------------------------------------------------------------------- geometry of the two views
 def test_alpha_beta_from_two_views_invert_the_projection():
     rng = np.random.default_rng(3)
@@ -245,7 +270,7 @@ def test_render_track_kinematics_recovers_descent_spin_and_coning(rendered):
     assert k["descent_speed_m_s"] == pytest.approx(0.02, rel=0.01)
     assert k["rotation_rate_hz"] == pytest.approx(4.0, rel=0.005)            # counter-clockwise: positive
     assert k["cone_angle_deg"] == pytest.approx(20.0, abs=2.0)
-    assert k["coning_rate_hz"] == pytest.approx(3.0, rel=0.03)
+    assert k["coning_rate_hz"] == pytest.approx(3.0, rel=0.03) and k["coning_reason"] is None
     assert k["coning_amplitude_deg"] == pytest.approx(4.0, abs=1.0)
     assert k["precession_radius_m"] == pytest.approx(R.tracked_radius(seed, motion), rel=0.1)
     assert k["transition_time_s"] is None                                   # steady from the first frame
@@ -314,6 +339,9 @@ def test_simulated_drop_render_track_kinematics_recovers_the_simulated_motion(si
           f"{k['precession_radius_m'] * 1e3:.2f} vs {R.tracked_radius(seed, motion) * 1e3:.2f} mm, "
           f"coning peak {k['coning_rate_hz']} Hz amplitude {k['coning_amplitude_deg']} deg")
     assert sim["spin_spread"] < 0.002                        # settled: the spin varies < 0.2 % over the window
+    # the settled drop does not cone; the elevation's line at twice the spin is the wing's
+    # projection, not a coning rate (issue 28: it used to be reported as one)
+    assert k["coning_rate_hz"] is None and "spin harmonic" in k["coning_reason"]
     assert df["lost"].sum() == 0 and k["frames_used"] == 225
     assert k["transition_time_s"] is None                   # the record starts in autorotation
     # 0.5 %: the height is the front ellipse's centre, ~0.3 px of noise over a 335 px fall (measured 0.02 %)
@@ -407,6 +435,7 @@ def test_kinematics_json_contract(capsys):
                 "specific_thrust_n_per_kg", "transition_time_s", "frames_used"):
         assert key in out
     assert out["coning_rate_hz"] is None and out["transition_time_s"] is None
+    assert out["coning_reason"].startswith("no orientation")
 
 
 def test_kinematics_many_files_then_stats(tmp_path, capsys):

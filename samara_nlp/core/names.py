@@ -63,7 +63,7 @@ BOOKKEEPING = {
     "unit", "parameter", "kind", "rank", "assumed", "provenance", "source", "note", "reference", "root", "strip",
     "chord_node", "frame", "lost", "n", "df", "test", "factor", "groups", "grouping", "response", "sample",
     "distribution", "located", "written", "blades", "frames", "frames_used", "frames_lost", "steady_frames",
-    "steady_state_reached", "rotation_source", "rotation_harmonic", "rotation_line", "rotation_evidence", "rotation_sense", "stop_reason", "seed", "design", "solver",
+    "steady_state_reached", "rotation_source", "rotation_harmonic", "rotation_line", "rotation_evidence", "rotation_sense", "coning_reason", "stop_reason", "seed", "design", "solver",
     "requested", "not_converged", "outside_bounds", "complete", "dask", "workers", "points", "failed", "computed",
     "failures", "reused", "inside_bounds", "interrupted", "fit", "free", "region", "summary_input",
     "rows_without_response", "lost_front", "lost_bottom", "stage", "wake_state", "windmill_brake",

@@ -57,7 +57,10 @@ zero-padding x16, parabola through the log power of the three top bins):
   default the number of tip tracks in the file.
 - coning: the elevation beta of the directed body axis (unwrapped through
   the undirected fits) about its mean; ``coning_rate_hz`` is its dominant
-  frequency, ``None`` without orientation or without a significant peak.
+  frequency when the window holds at least three cycles of it and it is
+  not a harmonic of the rotation rate, else ``None`` with
+  ``coning_reason`` (no orientation, no significant peak, too few cycles,
+  a spin harmonic).
 
 A peak is significant when its power is at least ``SIGNIFICANCE`` times the
 median power of the band searched. The frequency uncertainty is the
@@ -85,6 +88,7 @@ SCHEMA_VERSION = 1
 SIGNIFICANCE = 10.0
 MIN_SPECTRUM_FRAMES = 16
 MIN_CYCLES = 2.0          # a rate needs at least two cycles in the window searched
+MIN_CONING_CYCLES = 3.0   # a coning rate, three: the elevation also carries spin harmonics and drift
 
 
 # ============================================================================ smoothing
@@ -454,7 +458,7 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
         window[:] = True
     vals.update(_rotation(traj, window, blades, where))
     vals["rotation_sense"] = _sense(vals)
-    vals.update(_coning(traj, window))
+    vals.update(_coning(traj, window, vals.get("rotation_rate_hz"), vals.get("rotation_rate_sd_hz")))
     vals.update(_precession(traj, window, vals.get("rotation_rate_hz")))
     series = pd.DataFrame({
         "t_s": t, "height_m": traj.height, "height_smoothed_m": sm.z, "descent_speed_m_s": v_down,
@@ -629,23 +633,52 @@ def directed_elevation(alpha, beta):
     return bd, au
 
 
-def _coning(traj, window):
+def _coning(traj, window, rotation=None, rotation_sd=None):
+    """Cone angle and coning rate from the directed elevation. A coning rate
+    is reported only when the window holds ``MIN_CONING_CYCLES`` cycles of it
+    and its line is not a harmonic of the spin (within half a spectral bin or
+    three standard deviations): a wing seen at an angle projects an ellipse
+    whose tilt, and so beta, repeats at multiples of the rotation rate (the
+    simulated A. palmatum drop: a peak at twice the spin). Otherwise
+    ``coning_rate_hz`` is None and ``coning_reason`` says why."""
     out = {"cone_angle_deg": None, "cone_angle_sd_deg": None, "coning_rate_hz": None, "coning_rate_sd_hz": None,
-           "coning_amplitude_deg": None}
+           "coning_amplitude_deg": None, "coning_reason": None}
     if traj.alpha is None or traj.beta is None:
+        out["coning_reason"] = "no orientation columns (alpha, beta) in the record"
         return out
     bd, _ = directed_elevation(traj.alpha, traj.beta)
     b = bd[window]
     fin = np.isfinite(b)
     if fin.sum() < MIN_SPECTRUM_FRAMES:
+        out["coning_reason"] = f"elevation known in {int(fin.sum())} frames of the window (at least {MIN_SPECTRUM_FRAMES})"
         return out
     out["cone_angle_deg"] = float(np.degrees(np.nanmean(b)))
     out["cone_angle_sd_deg"] = float(np.degrees(np.nanstd(b)))
-    pk = spectral_peak(traj.t[window], [b - np.nanmean(b)])
-    if pk is not None:
-        out["coning_rate_hz"] = abs(pk.frequency_hz)
-        out["coning_rate_sd_hz"] = pk.sd_hz
-        out["coning_amplitude_deg"] = float(np.degrees(pk.amplitude))
+    t = traj.t[window]
+    pk = spectral_peak(t, [b - np.nanmean(b)])
+    if pk is None:
+        out["coning_reason"] = "no significant line in the elevation"
+        return out
+    f = abs(pk.frequency_hz)
+    cycles = f / pk.resolution_hz
+    if cycles < MIN_CONING_CYCLES:
+        out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz makes {cycles:.2g} cycles in the record "
+                                f"(at least {MIN_CONING_CYCLES:g})")
+        return out
+    if rotation is None:
+        out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz cannot be told from a spin harmonic without "
+                                "a rotation rate")
+        return out
+    fr = abs(rotation)
+    k = max(1, int(round(f / fr)))
+    tol = max(0.5 * pk.resolution_hz, 3 * math.hypot(pk.sd_hz or 0.0, k * (rotation_sd or 0.0)))
+    if abs(f - k * fr) <= tol:
+        out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz is {f / fr:.3g} x the rotation rate: spin "
+                                f"harmonic {k} (the wing's projection), not coning")
+        return out
+    out["coning_rate_hz"] = f
+    out["coning_rate_sd_hz"] = pk.sd_hz
+    out["coning_amplitude_deg"] = float(np.degrees(pk.amplitude))
     return out
 
 

@@ -303,6 +303,8 @@ def _print_drop(r):
         print(f"  rotation evidence  {r['rotation_evidence']}")
     print(f"  cone angle         {_fmt(r['cone_angle_deg'], r['cone_angle_sd_deg'])} deg   "
           f"coning rate {_fmt(r['coning_rate_hz'], r['coning_rate_sd_hz'])} Hz")
+    if r.get("coning_reason"):
+        print(f"  coning rate n/a    {r['coning_reason']}")
     rad = (f"{_fmt(r['precession_radius_m'], None, 1e3)} mm" if r["precession_radius_m"] is not None else
            f"{_fmt(r['precession_radius_px'])} px" if r["precession_radius_px"] is not None else "n/a")
     print(f"  precession radius  {rad}")
