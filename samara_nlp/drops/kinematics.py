@@ -77,7 +77,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy import signal
 
 from .io import DropDataError, Trajectory
 
@@ -112,43 +111,26 @@ def _ca_model(dt, q):
     return F, Q
 
 
-class _ConstantAcceleration:
-    """The constant-acceleration state-space model as a statsmodels MLEModel
-    (built on first use: statsmodels is imported only when smoothing)."""
+def _ca_smoother(zz, dt, x0, P0):
+    """The constant-acceleration state-space model as a statsmodels
+    KalmanSmoother (its compiled filter and smoother; imported on first use,
+    and not through MLEModel, whose module imports scipy.signal, ~0.5 s)."""
+    from statsmodels.tsa.statespace.kalman_smoother import KalmanSmoother
 
-    cls = None
+    ks = KalmanSmoother(k_endog=1, k_states=3, k_posdef=3)
+    ks.bind(np.asarray(zz, float))
+    ks.initialize_known(x0, P0)
+    F, _ = _ca_model(dt, 1.0)
+    ks["design"] = np.array([[1.0, 0.0, 0.0]])
+    ks["transition"] = F
+    ks["selection"] = np.eye(3)
+    return ks
 
-    @classmethod
-    def get(cls):
-        if cls.cls is None:
-            from statsmodels.tsa.statespace.mlemodel import MLEModel
 
-            class Model(MLEModel):
-                def __init__(self, endog, dt, x0, P0):
-                    super().__init__(endog, k_states=3, k_posdef=3, initialization="known",
-                                     initial_state=x0, initial_state_cov=P0)
-                    self.dt = dt
-                    F, _ = _ca_model(dt, 1.0)
-                    self["design"] = np.array([[1.0, 0.0, 0.0]])
-                    self["transition"] = F
-                    self["selection"] = np.eye(3)
-
-                @property
-                def param_names(self):
-                    return ["log_q", "log_r"]
-
-                @property
-                def start_params(self):
-                    return self._start
-
-                def update(self, params, **kwargs):
-                    params = super().update(params, **kwargs)
-                    _, Q = _ca_model(self.dt, np.exp(params[0]))
-                    self["state_cov"] = Q
-                    self["obs_cov", 0, 0] = np.exp(params[1])
-
-            cls.cls = Model
-        return cls.cls
+def _set_noise(ks, dt, log_q, log_r):
+    _, Q = _ca_model(dt, math.exp(log_q))
+    ks["state_cov"] = Q
+    ks["obs_cov"] = np.array([[math.exp(log_r)]])
 
 
 def kalman_smooth(t, z, *, q=None, r=None) -> Smoothed:
@@ -172,19 +154,24 @@ def kalman_smooth(t, z, *, q=None, r=None) -> Smoothed:
     x0 = np.array([zz[ok[0]], v0, 0.0])
     P0 = np.diag([r0 * 10 + 1e-12, (10 * abs(v0) + 1.0 / (t[-1] - t[0])) ** 2,
                   (100.0 / zs) ** 2])
-    Model = _ConstantAcceleration.get()
-    model = Model(zz, dt, x0, P0)
+    ks = _ca_smoother(zz, dt, x0, P0)
     if q is None or r is None:
-        model._start = np.log([q0, r0])
-        import warnings
+        from scipy.optimize import minimize
 
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            fit = model.fit(disp=False, method="lbfgs", maxiter=200)
-        params = fit.params
+        def nll(p):
+            _set_noise(ks, dt, p[0], p[1])
+            v = -float(ks.loglike())
+            return v if math.isfinite(v) else 1e300
+
+        # the exact likelihood of the record (missing heights skipped by the filter);
+        # a derivative-free search over the two log noise levels
+        fit = minimize(nll, np.log([q0, r0]), method="Nelder-Mead",
+                       options={"xatol": 1e-4, "fatol": 1e-9, "maxiter": 400})
+        params = fit.x
     else:
         params = np.log([q / zs ** 2, r / zs ** 2])
-    res = model.smooth(params)
+    _set_noise(ks, dt, params[0], params[1])
+    res = ks.smooth()
     mean = res.smoothed_state.T * zs
     cov = res.smoothed_state_cov.transpose(2, 0, 1) * zs ** 2
     sd = np.sqrt(np.maximum(np.einsum("nii->ni", cov), 0.0))
@@ -201,6 +188,13 @@ class Peak:
     resolution_hz: float
     significance: float            # peak power / median power of the band
     amplitude: float               # of the first signal at the peak
+
+
+def _detrend(t, x):
+    """x less its least-squares line in t."""
+    A = np.column_stack([np.ones_like(t), t - t.mean()])
+    coef, *_ = np.linalg.lstsq(A, x, rcond=None)
+    return x - A @ coef
 
 
 def _interp_peak(freqs, power, k):
@@ -256,11 +250,13 @@ def spectral_peak(t, signals, *, fmin=None, fmax=None, complex_signal=False, ove
             tt, ss = t[ok], s[ok]
             if complex_signal:
                 raise ValueError("complex signals with gaps are not supported")
-            ss = signal.detrend(ss, type="linear")
-            p = signal.lombscargle(tt, ss - ss.mean(), 2 * np.pi * freqs)
+            from scipy.signal import lombscargle       # only with gaps: scipy.signal costs ~0.5 s to import
+
+            ss = _detrend(tt, ss)
+            p = lombscargle(tt, ss - ss.mean(), 2 * np.pi * freqs)
             fr = freqs
         else:
-            ss = s - s.mean() if complex_signal else signal.detrend(s.astype(float), type="linear")
+            ss = s - s.mean() if complex_signal else _detrend(t, s.astype(float))
             win = np.hanning(n)
             spec = np.fft.fft(ss * win, nfft)
             fr = np.fft.fftfreq(nfft, dt)
