@@ -749,3 +749,53 @@ def test_fit_the_controls_model_to_synthetic_drops(tmp_path, capsys):
     res = json.loads(capsys.readouterr().out)
     lo, hi = res["ci95"]["profile_drag"]
     assert res["converged"] and lo < 0.04 < hi and hi - lo < 0.005
+
+
+@needs_data
+def test_fit_on_the_shared_real_drop_exits_3_naming_the_misfit(tmp_path, capsys):
+    """The Rabault example drop (a 2.16 g double-winged seed in water) fitted by
+    the A41 maple's controls model through C_D0: the model misses the sink and
+    the spin by hundreds of standard deviations and the interval of C_D0 reaches
+    below 0. Exit 3 with both reasons, never a fit (issue 28)."""
+    from conftest import CASES
+
+    drop = tmp_path / "drop.csv"
+    assert main(["kinematics", str(RABAULT), "--mass", "2.16 g", "--out", str(drop)]) == 0
+    capsys.readouterr()
+    rc = main(["fit", str(CASES / "samara_controls" / "A41.yaml"), "--data", str(drop), "--free", "profile_drag"])
+    err = capsys.readouterr().err
+    assert rc == 3
+    assert "misfit far beyond the data's errors" in err and "spin_rate_hz" in err and "sink_rate_m_s" in err
+    assert "interval of profile_drag" in err and "below its bound 0" in err
+    assert "Traceback" not in err
+
+
+def test_fit_rotation_from_video_is_a_rate_whatever_its_sense(tmp_path, capsys):
+    """A clockwise seed filmed from below has rotation_rate_hz < 0 (counter-clockwise
+    positive); the controls model's spin is positive clockwise. The fit compares
+    rates: the same drops with either sign give the same C_D0, inside its interval."""
+    import samara_nlp
+    from conftest import CASES
+
+    case = CASES / "samara_controls" / "A41.yaml"
+    rng = np.random.default_rng(3)
+    rows = []
+    for m_g in (4.5, 5.26, 6.0, 7.0):
+        o = samara_nlp.solve(samara_nlp.build(samara_nlp.load_case(case, overrides={"mass": f"{m_g} g",
+                                                                                    "profile_drag": 0.04}))).outputs
+        rows.append({"mass_g": m_g, "descent_speed_m_s": o["sink_rate_m_s"] * (1 + 0.01 * rng.standard_normal()),
+                     "descent_speed_sd_m_s": 0.01 * o["sink_rate_m_s"],
+                     "rotation_rate_hz": o["spin_rate_hz"] * (1 + 0.01 * rng.standard_normal()),
+                     "rotation_rate_sd_hz": 0.01 * abs(o["spin_rate_hz"])})
+    out = {}
+    for sense in (1, -1):
+        df = pd.DataFrame(rows)
+        df["rotation_rate_hz"] *= sense
+        p = tmp_path / f"drops{sense}.csv"
+        df.to_csv(p, index=False)
+        assert main(["fit", str(case), "--data", str(p), "--free", "profile_drag", "--json"]) == 0
+        out[sense] = json.loads(capsys.readouterr().out)
+        assert out[sense]["rate_outputs"] == ["spin_rate_hz"] and out[sense]["misfit_test"]["done"]
+        lo, hi = out[sense]["ci95"]["profile_drag"]
+        assert lo < 0.04 < hi and out[sense]["acceptable"]
+    assert out[1]["parameters"]["profile_drag"] == pytest.approx(out[-1]["parameters"]["profile_drag"], rel=1e-6)

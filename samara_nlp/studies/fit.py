@@ -26,6 +26,25 @@ measured, else no interval. Intervals are theta +- t_{0.975, n-m} sd
 Measured names are matched to model outputs directly (``sink_rate_m_s``,
 ``spin_rate_hz``, ``cone_angle_deg``, ...) or through the kinematics'
 names (:data:`ALIASES`).
+
+Rotation sense: ``samara kinematics`` counts a rotation counter-clockwise
+seen from above as positive (from the orientation), or reports an unsigned
+rate (from tip tracks in one side view); the models count their spin in
+their own sense (samara_controls: phi_dot > 0 is clockwise seen from
+above). A clockwise seed would then meet its model with the opposite sign.
+A rate that comes from the kinematics' ``rotation_rate_hz`` is therefore
+fitted as a rate, |measured| against |model| (``rate_outputs`` in the
+result); outputs named directly keep their signs.
+
+Honesty (``FitResult.problems``, each a sentence; the command exits 3 on
+any): with measured errors (``<output>_sd`` columns) the weighted misfit
+SSR follows chi-square with n - m degrees of freedom when the model fits;
+an SSR beyond its 99.9 % quantile (with no degrees of freedom left: a
+weighted residual beyond 3.29) is a misfit far beyond the data's errors,
+named with its worst points. A 95 % interval reaching past a parameter's
+bound (``ParamSpec.min``/``max``) says the data do not hold the parameter
+inside its admissible values. Without measured errors no misfit test is
+possible, and the result says so (``misfit_test``).
 """
 from __future__ import annotations
 
@@ -67,14 +86,22 @@ class FitResult:
     iterations: int = 0
     jacobian: np.ndarray | None = field(default=None, repr=False)
     tolerance: float = float("nan")   # of the Newton re-check of every point's equilibrium
+    problems: list = field(default_factory=list)      # why the fit is not to be used (empty: none found)
+    misfit_test: dict = field(default_factory=dict)   # the chi-square test of the misfit, or why none
+    rate_outputs: list = field(default_factory=list)  # outputs fitted as |measured| against |model|
+
+    @property
+    def acceptable(self) -> bool:
+        return self.converged and not self.problems
 
     def as_dict(self):
         return {"converged": self.converged, "message": self.message, "parameters": self.parameters,
                 "sd": self.sd, "ci95": {k: list(v) if v is not None else None for k, v in self.ci.items()},
                 "correlation": None if self.correlation is None else self.correlation.tolist(),
                 "ssr": self.ssr, "dof": self.dof, "s2": self.s2, "covariance_kind": self.covariance_kind,
-                "iterations": self.iterations, "tolerance": self.tolerance,
-                "points": self.points.to_dict(orient="records")}
+                "iterations": self.iterations, "tolerance": self.tolerance, "acceptable": self.acceptable,
+                "problems": list(self.problems), "misfit_test": self.misfit_test,
+                "rate_outputs": list(self.rate_outputs), "points": self.points.to_dict(orient="records")}
 
 
 # ---------------------------------------------------------------------------- data
@@ -154,6 +181,9 @@ def fit(system, case, df: pd.DataFrame, free, *, outputs=None, where="data", tol
             raise CaseError(where, f, "a free parameter cannot also be a condition column")
     K, J_out = Y.shape
     out_idx = [system.y_names.index(t) for t in measured.values()]
+    # rates from the kinematics: the video's sense is not the model's (module docstring)
+    as_rate = np.array([ALIASES.get(c) == t and c == "rotation_rate_hz" for c, t in measured.items()])
+    Y = np.where(as_rate[None, :], np.abs(Y), Y)
     finite = np.isfinite(Y)
     if finite.sum() < len(free):
         raise CaseError(where, None, f"at least as many measured values ({int(finite.sum())}) as free parameters "
@@ -200,6 +230,8 @@ def fit(system, case, df: pd.DataFrame, free, *, outputs=None, where="data", tol
         x = Z[:, k] * ca.fabs(xs)
         cons.append(g.residual(x, p) / ca.fabs(rs))
         y = g.outputs(x, p)[out_idx]
+        if as_rate.any():
+            y = ca.vertcat(*[ca.fabs(y[j]) if as_rate[j] else y[j] for j in range(J_out)])
         e = (y - Ym[:, k]) / Wm[:, k] * Mk[:, k]
         obj += 0.5 * ca.sumsqr(e)
     w = ca.vertcat(u, ca.vec(Z))
@@ -242,13 +274,16 @@ def fit(system, case, df: pd.DataFrame, free, *, outputs=None, where="data", tol
         dxdt = solution_derivative(system, x, p, fi)
         dy = (Yx @ dxdt + Yp[:, fi])[out_idx]
         ymod = np.asarray(system.outputs(x, p), float).reshape(-1)[out_idx]
+        sgn = np.where(as_rate & (ymod < 0), -1.0, 1.0)          # d|y| = sign(y) dy
+        dy, ymod = dy * sgn[:, None], ymod * sgn
         for j, (col, target) in enumerate(measured.items()):
             if not finite[k, j]:
                 continue
             rows.append(dy[j] / W[k, j])
             resid.append((ymod[j] - Y[k, j]) / W[k, j])
             table.append({"row": k + 1, "output": target, "measured": Y[k, j], "model": ymod[j],
-                          "sigma": W[k, j], "weighted_residual": (ymod[j] - Y[k, j]) / W[k, j]})
+                          "sigma": W[k, j], "weighted_residual": (ymod[j] - Y[k, j]) / W[k, j],
+                          "stable": s.stable})
     Jr = np.array(rows)
     e = np.array(resid)
     ssr = float(e @ e)
@@ -285,6 +320,54 @@ def fit(system, case, df: pd.DataFrame, free, *, outputs=None, where="data", tol
     if cov is not None:
         d = np.sqrt(np.maximum(np.diag(cov), 1e-300))
         corr = cov / np.outer(d, d)
+    problems, test = _honesty(case, free, theta_opt, ci, e, table, ssr, dof, sigma_measured)
+    unstable = [k + 1 for k, s in enumerate(sols) if s.stable is False]
+    if unstable:
+        problems.append(f"the fitted equilibrium of row(s) {', '.join(map(str, unstable))} is unstable "
+                        "(an eigenvalue with positive real part): no drop settles there")
     return FitResult(converged, message, dict(zip(free, map(float, theta_opt))), sd, ci, cov, corr, ssr, dof, s2,
                      kind, pd.DataFrame(table), int(st.get("iter_count", 0)), Jr,
-                     tolerance=max((float(s.tolerance) for s in sols), default=float("nan")))
+                     tolerance=max((float(s.tolerance) for s in sols), default=float("nan")),
+                     problems=problems, misfit_test=test,
+                     rate_outputs=[t for (c, t), r in zip(measured.items(), as_rate) if r])
+
+
+CHI2_ALPHA = 1e-3          # a misfit whose chi-square tail probability is below this is far beyond the errors
+
+
+def _honesty(case, free, theta, ci, e, table, ssr, dof, sigma_measured):
+    """Reasons not to use the fit: a misfit far beyond the data's errors
+    (chi-square), intervals reaching past the parameters' bounds."""
+    problems = []
+    if not sigma_measured:
+        test = {"done": False, "reason": "no measured errors (<output>_sd columns): the weights are relative and "
+                                         "SSR cannot be compared with chi-square"}
+    else:
+        worst = sorted(table, key=lambda r: -abs(r["weighted_residual"]))[:3]
+        names = ", ".join(f"row {r['row']} {r['output']} {r['weighted_residual']:+.3g} sd" for r in worst)
+        if dof > 0:
+            limit = float(stats.chi2.ppf(1 - CHI2_ALPHA, dof))
+            pval = float(stats.chi2.sf(ssr, dof))
+            test = {"done": True, "ssr": ssr, "dof": dof, "limit_999": limit, "p_value": pval}
+            if ssr > limit:
+                problems.append(f"misfit far beyond the data's errors: SSR {ssr:.4g} on {dof} degrees of freedom "
+                                f"(chi-square 99.9 % limit {limit:.3g}, p = {pval:.2g}); worst: {names}")
+        else:
+            limit = float(stats.norm.ppf(1 - CHI2_ALPHA / 2))
+            big = float(np.max(np.abs(e))) if e.size else 0.0
+            test = {"done": True, "ssr": ssr, "dof": 0, "limit_weighted_residual": limit}
+            if big > limit:
+                problems.append(f"misfit far beyond the data's errors: as many data as parameters, yet a weighted "
+                                f"residual of {big:.3g} sd (limit {limit:.3g}); worst: {names}")
+    for j, f in enumerate(free):
+        spec = case.spec.parameter(f)
+        if ci.get(f) is None or spec is None:
+            continue
+        lo, hi = ci[f]
+        if spec.min is not None and lo < spec.min:
+            problems.append(f"the 95 % interval of {f} [{lo:.4g}, {hi:.4g}] reaches below its bound {spec.min:g}: "
+                            "the data do not hold it inside its admissible values")
+        if spec.max is not None and hi > spec.max:
+            problems.append(f"the 95 % interval of {f} [{lo:.4g}, {hi:.4g}] reaches above its bound {spec.max:g}: "
+                            "the data do not hold it inside its admissible values")
+    return problems, test

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 
 from ...core.errors import CaseError
 from ..common import add_case_arguments
@@ -61,9 +62,21 @@ def run(args) -> int:
                          spec.unit if spec is not None else ""])
         print(table(["parameter", "fitted", "sd", "95% low", "95% high", "unit (SI)"], rows))
         print(f"SSR {r.ssr:.4g} on {r.dof} degrees of freedom; covariance {r.covariance_kind}")
+        if not r.misfit_test.get("done"):
+            print(f"misfit test: none ({r.misfit_test.get('reason')})")
+        if r.rate_outputs:
+            print(f"fitted as rates (|measured| against |model|: the video's rotation sense is not the model's): "
+                  f"{', '.join(r.rate_outputs)}")
         print()
         print(table(list(r.points.columns), r.points.itertuples(index=False, name=None)))
-    return 0 if r.converged else 3
+    if not r.converged:
+        print(f"samara fit: not converged: {r.message}", file=sys.stderr)
+        return 3
+    if r.problems:
+        for why in r.problems:
+            print(f"samara fit: not a usable fit: {why}", file=sys.stderr)
+        return 3
+    return 0
 
 
 def _clean(v):
