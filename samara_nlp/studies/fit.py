@@ -348,14 +348,14 @@ def _honesty(case, free, theta, ci, e, table, ssr, dof, sigma_measured):
         if dof > 0:
             limit = float(stats.chi2.ppf(1 - CHI2_ALPHA, dof))
             pval = float(stats.chi2.sf(ssr, dof))
-            test = {"done": True, "ssr": ssr, "dof": dof, "limit_999": limit, "p_value": pval}
+            test = {"done": True, "ssr": ssr, "dof": dof, "chi2_limit": limit, "p_value": pval}
             if ssr > limit:
                 problems.append(f"misfit far beyond the data's errors: SSR {ssr:.4g} on {dof} degrees of freedom "
                                 f"(chi-square 99.9 % limit {limit:.3g}, p = {pval:.2g}); worst: {names}")
         else:
             limit = float(stats.norm.ppf(1 - CHI2_ALPHA / 2))
             big = float(np.max(np.abs(e))) if e.size else 0.0
-            test = {"done": True, "ssr": ssr, "dof": 0, "limit_weighted_residual": limit}
+            test = {"done": True, "ssr": ssr, "dof": 0, "residual_limit": limit}
             if big > limit:
                 problems.append(f"misfit far beyond the data's errors: as many data as parameters, yet a weighted "
                                 f"residual of {big:.3g} sd (limit {limit:.3g}); worst: {names}")
