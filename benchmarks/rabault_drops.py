@@ -14,6 +14,10 @@ columns as cases/seed002/rabault_double_wing_seed_drop_example_trajectory.csv:
 tips labelled by image position).
 
     python benchmarks/rabault_drops.py [FOLDER] [--out results.csv] [--csv-dir DIR] [--figure F.png]
+
+Beside ours, each row holds the rule before issue 28 (the strongest line of
+the tips' own offsets, halved when the tracks never cross) and the study's
+resolution (half its periodogram bin, 30 / N / 2 Hz in rotation).
 """
 from __future__ import annotations
 
@@ -110,14 +114,60 @@ def measure(drops, **kw) -> pd.DataFrame:
             dr["table"].to_csv(p, index=False, float_format="%.6f")
             k = analyse(read_trajectory(p), dr["mass_g"] * 1e-3, **kw).values
             f = k["rotation_rate_hz"]
+            old = _old_rule(dr["table"])
             rows.append({**{c: dr[c] for c in ("name", "psi_deg", "radius_curvature_mm", "mass_g", "key",
                                                "u_mean_m_s", "f_mean_hz")},
                          "frames": k["frames"], "descent_speed_m_s": k["descent_speed_m_s"],
                          "rotation_rate_hz": f, "rotation_harmonic": k["rotation_harmonic"],
                          "rotation_source": k["rotation_source"], "rotation_line": k.get("rotation_line"), "rotation_evidence": k.get("rotation_evidence"),
                          "u_err": k["descent_speed_m_s"] / dr["u_mean_m_s"] - 1,
-                         "f_err": (abs(f) / dr["f_mean_hz"] - 1) if f is not None else np.nan})
+                         "f_err": (abs(f) / dr["f_mean_hz"] - 1) if f is not None else np.nan,
+                         "rotation_old_rule_hz": old,
+                         "f_err_old_rule": (old / dr["f_mean_hz"] - 1) if old is not None else np.nan,
+                         "study_bin_hz": FPS / len(dr["table"]) / 2})
     return pd.DataFrame(rows)
+
+
+def _old_rule(tab):
+    """Before issue 28: the strongest line of the two tips' offsets from the seed, halved."""
+    from samara_nlp.drops.kinematics import spectral_peak
+
+    t = tab["t_s"].to_numpy()
+    pk = spectral_peak(t, [(tab[f"x_tip{j}_px"] - tab["x_seed_px"]).to_numpy(float) for j in (1, 2)])
+    return None if pk is None else pk.frequency_hz / 2
+
+
+def figure(res: pd.DataFrame, path):
+    """Cumulative distributions of the descent and rotation errors, by fold angle."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    colours = {0: "tab:blue", 35: "tab:orange"}
+    for psi, g in res.groupby("psi_deg"):
+        n = len(g)
+        for ax, col, style, label in ((axes[0], "u_err", "-", "ours"), (axes[1], "f_err", "-", "ours"),
+                                      (axes[1], "f_err_old_rule", ":", "before (halved strongest line)")):
+            e = np.sort(100 * g[col].abs().to_numpy())
+            e = np.where(np.isfinite(e), e, np.inf)        # a drop without a rate: a miss
+            ax.step(np.maximum(e, 1e-3), np.arange(1, n + 1) / n, style, where="post", color=colours.get(psi),
+                    label=f"psi = {psi} deg ({n} drops), {label}")
+    for ax, title in zip(axes, ("descent speed vs the study's u_mean", "rotation rate vs the study's f_mean")):
+        ax.set_xscale("log")
+        ax.set_xlim(0.01, 100)
+        ax.axvline(2, color="grey", lw=0.8, ls="--")
+        ax.axvline(10, color="grey", lw=0.8)
+        ax.set_xlabel("|relative error| [%] (lines at 2 % and 10 %)")
+        ax.set_title(title, fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left")
+    axes[0].set_ylabel("fraction of drops with a smaller error")
+    fig.suptitle(f"samara kinematics on the {len(res)} drops of the Rabault study (30 frames/s)", fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
 
 
 def summary(res: pd.DataFrame) -> dict:
@@ -133,6 +183,7 @@ def main(argv=None):
     ap.add_argument("folder", nargs="?", default=os.environ.get("SAMARA_RABAULT_DIR"))
     ap.add_argument("--out", help="per-drop results (CSV)")
     ap.add_argument("--csv-dir", help="also write each drop as a trajectory table here, with meta.csv")
+    ap.add_argument("--figure", help="cumulative error distributions (PNG)")
     args = ap.parse_args(argv)
     if not args.folder:
         ap.error("name the folder holding all_results_experiments.pkl (or set SAMARA_RABAULT_DIR)")
@@ -142,6 +193,12 @@ def main(argv=None):
     res = measure(drops)
     if args.out:
         res.to_csv(args.out, index=False)
+    if args.figure:
+        figure(res, args.figure)
+    old = (res["f_err_old_rule"].abs() < 0.10).mean()
+    within_bin = ((res["rotation_rate_hz"] - res["f_mean_hz"]).abs() < res["study_bin_hz"] / 2).mean()
+    print(f"rule before issue 28: rotation within 10 % for {old:.4g} of the drops; ours within half the study's "
+          f"periodogram bin of its f_mean for {within_bin:.4g}")
     s = summary(res)
     print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in s.items()))
     for psi, g in res.groupby("psi_deg"):
