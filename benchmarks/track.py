@@ -25,19 +25,20 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 from samara_nlp.drops import render as R  # noqa: E402
-from samara_nlp.drops.tracking import TrackOptions, _roi, find_blob  # noqa: E402
+from samara_nlp.drops.tracking import TrackOptions, _roi, estimate_background, find_blob  # noqa: E402
 from samara_nlp.interface.tables import table  # noqa: E402
 
 CAMERA_FPS = 1500.0
 
 
-def run(frames_f, frames_b, opts):
+def run(frames_f, frames_b, opts, backgrounds=(None, None)):
     last_f = last_b = None
     found = 0
     t0 = time.perf_counter()
+    bgf, bgb = backgrounds
     for imf, imb in zip(frames_f, frames_b):
-        bf = find_blob(imf, opts, _roi(last_f, imf.shape, opts.roi_margin))
-        bb = find_blob(imb, opts, _roi(last_b, imb.shape, opts.roi_margin))
+        bf = find_blob(imf, opts, _roi(last_f, imf.shape, opts.roi_margin), bgf)
+        bb = find_blob(imb, opts, _roi(last_b, imb.shape, opts.roi_margin), bgb)
         last_f, last_b = bf, bb
         found += (bf is not None) and (bb is not None)
     return time.perf_counter() - t0, found
@@ -57,10 +58,15 @@ def main():
     t_render = time.perf_counter() - t0
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     rows = []
-    for name, opts in (("samara track (search window)", TrackOptions()),
-                       ("whole frame every time (slides' procedure)", TrackOptions(roi_margin=0))):
-        run(F[:5], B[:5], opts)                                  # warm-up
-        dt, found = run(F, B, opts)
+    step = max(1, args.frames // TrackOptions().background_frames)
+    t0 = time.perf_counter()
+    bgs = (estimate_background(F[::step]), estimate_background(B[::step]))
+    t_bg = time.perf_counter() - t0
+    for name, opts, bg in (("samara track (search window, background removed)", TrackOptions(), bgs),
+                           ("search window, raw frames (--background none)", TrackOptions(), (None, None)),
+                           ("whole frame every time (slides' procedure)", TrackOptions(roi_margin=0), (None, None))):
+        run(F[:5], B[:5], opts, bg)                              # warm-up
+        dt, found = run(F, B, opts, bg)
         fps = args.frames / dt
         rows.append([name, args.frames, found, f"{dt:.3f}", f"{fps:.1f}", f"{fps / CAMERA_FPS:.3f}"])
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -69,7 +75,9 @@ def main():
     print(f"peak resident memory {rss:.0f} MiB (frames held in memory: {F.nbytes * 2 / 2**20:.0f} MiB; "
           f"{rss0:.0f} MiB before tracking)")
     r0, r1 = float(rows[0][4]), float(rows[1][4])
-    print(f"search window / whole frame: {r0 / r1:.2f}x")
+    r2 = float(rows[2][4])
+    print(f"background of both views from {len(F[::step])} frames each: {t_bg:.2f} s (once per record)")
+    print(f"search window with background / raw: {r0 / r1:.2f}x; raw search window / whole frame: {r1 / r2:.2f}x")
 
 
 if __name__ == "__main__":

@@ -117,6 +117,15 @@ class FrameSource:
             raise DropDataError(self.what, str(p), "an image file OpenCV can read")
         return img
 
+    def frame(self, i: int):
+        """Image ``i`` of a folder (checked like the others)."""
+        p = self.files[i]
+        img = self._first if i == 0 else self._read_image(p)
+        if img.shape != self.shape:
+            raise DropDataError(self.what, str(p), f"frames of one size ({self.shape[1]}x{self.shape[0]} px "
+                                f"as {self.files[0].name}); this one is {img.shape[1]}x{img.shape[0]}")
+        return img
+
     def __iter__(self):
         if self.files is not None:
             for i, p in enumerate(self.files):

@@ -97,25 +97,43 @@ class Background:
     saturated: np.ndarray
     occluder: np.ndarray
     dark: bool = True              # the seed is darker than the light (a silhouette)
+    sample: np.ndarray | None = None   # flat indices of lit, unsaturated, unoccluded pixels for the gain
+
+    def __post_init__(self):
+        if self.sample is None:
+            ok = np.flatnonzero((~self.saturated & ~self.occluder & (self.light > 8)).ravel())
+            self.sample = ok[:: max(1, ok.size // GAIN_PIXELS)]
+        self._inv = (255.0 / np.maximum(self.light, 1.0)).astype(np.float32)      # grey levels per unit ratio
+        self._any_occluder = bool(self.occluder.any())
 
     def gain(self, img) -> float:
-        """The frame's brightness relative to the background (flicker)."""
-        ok = ~self.saturated & ~self.occluder & (self.light > 8)
-        if not ok.any():
+        """The frame's brightness relative to the background (flicker): the
+        median ratio over a grid of lit pixels (the seed is a minority)."""
+        if self.sample.size == 0:
             return 1.0
-        return float(np.median(img[ok] / self.light[ok]))
+        return float(np.median(img.ravel()[self.sample] / self.light.ravel()[self.sample]))
 
-    def foreground(self, img) -> np.ndarray:
+    def foreground(self, img, gain: float | None = None, roi=None) -> np.ndarray:
         """How much darker (a bright seed: brighter) the frame is than its
         brightness times the light, 1 - frame / (gain x light), as 8-bit grey
-        levels (0: background). Where the light saturates the camera its
-        true level is unknown but at least 255: only a darker pixel is seed."""
-        g = self.gain(img)
-        ratio = img.astype(np.float32) / np.maximum(g * self.light, 1.0)
-        d = np.maximum(1.0 - ratio, 0.0) if self.dark else np.maximum(ratio - 1.0, 0.0)
-        d[img >= 254] = 0.0                                          # no contrast survives saturation
-        d[self.occluder] = 0.0                                       # nothing is seen through a strut
-        return np.clip(d * 255.0, 0, 255).astype(np.uint8)
+        levels (0: background), in the window ``roi`` (c0, r0, c1, r1) or
+        the whole frame. Where the light saturates the camera its true level
+        is unknown but at least 255: only a darker pixel is seed."""
+        import cv2
+
+        g = self.gain(img) if gain is None else gain
+        c0, r0, c1, r1 = roi if roi is not None else (0, 0, img.shape[1], img.shape[0])
+        im = img[r0:r1, c0:c1]
+        r255 = cv2.multiply(im, self._inv[r0:r1, c0:c1], scale=1.0 / max(g, 1e-6), dtype=cv2.CV_32F)
+        d = cv2.subtract(255.0, r255) if self.dark else cv2.subtract(r255, 255.0)
+        d = cv2.convertScaleAbs(cv2.threshold(d, 0, 0, cv2.THRESH_TOZERO)[1])     # negatives to 0, 8-bit
+        d[im >= 254] = 0                                             # no contrast survives saturation
+        if self._any_occluder:
+            d[self.occluder[r0:r1, c0:c1]] = 0                       # nothing is seen through a strut
+        return d
+
+
+GAIN_PIXELS = 4000             # pixels of the grid a frame's brightness is measured on (0.04 % at 2 % noise)
 
 
 def estimate_background(frames, opts: TrackOptions = TrackOptions()) -> Background:
@@ -123,50 +141,55 @@ def estimate_background(frames, opts: TrackOptions = TrackOptions()) -> Backgrou
     or array of greyscale frames, already sampled over the record)."""
     import cv2
 
-    stack = np.asarray(frames, np.float32)
-    med = np.median(stack, axis=0)
-    g = np.ones(len(stack), np.float32)
-    for _ in range(2):                      # brightness of each frame over the estimate, then the median again
+    stack = np.asarray(frames)
+    nf, h, w = stack.shape
+    flat = stack.reshape(nf, -1)
+    grid = np.arange(0, h * w, max(1, (h * w) // GAIN_PIXELS))
+    sg = flat[:, grid].astype(np.float32)
+    g = np.ones(nf, np.float32)
+    for _ in range(2):                      # brightness of each frame over the estimate (on the grid)
+        med = np.median(sg / g[:, None], axis=0)
         ok = (med > 8) & (med < 250)
         if not ok.any():
             break
-        g = np.array([np.median(f[ok] / med[ok]) for f in stack], np.float32)
+        g = np.median(sg[:, ok] / med[ok], axis=1).astype(np.float32)
         g = np.where(g > 0, g, 1.0)
-        med = np.median(stack / g[:, None, None], axis=0)
+    dev = sg / g[:, None] - np.median(sg / g[:, None], axis=0)
+    dark = bool(np.sum(dev < -30) >= np.sum(dev > 30))
     # the light is what a pixel shows when the seed is not in front of it: a dark
     # silhouette's pixels are at their brightest then; the 97th percentile reads it
-    # wherever the seed leaves a pixel 3 % of the time
-    norm = stack / g[:, None, None]
-    dev = norm - med
-    dark = bool(np.sum(dev < -30) >= np.sum(dev > 30))
-    med = np.percentile(norm, 97 if dark else 3, axis=0).astype(np.float32)
-    saturated = med >= 250
+    # wherever the seed leaves a pixel 3 % of the time (row blocks: bounded memory)
+    light = np.empty((h, w), np.float32)
+    rows = max(1, (1 << 22) // max(nf * w, 1))
+    for r in range(0, h, rows):
+        block = stack[:, r:r + rows].astype(np.float32) / g[:, None, None]
+        light[r:r + rows] = np.percentile(block, 97 if dark else 3, axis=0)
+    saturated = light >= 250
     # the light's smooth field: a median over a window of half the view's length, on a
     # quarter-size image (a strut or holder narrower than a quarter of it stands out)
-    h, w = med.shape
-    small = cv2.resize(np.clip(med, 0, 255).astype(np.uint8), (max(w // 4, 1), max(h // 4, 1)),
+    small = cv2.resize(np.clip(light, 0, 255).astype(np.uint8), (max(w // 4, 1), max(h // 4, 1)),
                        interpolation=cv2.INTER_AREA)
     k = min(255, max(3, (max(small.shape) // 2) | 1))
     smooth = cv2.resize(cv2.medianBlur(small, k), (w, h), interpolation=cv2.INTER_LINEAR).astype(np.float32)
-    odd = (np.abs(med / np.maximum(smooth, 1.0) - 1.0) > opts.occluder_contrast).astype(np.uint8)
-    occluder = np.zeros(med.shape, bool)
+    odd = (np.abs(light / np.maximum(smooth, 1.0) - 1.0) > opts.occluder_contrast).astype(np.uint8)
+    occluder = np.zeros((h, w), bool)
     if odd.any():
         n, labels, stats, _ = cv2.connectedComponentsWithStats(odd, connectivity=8)
         for j in range(1, n):
             part = labels == j
-            if stats[j, cv2.CC_STAT_AREA] >= opts.occluder_min_area and not _seed_owned(part, norm, med):
+            if stats[j, cv2.CC_STAT_AREA] >= opts.occluder_min_area and not _seed_owned(part, stack, g, light):
                 occluder |= part
             else:
                 # pixels the seed covers in every frame (round its own spin axis in the
                 # bottom view): not an object in front of the light; the light there is
                 # the smooth field's
-                med[part] = smooth[part]
+                light[part] = smooth[part]
         if occluder.any():
             occluder = cv2.dilate(occluder.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
-    return Background(med, saturated, occluder, dark)
+    return Background(light, saturated, occluder, dark)
 
 
-def _seed_owned(part, frames, light, contrast=0.25, fraction=0.8):
+def _seed_owned(part, frames, gains, light, contrast=0.25, fraction=0.8):
     """A static dark spot is the seed itself when the seed touches it in
     (nearly) every frame: the pivot of a seed spinning about its root, seen
     from below. A strut or holder is touched only while the seed passes."""
@@ -175,8 +198,8 @@ def _seed_owned(part, frames, light, contrast=0.25, fraction=0.8):
     ring = (cv2.dilate(part.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0) & ~part
     if not ring.any():
         return False
-    lit = light[ring]
-    touched = [np.mean(np.abs(f[ring] / np.maximum(lit, 1.0) - 1.0) > contrast) > 0.05 for f in frames]
+    lit = np.maximum(light[ring], 1.0)
+    touched = [np.mean(np.abs(f[ring] / gi / lit - 1.0) > contrast) > 0.05 for f, gi in zip(frames, gains)]
     return float(np.mean(touched)) >= fraction
 
 
@@ -186,24 +209,27 @@ def find_blob(img, opts: TrackOptions = TrackOptions(), roi=None, background: Ba
     touching a static occluder is lost (partly hidden)."""
     import cv2
 
-    if background is not None:
-        fgimg = background.foreground(img)
-        b = find_blob(fgimg, opts, roi)
-        if b is None:
-            return None
-        if background.occluder.any():
-            mask = np.zeros(img.shape, np.uint8)
-            cv2.ellipse(mask, ((b.col, b.row), (b.major + 4, b.minor + 4), math.degrees(b.angle)), 1, -1)
-            if np.any(background.occluder[mask > 0]):
-                return None                     # partly behind a static object: its centre would be biased
+    gain = background.gain(img) if background is not None else None
+    b = _find(img, opts, roi, background, gain)
+    if b is None or background is None or not background.occluder.any():
         return b
+    H, W = img.shape
+    half = int(b.major / 2 + 6)
+    c0, r0 = max(int(b.col) - half, 0), max(int(b.row) - half, 0)
+    c1, r1 = min(int(b.col) + half + 1, W), min(int(b.row) + half + 1, H)
+    mask = np.zeros((r1 - r0, c1 - c0), np.uint8)
+    cv2.ellipse(mask, ((b.col - c0, b.row - r0), (b.major + 4, b.minor + 4), math.degrees(b.angle)), 1, -1)
+    if np.any(background.occluder[r0:r1, c0:c1][mask > 0]):
+        return None                     # partly behind a static object: its centre would be biased
+    return b
+
+
+def _find(img, opts, roi, background, gain):
+    import cv2
 
     H, W = img.shape
-    c0 = r0 = 0
-    sub = img
-    if roi is not None:
-        c0, r0, c1, r1 = roi
-        sub = img[r0:r1, c0:c1]
+    c0, r0, c1, r1 = roi if roi is not None else (0, 0, W, H)
+    sub = img[r0:r1, c0:c1] if background is None else background.foreground(img, gain, (c0, r0, c1, r1))
     k = opts.blur_px | 1
     blurred = cv2.GaussianBlur(sub, (k, k), 0) if k > 1 else sub
     thr, binary = cv2.threshold(blurred, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
@@ -229,7 +255,7 @@ def find_blob(img, opts: TrackOptions = TrackOptions(), roi=None, background: Ba
     if gx <= 0 or gy <= 0 or gx + w >= W or gy + h >= H:
         return None                             # touches the border: partly out of view
     if roi is not None and (x <= 0 or y <= 0 or x + w >= sub.shape[1] or y + h >= sub.shape[0]):
-        return find_blob(img, opts, None)        # the window cut the blob: look at the whole frame
+        return _find(img, opts, None, background, gain)     # the window cut the blob: look at the whole frame
     (cx, cy), (d1, d2), ang = cv2.fitEllipse(c)
     # fitEllipse: ``ang`` is the direction of the first axis (d1); the major axis is the longer one
     theta = math.radians(ang + (90.0 if d2 > d1 else 0.0)) % math.pi
@@ -254,10 +280,15 @@ def _backgrounds(fs, bs, total, opts):
         n = sum(1 for _ in zip(fs, bs))
     step = max(1, n // max(opts.background_frames, 1))
     keep_f, keep_b = [], []
-    for i, (imf, imb) in enumerate(zip(fs, bs)):
-        if i % step == 0:
-            keep_f.append(imf)
-            keep_b.append(imb)
+    if fs.files is not None and bs.files is not None:      # folders: read only the sampled images
+        for i in range(0, n, step):
+            keep_f.append(fs.frame(i))
+            keep_b.append(bs.frame(i))
+    else:
+        for i, (imf, imb) in enumerate(zip(fs, bs)):
+            if i % step == 0:
+                keep_f.append(imf)
+                keep_b.append(imb)
     if len(keep_f) < 5:
         log.warning("only %d frames: no background estimated (raw frames segmented)", len(keep_f))
         return None, None
