@@ -7,8 +7,9 @@ Smoothing
     model for tracked positions ([samara-dyn] "Apply Kalman Filter to smooth
     out velocity data"). Its two noise levels (jerk spectral density q,
     measurement variance r) are not tuned by hand: they maximise the
-    likelihood of the record (statsmodels' state-space models: a compiled
-    filter and smoother with exact likelihood and missing data). Lost frames are missing observations, not
+    likelihood of the record (statsmodels' compiled Kalman filter and
+    smoother, KalmanSmoother: exact likelihood, missing data; a Nelder-Mead
+    search over the two log levels). Lost frames are missing observations, not
     interpolated. The smoother returns v and a with their standard
     deviations, so the slides' finite differences (which amplify noise by
     1/dt and 1/dt^2) are not needed.
@@ -46,15 +47,23 @@ zero-padding x16, parabola through the log power of the three top bins):
   an undirected line, so e^{2 i alpha} turns twice per revolution: the
   rotation rate is half its peak frequency (harmonic 2); its sign is the
   spin direction (positive counter-clockwise seen from above).
-- wing-tip tracks (horizontal offset of each tip from the seed): a tip that
-  is followed physically oscillates once per revolution (harmonic 1); tips
-  labelled by image position (tip 1 always left of the seed, as in the
-  Rabault records) swap identity every 1/N revolution of an N-bladed seed,
-  so their signal repeats N times per revolution (harmonic N). Which one a
-  record is follows from the data: tracks whose order along an axis (for a
-  single track, its sign) is the same in at least 90 % of the frames never
-  cross, so they are labelled by position. N is ``blades``, by
-  default the number of tip tracks in the file.
+- wing-tip tracks (horizontal offset of each tip from the seed), two or
+  more: two signals that do not depend on how the tracks are labelled, the
+  tips' extent (max - min over the tips: repeats every half revolution for
+  any rigid seed turning about a vertical axis, harmonic lcm(2, N) for a
+  symmetric N-bladed one) and their mean offset (one rigid vector turning
+  once per revolution, harmonic 1). Both significant and agreeing: the
+  extent's line gives the rate; disagreeing: the more significant. Each
+  tip's own offset holds both lines, and on unfolded Rabault seeds the
+  once-per-revolution one is often the stronger: halving it (the rule
+  before issue 28) read a quarter of them at half their rate.
+  ``rotation_line`` and ``rotation_evidence`` say which line was used and
+  why; ``rotation_source`` whether the tracks are labelled by image
+  position (their order the same in at least 90 % of the frames) or
+  followed. One tip track: its own offset, harmonic N when it never
+  changes side (labelled by position), else 1. N is ``blades``, by default
+  the number of tip tracks in the file. A side view shows no sense of
+  rotation: ``rotation_sense`` says so and the rate is positive.
 - coning: the elevation beta of the directed body axis (unwrapped through
   the undirected fits) about its mean; ``coning_rate_hz`` is its dominant
   frequency when the window holds at least three cycles of it and it is
@@ -135,7 +144,7 @@ def _set_noise(ks, dt, log_q, log_r):
 
 def kalman_smooth(t, z, *, q=None, r=None) -> Smoothed:
     """RTS smoother of heights ``z`` (NaN = missing) at uniform times ``t``;
-    ``q`` and ``r`` by maximum likelihood (statsmodels' state-space MLE)
+    ``q`` and ``r`` by maximum likelihood (statsmodels' exact Kalman likelihood)
     unless both are given."""
     t = np.asarray(t, float)
     z = np.asarray(z, float)
