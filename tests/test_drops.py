@@ -3,6 +3,7 @@ synthetic data, the render -> track -> kinematics loop, statistics, and
 the commands' bad-input contract."""
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +32,8 @@ def test_rabault_example_speed_and_rotation_within_2_percent_of_the_source():
     assert k["descent_speed_m_s"] == pytest.approx(0.159334, rel=0.02)
     assert k["rotation_rate_hz"] == pytest.approx(1.8926, rel=0.02)
     assert k["rotation_harmonic"] == 2 and k["rotation_source"] == "tips labelled by position"
+    assert k["rotation_line"].startswith("extent of the tips") and "agree" in k["rotation_evidence"]
+    assert k["rotation_sense"].startswith("not observed")
     assert k["transition_time_s"] is None          # the stored record is the steady part
     assert k["frames_used"] == 77
     # steady descent: thrust carries the weight to within the acceleration's uncertainty
@@ -48,6 +51,69 @@ def test_rabault_source_speed_divides_by_the_number_of_rows():
     assert (y[0] - y[-1]) * 30 / len(df) / 1000 == pytest.approx(0.159334, abs=5e-7)
     chord = (y[0] - y[-1]) / 1000 / (df["t_s"].iloc[-1] - df["t_s"].iloc[0])
     assert chord == pytest.approx(0.159334 * 77 / 76, rel=2e-4)
+
+
+# ---------------------------------------------------------------------------- rotation: which line
+def _old_halving_rule(t, table):
+    """The rule before issue 28: the strongest line of the tips' own offsets, halved."""
+    offs = [(table[f"x_tip{j}_px"] - table["x_seed_px"]).to_numpy(float) for j in (1, 2)]
+    return spectral_peak(t, offs).frequency_hz / 2
+
+
+# an unfolded seed whose tracked point sits 12 mm off the wings' midpoint (the pod),
+# so each tip's once-per-revolution line is the stronger, as in 118 of the study's 280
+# unfolded drops; a folded (psi = 35 deg) one whose extent line dominates
+@pytest.mark.parametrize("kind, fold_deg, pod_mm, spin_hz, old_fails", [
+    ("unfolded", 0.0, 12.0, 1.3, True), ("folded", 35.0, 3.0, 0.6, False)])
+def test_rendered_double_wing_drops_rotation_from_the_right_line(kind, fold_deg, pod_mm, spin_hz, old_fails, tmp_path):
+    seed = R.Samara(span=0.03, root_chord=0.0056, max_chord=0.008, nut_radius=0.003, pitch=0.0)
+    motion = R.Helix(descent_speed=0.12, spin_rate=spin_hz, root_radius=0.0, cone=0.0, coning_amplitude=0.0)
+    tab = R.double_wing_side_tracks(seed, motion, fps=30.0, frames=120, scale=0.8e-3, fold=math.radians(fold_deg),
+                                    pod_offset=pod_mm * 1e-3, noise_px=0.3)
+    p = tmp_path / f"{kind}.csv"
+    tab.to_csv(p, index=False)
+    k = analyse(read_trajectory(p), 2e-3).values
+    old = _old_halving_rule(tab["t_s"].to_numpy(), tab)
+    assert (abs(old / spin_hz - 0.5) < 0.05) is old_fails      # the case the old rule reads at half the rate
+    assert k["rotation_rate_hz"] == pytest.approx(spin_hz, rel=0.01)
+    assert k["rotation_source"] == "tips labelled by position" and k["rotation_harmonic"] == 2
+    assert "agree" in k["rotation_evidence"]
+    assert k["descent_speed_m_s"] == pytest.approx(0.12, rel=0.01)
+
+
+RABAULT_DIR = os.environ.get("SAMARA_RABAULT_DIR")
+
+
+@pytest.fixture(scope="module")
+def rabault_study():
+    """Every drop of the study (SAMARA_RABAULT_DIR: the folder of its
+    all_results_experiments.pkl, or of trajectory tables with meta.csv),
+    analysed; benchmarks/rabault_drops.py reads and measures."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("rabault_drops", Path(__file__).resolve().parents[1] / "benchmarks"
+                                                  / "rabault_drops.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod, mod.measure(mod.load_study(RABAULT_DIR))
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not RABAULT_DIR, reason="SAMARA_RABAULT_DIR (the Rabault study's data) not set")
+def test_kinematics_on_the_study_drops_against_the_study_own_values(rabault_study):
+    """Issue 28's done-when, on the real unfolded and folded drops: descent
+    median error < 2 %, p90 < 5 %; rotation median < 2 % and at least 95 %
+    of the drops within 10 % of the study's f_mean (a drop without a rate
+    counts as a miss), for each fold angle present."""
+    mod, res = rabault_study
+    s = mod.summary(res)
+    print("\n", s)
+    assert s["u_median_pct"] < 2 and s["u_p90_pct"] < 5
+    assert s["f_median_pct"] < 2 and s["f_within_10pct"] >= 0.95
+    for psi, g in res.groupby("psi_deg"):                   # unfolded (0) and folded (35) alike
+        gs = mod.summary(g)
+        assert gs["f_within_10pct"] >= 0.95, (psi, gs)
+        assert gs["u_p90_pct"] < 5, (psi, gs)
 
 
 # ---------------------------------------------------------------------------- smoothing and spectra
@@ -107,7 +173,10 @@ def test_transition_regions_on_synthetic_free_fall_with_spin_wobble(tmp_path):
     assert k["free_fall_end_s"] == pytest.approx(V / GRAVITY * np.arccosh(np.sqrt(2)), abs=0.5 / spin + 0.02)
     assert k["descent_speed_m_s"] == pytest.approx(V, rel=0.01)
     assert k["rotation_rate_hz"] == pytest.approx(spin, rel=0.005)
-    assert k["rotation_harmonic"] == 1 and k["rotation_source"] == "tips followed"
+    # the tracks are followed (they cross); the rate comes from their extent, which repeats
+    # every half revolution whatever the labels, confirmed by the once-per-revolution mean offset
+    assert k["rotation_source"] == "tips followed" and k["rotation_harmonic"] == 2
+    assert "agree" in k["rotation_evidence"]
     assert k["precession_radius_m"] == pytest.approx(0.5e-3, rel=0.05)
 
 
@@ -130,8 +199,35 @@ def test_reader_conventions_frame_column_pixels_and_depth(tmp_path):
     tr = read_trajectory(p, fps=fps, scale=1e-4)
     k = analyse(tr, None).values
     assert k["descent_speed_m_s"] == pytest.approx(0.05, rel=1e-3)
-    assert k["rotation_harmonic"] == 3 and k["rotation_rate_hz"] == pytest.approx(f_rot, rel=0.005)
+    # a symmetric three-bladed seed: the tips' extent repeats every sixth of a revolution
+    assert k["rotation_harmonic"] == 6 and k["rotation_rate_hz"] == pytest.approx(f_rot, rel=0.005)
+    assert k["rotation_source"] == "tips labelled by position"
     assert k["thrust_n"] is None
+
+
+@pytest.mark.parametrize("coning_hz, duration_s, expect", [
+    (3.0, 1.5, "rate"), (8.0, 1.5, "spin harmonic"), (3.0, 0.8, "cycles")])
+def test_coning_rate_only_with_enough_cycles_and_off_the_spin_harmonics(coning_hz, duration_s, expect, tmp_path):
+    """Elevation wobbling at 3 Hz on a 4 Hz spin: a coning rate; at 8 Hz (twice
+    the spin, what a wing's projection makes): none, a spin harmonic; 2.4
+    cycles in the record: none, too few cycles."""
+    fps, spin = 300.0, 4.0
+    t = np.arange(int(duration_s * fps)) / fps
+    rng = np.random.default_rng(5)
+    a = np.mod(2 * np.pi * spin * t + 0.3, np.pi)                       # undirected, as track writes it
+    b = np.radians(20 + 4 * np.sin(2 * np.pi * coning_hz * t)) + rng.normal(0, 0.003, t.size)
+    b = np.where(np.mod(np.floor((2 * np.pi * spin * t + 0.3) / np.pi), 2) == 0, b, -b)   # the undirected fits' flips
+    df = pd.DataFrame({"t_s": t, "z_m": -0.02 * t + rng.normal(0, 1e-5, t.size), "x_m": 0 * t, "y_m": 0 * t,
+                       "alpha_rad": a, "beta_rad": b})
+    p = tmp_path / "cone.csv"
+    df.to_csv(p, index=False)
+    k = analyse(read_trajectory(p), None).values
+    assert k["rotation_rate_hz"] == pytest.approx(spin, rel=1e-3)
+    assert k["cone_angle_deg"] == pytest.approx(20.0, abs=0.5)
+    if expect == "rate":
+        assert k["coning_rate_hz"] == pytest.approx(coning_hz, rel=0.02) and k["coning_reason"] is None
+    else:
+        assert k["coning_rate_hz"] is None and expect in k["coning_reason"]
 
 
 # ---------------------------------------------------------------------------- geometry of the two views
@@ -174,7 +270,7 @@ def test_render_track_kinematics_recovers_descent_spin_and_coning(rendered):
     assert k["descent_speed_m_s"] == pytest.approx(0.02, rel=0.01)
     assert k["rotation_rate_hz"] == pytest.approx(4.0, rel=0.005)            # counter-clockwise: positive
     assert k["cone_angle_deg"] == pytest.approx(20.0, abs=2.0)
-    assert k["coning_rate_hz"] == pytest.approx(3.0, rel=0.03)
+    assert k["coning_rate_hz"] == pytest.approx(3.0, rel=0.03) and k["coning_reason"] is None
     assert k["coning_amplitude_deg"] == pytest.approx(4.0, abs=1.0)
     assert k["precession_radius_m"] == pytest.approx(R.tracked_radius(seed, motion), rel=0.1)
     assert k["transition_time_s"] is None                                   # steady from the first frame
@@ -243,6 +339,9 @@ def test_simulated_drop_render_track_kinematics_recovers_the_simulated_motion(si
           f"{k['precession_radius_m'] * 1e3:.2f} vs {R.tracked_radius(seed, motion) * 1e3:.2f} mm, "
           f"coning peak {k['coning_rate_hz']} Hz amplitude {k['coning_amplitude_deg']} deg")
     assert sim["spin_spread"] < 0.002                        # settled: the spin varies < 0.2 % over the window
+    # the settled drop does not cone; the elevation's line at twice the spin is the wing's
+    # projection, not a coning rate (issue 28: it used to be reported as one)
+    assert k["coning_rate_hz"] is None and "spin harmonic" in k["coning_reason"]
     assert df["lost"].sum() == 0 and k["frames_used"] == 225
     assert k["transition_time_s"] is None                   # the record starts in autorotation
     # 0.5 %: the height is the front ellipse's centre, ~0.3 px of noise over a 335 px fall (measured 0.02 %)
@@ -336,6 +435,7 @@ def test_kinematics_json_contract(capsys):
                 "specific_thrust_n_per_kg", "transition_time_s", "frames_used"):
         assert key in out
     assert out["coning_rate_hz"] is None and out["transition_time_s"] is None
+    assert out["coning_reason"].startswith("no orientation")
 
 
 def test_kinematics_many_files_then_stats(tmp_path, capsys):
@@ -564,6 +664,61 @@ def test_fit_command_json_and_unreachable_data(seed001, tmp_path, capsys):
     assert "--free: C_D0: a parameter of model samara_seed" in capsys.readouterr().err
 
 
+# ---------------------------------------------------------------------------- tracking under real lighting
+LIGHT_FPS, LIGHT_SCALE, LIGHT_FRAMES = 1500.0, 5e-4, 300        # the slides' camera rate, 0.5 mm per px
+LIGHT_MOTION = R.Helix(descent_speed=0.5, spin_rate=12.0, cone=math.radians(20), coning_amplitude=math.radians(3),
+                       coning_rate=2.0)
+LIGHT_W = int(2 * (R.Samara().span + R.Samara().nut_radius) / LIGHT_SCALE) + 16
+LIGHT_H = int((0.5 * LIGHT_FRAMES / LIGHT_FPS + 0.02) / LIGHT_SCALE) + 10
+STRUT = {"view": "front", "rows": (LIGHT_H // 2 - 17, LIGHT_H // 2 + 17), "grey": 40}     # hides the seed 30 frames
+
+
+def _render_light(tmp_path, **lighting):
+    F, B, truth = R.render(R.Samara(), LIGHT_MOTION, fps=LIGHT_FPS, frames=LIGHT_FRAMES, scale=LIGHT_SCALE,
+                           z_top=0.01, front=(LIGHT_W, LIGHT_H), bottom=(LIGHT_W, LIGHT_W), **lighting)
+    R.write_frames(F, tmp_path / "front")
+    R.write_frames(B, tmp_path / "bottom")
+    return F, B
+
+
+@pytest.mark.parametrize("lighting", [
+    {"gradient": 110.0}, {"flicker": (0.25, 100.0)}, {"strut": STRUT},
+    {"gradient": 110.0, "flicker": (0.25, 100.0), "strut": STRUT}], ids=["gradient", "flicker", "strut", "all"])
+def test_tracking_under_real_lighting(lighting, tmp_path):
+    """A rendered drop at 1500 fps and 0.5 mm/px: a +-110 grey-level
+    gradient, +-25 % flicker at 100 Hz, a strut the seed passes behind, and
+    all three: descent and rotation within 1 % (issue 28)."""
+    F, B = _render_light(tmp_path, **lighting)
+    df = track(tmp_path / "front", tmp_path / "bottom", fps=LIGHT_FPS, scale=LIGHT_SCALE, progress=False)
+    write_table(df, tmp_path / "traj.csv")
+    k = analyse(read_trajectory(tmp_path / "traj.csv"), 0.2e-3).values
+    assert k["descent_speed_m_s"] == pytest.approx(0.5, rel=0.01)
+    assert k["rotation_rate_hz"] == pytest.approx(12.0, rel=0.01)
+    assert k["rotation_source"] == "orientation"
+    if "strut" in lighting:
+        r0, r1 = STRUT["rows"]
+        F0, _, _ = R.render(R.Samara(), LIGHT_MOTION, fps=LIGHT_FPS, frames=LIGHT_FRAMES, scale=LIGHT_SCALE,
+                            z_top=0.01, front=(LIGHT_W, LIGHT_H), bottom=(8, 8))
+        seed_rows = [np.flatnonzero((f < 130).any(axis=1)) for f in F0]           # the seed without the strut
+        hidden = sum(1 for r in seed_rows if r.size and r.min() >= r0 and r.max() < r1)
+        assert 25 <= hidden <= 40                          # the strut hides the whole seed for ~30 frames
+        assert df["lost_front"].sum() >= hidden            # hidden and partly hidden: lost, not guessed
+        assert df.loc[df["lost_front"] == 1, "z_m"].isna().all()
+    else:
+        assert df["lost"].sum() == 0
+
+
+def test_tracking_raw_frames_under_a_gradient_finds_no_seed(tmp_path):
+    """The same gradient without the background step: the seed is found in
+    no frame (the failure issue 28 reported), so the test above needs it."""
+    from samara_nlp.drops.tracking import TrackOptions
+
+    _render_light(tmp_path, gradient=110.0)
+    with pytest.raises(DropDataError, match="found in none"):
+        track(tmp_path / "front", tmp_path / "bottom", fps=LIGHT_FPS, scale=LIGHT_SCALE, progress=False,
+              opts=TrackOptions(background="none"))
+
+
 def test_video_writer_never_drops_frames_silently(tmp_path):
     """OpenCV's AVI writer loses frames at 1500 fps (non-increasing timestamps): the renderer says so instead."""
     F = np.random.default_rng(0).integers(0, 255, (40, 30, 40), dtype=np.uint8)
@@ -594,3 +749,53 @@ def test_fit_the_controls_model_to_synthetic_drops(tmp_path, capsys):
     res = json.loads(capsys.readouterr().out)
     lo, hi = res["ci95"]["profile_drag"]
     assert res["converged"] and lo < 0.04 < hi and hi - lo < 0.005
+
+
+@needs_data
+def test_fit_on_the_shared_real_drop_exits_3_naming_the_misfit(tmp_path, capsys):
+    """The Rabault example drop (a 2.16 g double-winged seed in water) fitted by
+    the A41 maple's controls model through C_D0: the model misses the sink and
+    the spin by hundreds of standard deviations and the interval of C_D0 reaches
+    below 0. Exit 3 with both reasons, never a fit (issue 28)."""
+    from conftest import CASES
+
+    drop = tmp_path / "drop.csv"
+    assert main(["kinematics", str(RABAULT), "--mass", "2.16 g", "--out", str(drop)]) == 0
+    capsys.readouterr()
+    rc = main(["fit", str(CASES / "samara_controls" / "A41.yaml"), "--data", str(drop), "--free", "profile_drag"])
+    err = capsys.readouterr().err
+    assert rc == 3
+    assert "misfit far beyond the data's errors" in err and "spin_rate_hz" in err and "sink_rate_m_s" in err
+    assert "interval of profile_drag" in err and "below its bound 0" in err
+    assert "Traceback" not in err
+
+
+def test_fit_rotation_from_video_is_a_rate_whatever_its_sense(tmp_path, capsys):
+    """A clockwise seed filmed from below has rotation_rate_hz < 0 (counter-clockwise
+    positive); the controls model's spin is positive clockwise. The fit compares
+    rates: the same drops with either sign give the same C_D0, inside its interval."""
+    import samara_nlp
+    from conftest import CASES
+
+    case = CASES / "samara_controls" / "A41.yaml"
+    rng = np.random.default_rng(3)
+    rows = []
+    for m_g in (4.5, 5.26, 6.0, 7.0):
+        o = samara_nlp.solve(samara_nlp.build(samara_nlp.load_case(case, overrides={"mass": f"{m_g} g",
+                                                                                    "profile_drag": 0.04}))).outputs
+        rows.append({"mass_g": m_g, "descent_speed_m_s": o["sink_rate_m_s"] * (1 + 0.01 * rng.standard_normal()),
+                     "descent_speed_sd_m_s": 0.01 * o["sink_rate_m_s"],
+                     "rotation_rate_hz": o["spin_rate_hz"] * (1 + 0.01 * rng.standard_normal()),
+                     "rotation_rate_sd_hz": 0.01 * abs(o["spin_rate_hz"])})
+    out = {}
+    for sense in (1, -1):
+        df = pd.DataFrame(rows)
+        df["rotation_rate_hz"] *= sense
+        p = tmp_path / f"drops{sense}.csv"
+        df.to_csv(p, index=False)
+        assert main(["fit", str(case), "--data", str(p), "--free", "profile_drag", "--json"]) == 0
+        out[sense] = json.loads(capsys.readouterr().out)
+        assert out[sense]["rate_outputs"] == ["spin_rate_hz"] and out[sense]["misfit_test"]["done"]
+        lo, hi = out[sense]["ci95"]["profile_drag"]
+        assert lo < 0.04 < hi and out[sense]["acceptable"]
+    assert out[1]["parameters"]["profile_drag"] == pytest.approx(out[-1]["parameters"]["profile_drag"], rel=1e-6)

@@ -7,8 +7,9 @@ Smoothing
     model for tracked positions ([samara-dyn] "Apply Kalman Filter to smooth
     out velocity data"). Its two noise levels (jerk spectral density q,
     measurement variance r) are not tuned by hand: they maximise the
-    likelihood of the record (statsmodels' state-space models: a compiled
-    filter and smoother with exact likelihood and missing data). Lost frames are missing observations, not
+    likelihood of the record (statsmodels' compiled Kalman filter and
+    smoother, KalmanSmoother: exact likelihood, missing data; a Nelder-Mead
+    search over the two log levels). Lost frames are missing observations, not
     interpolated. The smoother returns v and a with their standard
     deviations, so the slides' finite differences (which amplify noise by
     1/dt and 1/dt^2) are not needed.
@@ -46,18 +47,29 @@ zero-padding x16, parabola through the log power of the three top bins):
   an undirected line, so e^{2 i alpha} turns twice per revolution: the
   rotation rate is half its peak frequency (harmonic 2); its sign is the
   spin direction (positive counter-clockwise seen from above).
-- wing-tip tracks (horizontal offset of each tip from the seed): a tip that
-  is followed physically oscillates once per revolution (harmonic 1); tips
-  labelled by image position (tip 1 always left of the seed, as in the
-  Rabault records) swap identity every 1/N revolution of an N-bladed seed,
-  so their signal repeats N times per revolution (harmonic N). Which one a
-  record is follows from the data: tracks whose order along an axis (for a
-  single track, its sign) is the same in at least 90 % of the frames never
-  cross, so they are labelled by position. N is ``blades``, by
-  default the number of tip tracks in the file.
+- wing-tip tracks (horizontal offset of each tip from the seed), two or
+  more: two signals that do not depend on how the tracks are labelled, the
+  tips' extent (max - min over the tips: repeats every half revolution for
+  any rigid seed turning about a vertical axis, harmonic lcm(2, N) for a
+  symmetric N-bladed one) and their mean offset (one rigid vector turning
+  once per revolution, harmonic 1). Both significant and agreeing: the
+  extent's line gives the rate; disagreeing: the more significant. Each
+  tip's own offset holds both lines, and on unfolded Rabault seeds the
+  once-per-revolution one is often the stronger: halving it (the rule
+  before issue 28) read a quarter of them at half their rate.
+  ``rotation_line`` and ``rotation_evidence`` say which line was used and
+  why; ``rotation_source`` whether the tracks are labelled by image
+  position (their order the same in at least 90 % of the frames) or
+  followed. One tip track: its own offset, harmonic N when it never
+  changes side (labelled by position), else 1. N is ``blades``, by default
+  the number of tip tracks in the file. A side view shows no sense of
+  rotation: ``rotation_sense`` says so and the rate is positive.
 - coning: the elevation beta of the directed body axis (unwrapped through
   the undirected fits) about its mean; ``coning_rate_hz`` is its dominant
-  frequency, ``None`` without orientation or without a significant peak.
+  frequency when the window holds at least three cycles of it and it is
+  not a harmonic of the rotation rate, else ``None`` with
+  ``coning_reason`` (no orientation, no significant peak, too few cycles,
+  a spin harmonic).
 
 A peak is significant when its power is at least ``SIGNIFICANCE`` times the
 median power of the band searched. The frequency uncertainty is the
@@ -74,7 +86,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy import signal
 
 from .io import DropDataError, Trajectory
 
@@ -85,6 +96,7 @@ SCHEMA_VERSION = 1
 SIGNIFICANCE = 10.0
 MIN_SPECTRUM_FRAMES = 16
 MIN_CYCLES = 2.0          # a rate needs at least two cycles in the window searched
+MIN_CONING_CYCLES = 3.0   # a coning rate, three: the elevation also carries spin harmonics and drift
 
 
 # ============================================================================ smoothing
@@ -108,48 +120,31 @@ def _ca_model(dt, q):
     return F, Q
 
 
-class _ConstantAcceleration:
-    """The constant-acceleration state-space model as a statsmodels MLEModel
-    (built on first use: statsmodels is imported only when smoothing)."""
+def _ca_smoother(zz, dt, x0, P0):
+    """The constant-acceleration state-space model as a statsmodels
+    KalmanSmoother (its compiled filter and smoother; imported on first use,
+    and not through MLEModel, whose module imports scipy.signal, ~0.5 s)."""
+    from statsmodels.tsa.statespace.kalman_smoother import KalmanSmoother
 
-    cls = None
+    ks = KalmanSmoother(k_endog=1, k_states=3, k_posdef=3)
+    ks.bind(np.asarray(zz, float))
+    ks.initialize_known(x0, P0)
+    F, _ = _ca_model(dt, 1.0)
+    ks["design"] = np.array([[1.0, 0.0, 0.0]])
+    ks["transition"] = F
+    ks["selection"] = np.eye(3)
+    return ks
 
-    @classmethod
-    def get(cls):
-        if cls.cls is None:
-            from statsmodels.tsa.statespace.mlemodel import MLEModel
 
-            class Model(MLEModel):
-                def __init__(self, endog, dt, x0, P0):
-                    super().__init__(endog, k_states=3, k_posdef=3, initialization="known",
-                                     initial_state=x0, initial_state_cov=P0)
-                    self.dt = dt
-                    F, _ = _ca_model(dt, 1.0)
-                    self["design"] = np.array([[1.0, 0.0, 0.0]])
-                    self["transition"] = F
-                    self["selection"] = np.eye(3)
-
-                @property
-                def param_names(self):
-                    return ["log_q", "log_r"]
-
-                @property
-                def start_params(self):
-                    return self._start
-
-                def update(self, params, **kwargs):
-                    params = super().update(params, **kwargs)
-                    _, Q = _ca_model(self.dt, np.exp(params[0]))
-                    self["state_cov"] = Q
-                    self["obs_cov", 0, 0] = np.exp(params[1])
-
-            cls.cls = Model
-        return cls.cls
+def _set_noise(ks, dt, log_q, log_r):
+    _, Q = _ca_model(dt, math.exp(log_q))
+    ks["state_cov"] = Q
+    ks["obs_cov"] = np.array([[math.exp(log_r)]])
 
 
 def kalman_smooth(t, z, *, q=None, r=None) -> Smoothed:
     """RTS smoother of heights ``z`` (NaN = missing) at uniform times ``t``;
-    ``q`` and ``r`` by maximum likelihood (statsmodels' state-space MLE)
+    ``q`` and ``r`` by maximum likelihood (statsmodels' exact Kalman likelihood)
     unless both are given."""
     t = np.asarray(t, float)
     z = np.asarray(z, float)
@@ -168,19 +163,24 @@ def kalman_smooth(t, z, *, q=None, r=None) -> Smoothed:
     x0 = np.array([zz[ok[0]], v0, 0.0])
     P0 = np.diag([r0 * 10 + 1e-12, (10 * abs(v0) + 1.0 / (t[-1] - t[0])) ** 2,
                   (100.0 / zs) ** 2])
-    Model = _ConstantAcceleration.get()
-    model = Model(zz, dt, x0, P0)
+    ks = _ca_smoother(zz, dt, x0, P0)
     if q is None or r is None:
-        model._start = np.log([q0, r0])
-        import warnings
+        from scipy.optimize import minimize
 
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            fit = model.fit(disp=False, method="lbfgs", maxiter=200)
-        params = fit.params
+        def nll(p):
+            _set_noise(ks, dt, p[0], p[1])
+            v = -float(ks.loglike())
+            return v if math.isfinite(v) else 1e300
+
+        # the exact likelihood of the record (missing heights skipped by the filter);
+        # a derivative-free search over the two log noise levels
+        fit = minimize(nll, np.log([q0, r0]), method="Nelder-Mead",
+                       options={"xatol": 1e-4, "fatol": 1e-9, "maxiter": 400})
+        params = fit.x
     else:
         params = np.log([q / zs ** 2, r / zs ** 2])
-    res = model.smooth(params)
+    _set_noise(ks, dt, params[0], params[1])
+    res = ks.smooth()
     mean = res.smoothed_state.T * zs
     cov = res.smoothed_state_cov.transpose(2, 0, 1) * zs ** 2
     sd = np.sqrt(np.maximum(np.einsum("nii->ni", cov), 0.0))
@@ -197,6 +197,13 @@ class Peak:
     resolution_hz: float
     significance: float            # peak power / median power of the band
     amplitude: float               # of the first signal at the peak
+
+
+def _detrend(t, x):
+    """x less its least-squares line in t."""
+    A = np.column_stack([np.ones_like(t), t - t.mean()])
+    coef, *_ = np.linalg.lstsq(A, x, rcond=None)
+    return x - A @ coef
 
 
 def _interp_peak(freqs, power, k):
@@ -252,11 +259,13 @@ def spectral_peak(t, signals, *, fmin=None, fmax=None, complex_signal=False, ove
             tt, ss = t[ok], s[ok]
             if complex_signal:
                 raise ValueError("complex signals with gaps are not supported")
-            ss = signal.detrend(ss, type="linear")
-            p = signal.lombscargle(tt, ss - ss.mean(), 2 * np.pi * freqs)
+            from scipy.signal import lombscargle       # only with gaps: scipy.signal costs ~0.5 s to import
+
+            ss = _detrend(tt, ss)
+            p = lombscargle(tt, ss - ss.mean(), 2 * np.pi * freqs)
             fr = freqs
         else:
-            ss = s - s.mean() if complex_signal else signal.detrend(s.astype(float), type="linear")
+            ss = s - s.mean() if complex_signal else _detrend(t, s.astype(float))
             win = np.hanning(n)
             spec = np.fft.fft(ss * win, nfft)
             fr = np.fft.fftfreq(nfft, dt)
@@ -453,7 +462,8 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
     if window.sum() < MIN_SPECTRUM_FRAMES:
         window[:] = True
     vals.update(_rotation(traj, window, blades, where))
-    vals.update(_coning(traj, window))
+    vals["rotation_sense"] = _sense(vals)
+    vals.update(_coning(traj, window, vals.get("rotation_rate_hz"), vals.get("rotation_rate_sd_hz")))
     vals.update(_precession(traj, window, vals.get("rotation_rate_hz")))
     series = pd.DataFrame({
         "t_s": t, "height_m": traj.height, "height_smoothed_m": sm.z, "descent_speed_m_s": v_down,
@@ -467,7 +477,8 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
 def _rotation(traj, window, blades, where):
     t = traj.t[window]
     out = {"rotation_rate_hz": None, "rotation_rate_sd_hz": None, "rotation_source": None,
-           "rotation_harmonic": None, "spectral_resolution_hz": None, "blades": blades}
+           "rotation_harmonic": None, "rotation_line": None, "rotation_evidence": None,
+           "spectral_resolution_hz": None, "blades": blades}
     if traj.alpha is not None:
         a = traj.alpha[window]
         ok = np.isfinite(a)
@@ -476,6 +487,7 @@ def _rotation(traj, window, blades, where):
             if pk is not None:
                 out.update(rotation_rate_hz=pk.frequency_hz / 2, rotation_rate_sd_hz=_half(pk.sd_hz, 2),
                            rotation_source="orientation", rotation_harmonic=2,
+                           rotation_line="axis direction e^{2 i alpha} (harmonic 2: the fitted axis is undirected)",
                            spectral_resolution_hz=pk.resolution_hz / 2)
                 return out
         elif ok.sum() >= MIN_SPECTRUM_FRAMES:
@@ -484,10 +496,11 @@ def _rotation(traj, window, blades, where):
             if pk is not None:
                 out.update(rotation_rate_hz=pk.frequency_hz / 2, rotation_rate_sd_hz=_half(pk.sd_hz, 2),
                            rotation_source="orientation", rotation_harmonic=2,
+                           rotation_line="axis direction e^{2 i alpha} (harmonic 2: the fitted axis is undirected)",
                            spectral_resolution_hz=pk.resolution_hz / 2)
                 return out
     if traj.tips:
-        sigs, by_axis = [], {}
+        by_axis = {}
         for tip in traj.tips:
             for axis, (vals, unit) in tip.items():
                 if axis not in traj.horizontal:
@@ -498,19 +511,96 @@ def _rotation(traj, window, blades, where):
                 off = (vals - seed_vals)[window]
                 if np.sum(np.isfinite(off)) < MIN_SPECTRUM_FRAMES:
                     continue
-                sigs.append(off)
                 by_axis.setdefault(axis, []).append(off)
-        labelled = [_labelled_by_position(np.array(v)) for v in by_axis.values()]
-        if sigs:
+        if by_axis:
+            offsets = [np.array(v) for v in by_axis.values()]
             N = blades if blades is not None else len(traj.tips)
-            by_position = all(labelled)
-            harmonic = N if by_position else 1
-            pk = spectral_peak(t, sigs)
-            if pk is not None:
-                out.update(rotation_rate_hz=pk.frequency_hz / harmonic, rotation_rate_sd_hz=_half(pk.sd_hz, harmonic),
-                           rotation_source="tips labelled by position" if by_position else "tips followed",
-                           rotation_harmonic=harmonic, spectral_resolution_hz=pk.resolution_hz / harmonic, blades=N)
+            by_position = all(_labelled_by_position(o) for o in offsets)
+            source = "tips labelled by position" if by_position else "tips followed"
+            if all(o.shape[0] >= 2 for o in offsets):
+                out.update(_rotation_from_tip_lines(t, offsets, N), rotation_source=source, blades=N)
+            else:                # one tip: its own offset, harmonic N when it never changes side
+                harmonic = N if by_position else 1
+                pk = spectral_peak(t, [o[0] for o in offsets])
+                if pk is not None:
+                    out.update(rotation_rate_hz=pk.frequency_hz / harmonic,
+                               rotation_rate_sd_hz=_half(pk.sd_hz, harmonic), rotation_source=source,
+                               rotation_harmonic=harmonic, spectral_resolution_hz=pk.resolution_hz / harmonic,
+                               blades=N, rotation_line=f"offset of the one tip (harmonic {harmonic})")
     return out
+
+
+def _rotation_from_tip_lines(t, offsets, N):
+    """Rotation from two label-free signals of two or more tip tracks (per
+    horizontal axis, tips x frames, offsets from the seed):
+
+    - the tips' extent (max - min over the tips) repeats every half
+      revolution for any rigid seed turning about a vertical axis (a half
+      turn mirrors every offset), every 1/lcm(2, N) revolution for a
+      symmetric N-bladed one: its line is harmonic lcm(2, N);
+    - the tips' mean offset is one rigid vector turning once per
+      revolution: harmonic 1 (the seed's asymmetry, pod off the axis).
+
+    Neither depends on how the tracks are labelled. Each tip's own offset
+    holds both lines, and on unfolded (psi = 0) Rabault seeds the
+    once-per-revolution one is the stronger in 118 of 280 drops (measured):
+    halving the strongest line of the tips then reads the seed at half its
+    rate. When both lines are significant and agree within a spectral bin
+    the extent's gives the rate (twice the cycles); when they disagree, the
+    more significant one, and the output says so."""
+    h_ext = math.lcm(2, int(N))
+    ext = [np.max(o, axis=0) - np.min(o, axis=0) for o in offsets]       # NaN where a tip is lost
+    mean = [np.mean(o, axis=0) for o in offsets]
+    pe = spectral_peak(t, ext)
+    pm = spectral_peak(t, mean)
+    out = {}
+
+    def use(pk, h, line):
+        out.update(rotation_rate_hz=pk.frequency_hz / h, rotation_rate_sd_hz=_half(pk.sd_hz, h),
+                   rotation_harmonic=h, spectral_resolution_hz=pk.resolution_hz / h, rotation_line=line)
+
+    ext_line = f"extent of the tips (harmonic {h_ext})"
+    mean_line = "mean offset of the tips (harmonic 1)"
+    if pe is None and pm is None:
+        out["rotation_evidence"] = "no significant line in the tips' extent or mean offset"
+        return out
+    if pm is None:
+        use(pe, h_ext, ext_line)
+        out["rotation_evidence"] = "extent line only (no significant once-per-revolution line)"
+        return out
+    if pe is None:
+        use(pm, 1, mean_line)
+        out["rotation_evidence"] = "once-per-revolution line only (no significant extent line)"
+        return out
+    fe, fm = abs(pe.frequency_hz) / h_ext, abs(pm.frequency_hz)
+    if abs(fe - fm) <= pm.resolution_hz:
+        use(pe, h_ext, ext_line)
+        out["rotation_evidence"] = (f"extent line / {h_ext} ({fe:.4g} Hz) and once-per-revolution line "
+                                    f"({fm:.4g} Hz) agree")
+    elif pe.significance >= pm.significance:
+        use(pe, h_ext, ext_line)
+        out["rotation_evidence"] = (f"extent line / {h_ext} ({fe:.4g} Hz, {pe.significance:.3g}x the median power) "
+                                    f"preferred to the disagreeing once-per-revolution line ({fm:.4g} Hz, "
+                                    f"{pm.significance:.3g}x)")
+    else:
+        use(pm, 1, mean_line)
+        out["rotation_evidence"] = (f"once-per-revolution line ({fm:.4g} Hz, {pm.significance:.3g}x the median "
+                                    f"power) preferred to the disagreeing extent line / {h_ext} ({fe:.4g} Hz, "
+                                    f"{pe.significance:.3g}x)")
+    return out
+
+
+def _sense(vals):
+    """The sign convention of ``rotation_rate_hz``, in words: only the
+    orientation (a bottom view) shows the sense of the spin; tip tracks in
+    one side view give a rate without a sense (reported positive)."""
+    f = vals.get("rotation_rate_hz")
+    if f is None:
+        return None
+    if vals.get("rotation_source") == "orientation":
+        return ("counter-clockwise seen from above (positive)" if f > 0 else
+                "clockwise seen from above (negative)")
+    return "not observed (one side view shows the rate, not the sense); reported positive"
 
 
 def _labelled_by_position(offsets):
@@ -548,23 +638,52 @@ def directed_elevation(alpha, beta):
     return bd, au
 
 
-def _coning(traj, window):
+def _coning(traj, window, rotation=None, rotation_sd=None):
+    """Cone angle and coning rate from the directed elevation. A coning rate
+    is reported only when the window holds ``MIN_CONING_CYCLES`` cycles of it
+    and its line is not a harmonic of the spin (within half a spectral bin or
+    three standard deviations): a wing seen at an angle projects an ellipse
+    whose tilt, and so beta, repeats at multiples of the rotation rate (the
+    simulated A. palmatum drop: a peak at twice the spin). Otherwise
+    ``coning_rate_hz`` is None and ``coning_reason`` says why."""
     out = {"cone_angle_deg": None, "cone_angle_sd_deg": None, "coning_rate_hz": None, "coning_rate_sd_hz": None,
-           "coning_amplitude_deg": None}
+           "coning_amplitude_deg": None, "coning_reason": None}
     if traj.alpha is None or traj.beta is None:
+        out["coning_reason"] = "no orientation columns (alpha, beta) in the record"
         return out
     bd, _ = directed_elevation(traj.alpha, traj.beta)
     b = bd[window]
     fin = np.isfinite(b)
     if fin.sum() < MIN_SPECTRUM_FRAMES:
+        out["coning_reason"] = f"elevation known in {int(fin.sum())} frames of the window (at least {MIN_SPECTRUM_FRAMES})"
         return out
     out["cone_angle_deg"] = float(np.degrees(np.nanmean(b)))
     out["cone_angle_sd_deg"] = float(np.degrees(np.nanstd(b)))
-    pk = spectral_peak(traj.t[window], [b - np.nanmean(b)])
-    if pk is not None:
-        out["coning_rate_hz"] = abs(pk.frequency_hz)
-        out["coning_rate_sd_hz"] = pk.sd_hz
-        out["coning_amplitude_deg"] = float(np.degrees(pk.amplitude))
+    t = traj.t[window]
+    pk = spectral_peak(t, [b - np.nanmean(b)])
+    if pk is None:
+        out["coning_reason"] = "no significant line in the elevation"
+        return out
+    f = abs(pk.frequency_hz)
+    cycles = f / pk.resolution_hz
+    if cycles < MIN_CONING_CYCLES:
+        out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz makes {cycles:.2g} cycles in the record "
+                                f"(at least {MIN_CONING_CYCLES:g})")
+        return out
+    if rotation is None:
+        out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz cannot be told from a spin harmonic without "
+                                "a rotation rate")
+        return out
+    fr = abs(rotation)
+    k = max(1, int(round(f / fr)))
+    tol = max(0.5 * pk.resolution_hz, 3 * math.hypot(pk.sd_hz or 0.0, k * (rotation_sd or 0.0)))
+    if abs(f - k * fr) <= tol:
+        out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz is {f / fr:.3g} x the rotation rate: spin "
+                                f"harmonic {k} (the wing's projection), not coning")
+        return out
+    out["coning_rate_hz"] = f
+    out["coning_rate_sd_hz"] = pk.sd_hz
+    out["coning_amplitude_deg"] = float(np.degrees(pk.amplitude))
     return out
 
 

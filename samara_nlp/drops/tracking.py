@@ -1,5 +1,28 @@
 """Tracking a falling seed in two orthographic views, [samara-dyn] "Feature
-extraction", "Contour and ellipse fit", "Computing alpha and beta".
+extraction", "Background removal", "Contour and ellipse fit", "Computing
+alpha and beta".
+
+Background (``TrackOptions.background = "median"``, the default; the
+slides' first step is to remove it): per view, up to ``background_frames``
+frames spread over the record, each divided by its own brightness (its
+median over the estimate: lamp flicker), give the light behind the seed
+as their 97th percentile per pixel (3rd for a bright seed): a pixel shows
+the light whenever the seed is not in front of it, and a slow fall (front
+view) or a spinning seed's axis (bottom view) covers pixels in many or
+most frames, which a median would keep. Each frame is then divided by its
+brightness times the light, a silhouette's transmission (1 where nothing
+is in front of the light, whatever the gradient or flicker), and the
+image segmented is 1 - that ratio for a dark seed (ratio - 1 for a bright
+one); saturated pixels show no contrast, and where the light itself
+saturates the camera only a darker pixel can be seed. Static objects in
+front of the light (a strut, a holder) are in that light too; where they
+differ from its smooth field by more than ``occluder_contrast`` over at
+least ``occluder_min_area`` they are occluders, unless the seed touches
+them in at least 80 % of the sampled frames (then they are the seed
+itself, its pivot seen from below, and take the smooth light). A blob
+touching an occluder is partly hidden: its view is lost in that frame
+rather than measured with a biased centre. ``"none"`` segments the raw
+frames (a uniformly lit record, or one too short for a background).
 
 Per frame and view: Gaussian blur, binary image by Otsu's threshold (the
 seed is the minority class, dark or bright), the largest external contour,
@@ -59,18 +82,154 @@ class TrackOptions:
     min_contrast: float = 15.0     # grey levels between the two Otsu classes
     min_sin_alpha: float = 0.3
     roi_margin: float = 1.0        # search window: the last blob, this many blob lengths around it (0: whole frame)
+    background: str = "median"     # "median": divide out a per-pixel median background; "none": raw frames
+    background_frames: int = 51    # frames sampled for the median
+    occluder_contrast: float = 0.25  # static objects differing from the smooth light by this fraction: occluders
+    occluder_min_area: float = 100.0  # px^2; smaller such spots are pixels the seed always covers (its spin axis)
 
 
-def find_blob(img, opts: TrackOptions = TrackOptions(), roi=None) -> Blob | None:
-    """The seed's ellipse in one greyscale frame, or None (lost)."""
+@dataclass
+class Background:
+    """One view's background: the light field (float), where it saturates,
+    and the static occluders in front of it."""
+
+    light: np.ndarray
+    saturated: np.ndarray
+    occluder: np.ndarray
+    dark: bool = True              # the seed is darker than the light (a silhouette)
+    sample: np.ndarray | None = None   # flat indices of lit, unsaturated, unoccluded pixels for the gain
+
+    def __post_init__(self):
+        if self.sample is None:
+            ok = np.flatnonzero((~self.saturated & ~self.occluder & (self.light > 8)).ravel())
+            self.sample = ok[:: max(1, ok.size // GAIN_PIXELS)]
+        self._inv = (255.0 / np.maximum(self.light, 1.0)).astype(np.float32)      # grey levels per unit ratio
+        self._any_occluder = bool(self.occluder.any())
+
+    def gain(self, img) -> float:
+        """The frame's brightness relative to the background (flicker): the
+        median ratio over a grid of lit pixels (the seed is a minority)."""
+        if self.sample.size == 0:
+            return 1.0
+        return float(np.median(img.ravel()[self.sample] / self.light.ravel()[self.sample]))
+
+    def foreground(self, img, gain: float | None = None, roi=None) -> np.ndarray:
+        """How much darker (a bright seed: brighter) the frame is than its
+        brightness times the light, 1 - frame / (gain x light), as 8-bit grey
+        levels (0: background), in the window ``roi`` (c0, r0, c1, r1) or
+        the whole frame. Where the light saturates the camera its true level
+        is unknown but at least 255: only a darker pixel is seed."""
+        import cv2
+
+        g = self.gain(img) if gain is None else gain
+        c0, r0, c1, r1 = roi if roi is not None else (0, 0, img.shape[1], img.shape[0])
+        im = img[r0:r1, c0:c1]
+        r255 = cv2.multiply(im, self._inv[r0:r1, c0:c1], scale=1.0 / max(g, 1e-6), dtype=cv2.CV_32F)
+        d = cv2.subtract(255.0, r255) if self.dark else cv2.subtract(r255, 255.0)
+        d = cv2.convertScaleAbs(cv2.threshold(d, 0, 0, cv2.THRESH_TOZERO)[1])     # negatives to 0, 8-bit
+        d[im >= 254] = 0                                             # no contrast survives saturation
+        if self._any_occluder:
+            d[self.occluder[r0:r1, c0:c1]] = 0                       # nothing is seen through a strut
+        return d
+
+
+GAIN_PIXELS = 4000             # pixels of the grid a frame's brightness is measured on (0.04 % at 2 % noise)
+
+
+def estimate_background(frames, opts: TrackOptions = TrackOptions()) -> Background:
+    """The light behind the seed from brightness-normalised frames (a list
+    or array of greyscale frames, already sampled over the record)."""
+    import cv2
+
+    stack = np.asarray(frames)
+    nf, h, w = stack.shape
+    flat = stack.reshape(nf, -1)
+    grid = np.arange(0, h * w, max(1, (h * w) // GAIN_PIXELS))
+    sg = flat[:, grid].astype(np.float32)
+    g = np.ones(nf, np.float32)
+    for _ in range(2):                      # brightness of each frame over the estimate (on the grid)
+        med = np.median(sg / g[:, None], axis=0)
+        ok = (med > 8) & (med < 250)
+        if not ok.any():
+            break
+        g = np.median(sg[:, ok] / med[ok], axis=1).astype(np.float32)
+        g = np.where(g > 0, g, 1.0)
+    dev = sg / g[:, None] - np.median(sg / g[:, None], axis=0)
+    dark = bool(np.sum(dev < -30) >= np.sum(dev > 30))
+    # the light is what a pixel shows when the seed is not in front of it: a dark
+    # silhouette's pixels are at their brightest then; the 97th percentile reads it
+    # wherever the seed leaves a pixel 3 % of the time (row blocks: bounded memory)
+    light = np.empty((h, w), np.float32)
+    rows = max(1, (1 << 22) // max(nf * w, 1))
+    for r in range(0, h, rows):
+        block = stack[:, r:r + rows].astype(np.float32) / g[:, None, None]
+        light[r:r + rows] = np.percentile(block, 97 if dark else 3, axis=0)
+    saturated = light >= 250
+    # the light's smooth field: a median over a window of half the view's length, on a
+    # quarter-size image (a strut or holder narrower than a quarter of it stands out)
+    small = cv2.resize(np.clip(light, 0, 255).astype(np.uint8), (max(w // 4, 1), max(h // 4, 1)),
+                       interpolation=cv2.INTER_AREA)
+    k = min(255, max(3, (max(small.shape) // 2) | 1))
+    smooth = cv2.resize(cv2.medianBlur(small, k), (w, h), interpolation=cv2.INTER_LINEAR).astype(np.float32)
+    odd = (np.abs(light / np.maximum(smooth, 1.0) - 1.0) > opts.occluder_contrast).astype(np.uint8)
+    occluder = np.zeros((h, w), bool)
+    if odd.any():
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(odd, connectivity=8)
+        for j in range(1, n):
+            part = labels == j
+            if stats[j, cv2.CC_STAT_AREA] >= opts.occluder_min_area and not _seed_owned(part, stack, g, light):
+                occluder |= part
+            else:
+                # pixels the seed covers in every frame (round its own spin axis in the
+                # bottom view): not an object in front of the light; the light there is
+                # the smooth field's
+                light[part] = smooth[part]
+        if occluder.any():
+            occluder = cv2.dilate(occluder.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    return Background(light, saturated, occluder, dark)
+
+
+def _seed_owned(part, frames, gains, light, contrast=0.25, fraction=0.8):
+    """A static dark spot is the seed itself when the seed touches it in
+    (nearly) every frame: the pivot of a seed spinning about its root, seen
+    from below. A strut or holder is touched only while the seed passes."""
+    import cv2
+
+    ring = (cv2.dilate(part.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0) & ~part
+    if not ring.any():
+        return False
+    lit = np.maximum(light[ring], 1.0)
+    touched = [np.mean(np.abs(f[ring] / gi / lit - 1.0) > contrast) > 0.05 for f, gi in zip(frames, gains)]
+    return float(np.mean(touched)) >= fraction
+
+
+def find_blob(img, opts: TrackOptions = TrackOptions(), roi=None, background: Background | None = None) -> Blob | None:
+    """The seed's ellipse in one greyscale frame, or None (lost). With a
+    ``background``, the frame is segmented after dividing it out, and a blob
+    touching a static occluder is lost (partly hidden)."""
+    import cv2
+
+    gain = background.gain(img) if background is not None else None
+    b = _find(img, opts, roi, background, gain)
+    if b is None or background is None or not background.occluder.any():
+        return b
+    H, W = img.shape
+    half = int(b.major / 2 + 6)
+    c0, r0 = max(int(b.col) - half, 0), max(int(b.row) - half, 0)
+    c1, r1 = min(int(b.col) + half + 1, W), min(int(b.row) + half + 1, H)
+    mask = np.zeros((r1 - r0, c1 - c0), np.uint8)
+    cv2.ellipse(mask, ((b.col - c0, b.row - r0), (b.major + 4, b.minor + 4), math.degrees(b.angle)), 1, -1)
+    if np.any(background.occluder[r0:r1, c0:c1][mask > 0]):
+        return None                     # partly behind a static object: its centre would be biased
+    return b
+
+
+def _find(img, opts, roi, background, gain):
     import cv2
 
     H, W = img.shape
-    c0 = r0 = 0
-    sub = img
-    if roi is not None:
-        c0, r0, c1, r1 = roi
-        sub = img[r0:r1, c0:c1]
+    c0, r0, c1, r1 = roi if roi is not None else (0, 0, W, H)
+    sub = img[r0:r1, c0:c1] if background is None else background.foreground(img, gain, (c0, r0, c1, r1))
     k = opts.blur_px | 1
     blurred = cv2.GaussianBlur(sub, (k, k), 0) if k > 1 else sub
     thr, binary = cv2.threshold(blurred, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
@@ -96,7 +255,7 @@ def find_blob(img, opts: TrackOptions = TrackOptions(), roi=None) -> Blob | None
     if gx <= 0 or gy <= 0 or gx + w >= W or gy + h >= H:
         return None                             # touches the border: partly out of view
     if roi is not None and (x <= 0 or y <= 0 or x + w >= sub.shape[1] or y + h >= sub.shape[0]):
-        return find_blob(img, opts, None)        # the window cut the blob: look at the whole frame
+        return _find(img, opts, None, background, gain)     # the window cut the blob: look at the whole frame
     (cx, cy), (d1, d2), ang = cv2.fitEllipse(c)
     # fitEllipse: ``ang`` is the direction of the first axis (d1); the major axis is the longer one
     theta = math.radians(ang + (90.0 if d2 > d1 else 0.0)) % math.pi
@@ -111,6 +270,29 @@ def _roi(blob: Blob | None, shape, margin):
     c0, c1 = int(max(blob.col - half, 0)), int(min(blob.col + half + 1, W))
     r0, r1 = int(max(blob.row - half, 0)), int(min(blob.row + half + 1, H))
     return c0, r0, c1, r1
+
+
+def _backgrounds(fs, bs, total, opts):
+    """Both views' backgrounds from frames spread evenly over the record (a
+    first reading pass; a video of unknown length is read to its end)."""
+    n = total
+    if n is None:
+        n = sum(1 for _ in zip(fs, bs))
+    step = max(1, n // max(opts.background_frames, 1))
+    keep_f, keep_b = [], []
+    if fs.files is not None and bs.files is not None:      # folders: read only the sampled images
+        for i in range(0, n, step):
+            keep_f.append(fs.frame(i))
+            keep_b.append(bs.frame(i))
+    else:
+        for i, (imf, imb) in enumerate(zip(fs, bs)):
+            if i % step == 0:
+                keep_f.append(imf)
+                keep_b.append(imb)
+    if len(keep_f) < 5:
+        log.warning("only %d frames: no background estimated (raw frames segmented)", len(keep_f))
+        return None, None
+    return estimate_background(keep_f, opts), estimate_background(keep_b, opts)
 
 
 def orientation(theta_bottom, theta_front, min_sin_alpha=0.3):
@@ -137,12 +319,17 @@ def track(front, bottom, *, fps: float, scale: float, opts: TrackOptions = Track
     if fs.count is not None and bs.count is not None and fs.count != bs.count:
         log.warning("front has %d frames, bottom %d: the shorter length is used", fs.count, bs.count)
     total = min(c for c in (fs.count, bs.count) if c is not None) if (fs.count or bs.count) else None
+    bg_f = bg_b = None
+    if opts.background == "median":
+        bg_f, bg_b = _backgrounds(fs, bs, total, opts)
+    elif opts.background != "none":
+        raise ValueError(f"background: 'median' or 'none', not {opts.background!r}")
     rows = []
     last_f = last_b = None
     Hf = fs.shape[0]
     for i, (imf, imb) in enumerate(zip(fs, bs)):
-        bf = find_blob(imf, opts, _roi(last_f, imf.shape, opts.roi_margin))
-        bb = find_blob(imb, opts, _roi(last_b, imb.shape, opts.roi_margin))
+        bf = find_blob(imf, opts, _roi(last_f, imf.shape, opts.roi_margin), bg_f)
+        bb = find_blob(imb, opts, _roi(last_b, imb.shape, opts.roi_margin), bg_b)
         last_f, last_b = bf, bb
         rows.append((i, bf, bb))
         if report is not None:
