@@ -250,3 +250,30 @@ def test_printed_seed_span_optimum_stays_on_the_start_branch():
     other = optimize(printed, {"span": ("30 mm", "45 mm")}, objective="sink_rate_m_s", branch="any")
     if other.on_start_branch is False:
         assert other.outputs["cone_angle_deg"] > 40 and other.objective < res.objective
+
+
+def test_fold_guard_gradient_matches_finite_differences():
+    """The reduced space's fold guard: d sigma_min / d design from the graph's second derivatives against
+    central differences of sigma_min along the followed branch (printed seed, span and mass)."""
+    from samara_nlp.solve.follow import follow
+    from samara_nlp.studies.optimize import _names, _Problem
+
+    c = samara_nlp.load_case(CASES / "seed001" / "acer_palmatum_printed.yaml")
+    s = samara_nlp.build(c)
+    sol = samara_nlp.solve(s)
+    dn = ["span", "mass"]
+    d = np.array([s.p0[s.p_index(n)] for n in dn])
+    pr = _Problem(s, c, dn, {n: (0.8 * v, 1.2 * v) for n, v in zip(dn, d)},
+                  Expression("sink_rate_m_s", _names(s, c), "objective"), "min", [], sol.x_vec, d)
+    z = d / pr.ds
+    sig, grad = pr.sigma(sol.x_vec, z, grad=True)
+    assert sig > 0
+    for j in range(2):
+        h = 1e-6
+        vals = []
+        for sgn in (1, -1):
+            zt = z.copy()
+            zt[j] += sgn * h
+            x = follow(s, sol.x_vec, pr.p(d), pr.p(zt * pr.ds), tol=1e-11).solution.x_vec
+            vals.append(pr.sigma(x, zt)[0])
+        assert grad[j] == pytest.approx((vals[0] - vals[1]) / (2 * h), rel=1e-5)

@@ -34,7 +34,8 @@ CSE_EVALUATIONS = 8000
 class _Graph:
     """The compiled CasADi Functions of one model structure (shared)."""
 
-    _DERIVED = ("jacobian", "jacobian_p", "outputs_jacobians", "newton_data", "fast_newton", "residual_p_direction")
+    _DERIVED = ("jacobian", "jacobian_p", "outputs_jacobians", "newton_data", "fast_newton", "residual_p_direction",
+                "jacobian_direction_derivatives")
 
     def __init__(self, name, x, p, r, y, prof, x_scale, r_scale, tables=None, block=None):
         self.name = name
@@ -91,6 +92,15 @@ class _Graph:
         dp = (ca.SX if isinstance(p, ca.SX) else ca.MX).sym("dp", p.numel())
         return ca.Function("residual_p_direction", [x, p, dp], [ca.jtimes(self.r_expr, p, dp)], ["x", "p", "dp"],
                            ["dr"], self._options())
+
+    @cached_property
+    def jacobian_direction_derivatives(self):
+        """(d(J w)/dx, d(J w)/dp) for a vector w: how dr/dx applied to w changes (a singular value's gradient)."""
+        x, p = self.x_sym, self.p_sym
+        w = (ca.SX if isinstance(x, ca.SX) else ca.MX).sym("w", x.numel())
+        jw = ca.jtimes(self.r_expr, x, w)
+        return ca.Function("jacobian_direction_derivatives", [x, p, w], [ca.jacobian(jw, x), ca.jacobian(jw, p)],
+                           ["x", "p", "w"], ["Jw_x", "Jw_p"], self._options())
 
     @cached_property
     def outputs_jacobians(self):

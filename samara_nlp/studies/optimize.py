@@ -303,6 +303,7 @@ class OptimizationResult:
     fold_distance: dict | None = None      # the nearest fold along each design parameter (fold_distance)
     best_sample: dict | None = None        # the best feasible start design on the start's branch
     branch: str = "start"
+    fold_guard: dict | None = None         # sigma_min of the scaled dr/dx at the start and the optimum, its floor
 
     def to_dict(self) -> dict:
         """The JSON contract of ``samara optimize --json`` (keep field names stable)."""
@@ -331,6 +332,7 @@ class OptimizationResult:
             "stability": self.stability,
             "fold_distance": self.fold_distance,
             "best_sample": self.best_sample,
+            "fold_guard": self.fold_guard,
             "ipopt": self.ipopt,
             "starts": self.starts,
             "wall_s": self.wall_s,
@@ -397,6 +399,7 @@ class _Problem:
         self._full = None
         self.reduced_evaluations = 0
         self.tol = case_tolerance(system)
+        self.sigma_floor = None     # the reduced space's fold margin (a floor on the scaled sigma_min)
 
     def p(self, d):
         p = self.p_base.copy()
@@ -427,6 +430,25 @@ class _Problem:
                          np.asarray(res["lam_x"], float).reshape(-1)[nx:], t0, "full-space")
 
     # -- the reduced NLP: variables zd; x(d) solved to tolerance at every evaluation ---------------
+    def sigma(self, x, zdv, grad=False):
+        """The smallest singular value of the scaled dr/dx at (x, zd) (scales fixed at the reference design)
+        and, with ``grad``, its gradient in zd along the equilibrium (exact second derivatives of the graph)."""
+        from ..numerics.bridge import csc
+
+        p = self.p(np.asarray(zdv, float) * self.ds)
+        J = csc(self.system.jacobian(x, p)).toarray()
+        Js = J / self.rs[:, None] * self.xs[None, :]
+        U, S, Vt = np.linalg.svd(Js)
+        sig = float(S[-1])
+        if not grad:
+            return sig, None
+        u, v = U[:, -1], Vt[-1]
+        Fx, Fp = (np.asarray(ca.DM(m).full(), float) for m in
+                  self.system.graph.jacobian_direction_derivatives(x, p, self.xs * v))
+        dxdp = solution_derivative(self.system, x, p, self.didx)
+        w = u / self.rs
+        return sig, (w @ (Fx @ dxdp + Fp[:, self.didx])) * self.ds
+
     def reduced(self, x0, d0):
         zx, zd, r, fexpr, cexpr = self._sym
         if not hasattr(self, "_red_jac"):
@@ -436,22 +458,26 @@ class _Problem:
                 ca.jacobian(fexpr, zx), ca.jacobian(fexpr, zd), ca.jacobian(cexpr, zx), ca.jacobian(cexpr, zd)])
         self._cache = [(np.asarray(d0, float) / self.ds, np.asarray(x0, float).copy())]
         self.reduced_evaluations = 0
-        fun = _ReducedCallback("reduced", self, self.nd, len(self.constraints))
+        nc = len(self.constraints) + (self.sigma_floor is not None)
+        fun = _ReducedCallback("reduced", self, self.nd, nc)
         Z = ca.MX.sym("zd", self.nd)
         f, c = fun(Z)
+        cs = np.concatenate([self.cs, [1.0]]) if self.sigma_floor is not None else self.cs
+        lbc = np.concatenate([self.lbc, [0.0]]) if self.sigma_floor is not None else self.lbc
+        ubc = np.concatenate([self.ubc, [np.inf]]) if self.sigma_floor is not None else self.ubc
         opts = dict(IPOPT_OPTIONS)
         opts.update({"ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": 300,
                      "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-9, "ipopt.acceptable_tol": 1e-6})
         solver = ca.nlpsol("design_reduced", "ipopt",
-                           {"x": Z, "f": self.sign * f / self.fs, "g": c / ca.DM(self.cs)}, opts)
+                           {"x": Z, "f": self.sign * f / self.fs, "g": c / ca.DM(cs)}, opts)
         t0 = time.perf_counter()
         res = solver(x0=np.clip(np.asarray(d0, float) / self.ds, self.lo / self.ds, self.hi / self.ds),
-                     lbx=self.lo / self.ds, ubx=self.hi / self.ds, lbg=self.lbc, ubg=self.ubc)
+                     lbx=self.lo / self.ds, ubx=self.hi / self.ds, lbg=lbc, ubg=ubc)
         zdo = np.asarray(res["x"], float).reshape(-1)
         x = self.equilibrium(zdo)
         out = self._run(solver, res, x if x is not None else np.full(self.nx, np.nan), zdo * self.ds,
-                        np.asarray(res["lam_g"], float).reshape(-1), np.asarray(res["lam_x"], float).reshape(-1),
-                        t0, "reduced-space")
+                        np.asarray(res["lam_g"], float).reshape(-1)[:len(self.constraints)],
+                        np.asarray(res["lam_x"], float).reshape(-1), t0, "reduced-space")
         out["evaluations"]["equilibria"] = self.reduced_evaluations
         fun.release()
         return out
@@ -474,16 +500,21 @@ class _Problem:
 
     def reduced_values(self, zdv):
         x = self.equilibrium(zdv)
+        extra = self.sigma_floor is not None
         if x is None:
-            return np.nan, np.full(len(self.constraints), np.nan)
-        return self.values(x, np.asarray(zdv, float) * self.ds)
+            return np.nan, np.full(len(self.constraints) + extra, np.nan)
+        f, c = self.values(x, np.asarray(zdv, float) * self.ds)
+        if extra:      # the fold margin: log(sigma_min / floor) >= 0, smooth where sigma_min is simple
+            c = np.concatenate([c, [math.log(max(self.sigma(x, zdv)[0], 1e-300) / self.sigma_floor)]])
+        return f, c
 
     def reduced_gradients(self, zdv):
         """d(f, c)/dzd along the equilibrium (implicit function theorem, exact Jacobians)."""
         x = self.equilibrium(zdv)
         nc = len(self.constraints)
+        ncs = nc + (self.sigma_floor is not None)
         if x is None:
-            return np.full((1, self.nd), np.nan), np.full((nc, self.nd), np.nan)
+            return np.full((1, self.nd), np.nan), np.full((ncs, self.nd), np.nan)
         Fx, Fd, Cx, Cd = (np.asarray(ca.DM(m).full(), float)
                           for m in self._red_jac(x / self.xs, np.asarray(zdv, float)))
         # implicit function theorem in scaled variables, one sparse LU: dzx/dzd = -Rx^-1 Rd with
@@ -492,8 +523,12 @@ class _Problem:
         try:
             dzx = solution_derivative(self.system, x, p, self.didx) * self.ds[None, :] / self.xs[:, None]
         except SingularJacobianError:
-            return np.full((1, self.nd), np.nan), np.full((nc, self.nd), np.nan)
-        return Fd + Fx @ dzx, (Cd + Cx @ dzx) if nc else np.zeros((0, self.nd))
+            return np.full((1, self.nd), np.nan), np.full((ncs, self.nd), np.nan)
+        gc = (Cd + Cx @ dzx) if nc else np.zeros((0, self.nd))
+        if self.sigma_floor is not None:
+            sig, dsig = self.sigma(x, zdv, grad=True)
+            gc = np.vstack([gc, (dsig / max(sig, 1e-300)).reshape(1, -1)])
+        return Fd + Fx @ dzx, gc
 
     def _run(self, solver, res, x, d, lam_c, lam_d, t0, formulation):
         st = solver.stats()
@@ -633,6 +668,8 @@ FORMULATIONS = ("full", "reduced", "auto")
 
 
 BRANCHES = ("start", "any")
+FOLD_GUARD = 0.1                   # the reduced space keeps sigma_min(scaled dr/dx) >= this x its start value
+FOLD_GUARD_MAX_UNKNOWNS = 3000     # a dense SVD per evaluation: meshes up to this size
 AUTO_MULTISTART_MAX_DESIGN = 4     # boxes of up to this many design parameters get a sampled global start
 AUTO_SAMPLES_PER_PARAMETER = 12
 MAX_SAMPLE_STARTS = 3              # IPOPT runs from the best feasible samples (besides the case's design)
@@ -642,7 +679,7 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
              multistart: int | None = None, starts=None, seed: int = 0, overrides: dict | None = None,
              formulation: str = "auto", active_tol: float = 1e-6, feas_tol: float = 1e-7,
              branch: str = "start", require_stable: bool = False, fold_margin: float | None = None,
-             progress=None) -> OptimizationResult:
+             fold_guard: float | None = FOLD_GUARD, progress=None) -> OptimizationResult:
     """Optimise ``objective`` over the ``design`` box subject to the equilibrium and ``constraints``.
 
     ``design``: ``{name: (lo, hi)}`` with SI numbers or strings with units,
@@ -667,6 +704,10 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
     :data:`AUTO_MULTISTART_MAX_DESIGN` parameters gets :data:`AUTO_SAMPLES_PER_PARAMETER` Latin-hypercube
     designs per parameter, reached on the start's branch by the sweep; IPOPT then starts from the case's
     design and the best feasible samples, and the result is never worse than the best feasible sample.
+    ``fold_guard``: in the reduced space, the smallest singular value of the scaled dr/dx is kept at
+    least this fraction of its value at the start design (a smooth constraint, its gradient from the
+    graph's second derivatives): minimum sink drives designs into the fold where the branch ends, and
+    there the reduced functions have unbounded derivatives (docs/studies.md); None: no guard.
     ``progress``: a callback ``(stage, done, total, note)`` told the start
     designs' equilibria and each IPOPT run. An interrupt (a deferred Ctrl-C)
     between runs keeps the best run so far (``interrupted`` is then set); one
@@ -721,6 +762,10 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
     x_ref = np.asarray(ref["x"], float)
     prob = _Problem(system, case, dnames, box, obj, sense, cons, ref["x"], d_ref)
     f_start = prob.values(ref["x"], d_ref)[0] if bool(eq["converged"].iloc[0]) else float("nan")
+    sigma_start = None
+    if fold_guard is not None and system.nx <= FOLD_GUARD_MAX_UNKNOWNS:
+        sigma_start = prob.sigma(x_ref, d_ref / prob.ds)[0]
+        prob.sigma_floor = float(fold_guard) * sigma_start if sigma_start > 0 else None
     # every start is on the start's branch (the sweep reached it from the case's equilibrium); the
     # feasible samples ranked by objective, the best few kept as IPOPT starts
     scored = []
@@ -847,6 +892,8 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
         else None, stability={"criterion": sol.stability_criterion, "stable": sol.stable, "n_unstable": sol.n_unstable,
                               "value": sol.stability_value} if sol.converged else None,
         fold_distance=folds, best_sample=best_sample, branch=branch,
+        fold_guard={"sigma_start": sigma_start, "sigma_min": prob.sigma(sol.x_vec, best["d"] / prob.ds)[0]
+                    if sol.converged and sigma_start is not None else None, "floor": prob.sigma_floor},
         design_units={n: case.spec.parameter(n).unit if case.spec.parameter(n) else "" for n in dnames},
         x_units={n: next((u.unit for u in case.spec.unknowns if u.name == n), "") for n in system.x_names})
 
