@@ -13,6 +13,15 @@ class InputError(Exception):
     """Bad command-line input that is not a case-file problem."""
 
 
+def plain_text(rest: str) -> str:
+    """A docstring's reST as the plain text ``--help`` shows: ``literal`` and :role:`target` lose their marks."""
+    import re
+
+    text = re.sub(r":\w+:`~?([^`]+)`", r"\1", rest)
+    text = re.sub(r"``([^`]+)``", r"\1", text)
+    return re.sub(r"\s+", " ", text).strip()
+
+
 def add_case_arguments(p, *, case_help="case file (YAML)"):
     """The positional CASE and the repeatable --set NAME=VALUE every command takes."""
     p.add_argument("case", help=case_help)

@@ -15,14 +15,14 @@ from __future__ import annotations
 import sys
 
 from ...core.errors import CaseError
-from ..common import add_case_arguments
+from ..common import add_case_arguments, plain_text
 
 EXIT_OK = 0
 
 
 def register(sub):
     p = sub.add_parser("compile", help="compile a case's residual and Jacobian to C for its structure (cached)",
-                       description=__doc__.split("\n\n")[0] + ".\n\n" + __doc__.split("\n\n")[1])
+                       description=plain_text(" ".join(__doc__.split("\n\n")[:2])))
     add_case_arguments(p)
     p.set_defaults(func=cmd_compile)
 
