@@ -26,6 +26,8 @@ EPILOG = """examples:
 
 every value takes a unit ("0.45 g", "36.8 mm", "7 deg"); `samara COMMAND --help`
 describes a command. Progress bars show on a terminal only (--no-progress).
+Log levels, before or after COMMAND: warnings by default, -v what each step
+does, -vv everything (CasADi's own messages too), --quiet errors only.
 
 exit codes:
   0    success (converged)
@@ -43,6 +45,7 @@ def parser(command: str | None = None) -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="samara", description=__doc__.split("\n\n")[0], epilog=EPILOG,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--version", action="version", version=f"samara {__version__}")
+    _log_options(ap, argparse.SUPPRESS)
     sub = ap.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
@@ -51,7 +54,17 @@ def parser(command: str | None = None) -> argparse.ArgumentParser:
     for p in sub.choices.values():       # every command: progress on a terminal unless told not to
         if not any("--no-progress" in a.option_strings for a in p._actions):
             p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
+        _log_options(p, argparse.SUPPRESS)
     return ap
+
+
+def _log_options(p, default):
+    """-v / --quiet, on the command line before or after the command (SUPPRESS: the one given wins)."""
+    g = p.add_argument_group("log level")
+    g.add_argument("-v", "--verbose", action="count", default=default,
+                   help="more messages on stderr: -v what each step does, -vv everything (CasADi's too)")
+    g.add_argument("-q", "--quiet", action="store_true", default=default,
+                   help="errors only on stderr (no warnings, no progress bar)")
 
 
 class _Stdout:
@@ -124,11 +137,20 @@ def main(argv=None) -> int:
     from ..numerics import single_threaded_blas
     from .progress import Bar
 
+    from contextlib import redirect_stderr
+
+    from .logs import CasadiToLog, configured
+
     single_threaded_blas()
+    verbose, quiet = getattr(args, "verbose", 0), getattr(args, "quiet", False)
+    if quiet:
+        args.no_progress = True
     bar = Bar(args=args)
     args.progress = bar
     out = _Stdout(sys.stdout, bar)
-    with redirect_stdout(out), deferred_interrupt():
+    err = CasadiToLog(sys.stderr)
+    with redirect_stdout(out), redirect_stderr(err), configured(verbose, quiet, stream=sys.stderr, bar=bar), \
+            deferred_interrupt():
         try:
             code = args.func(args)
         except CaseError as exc:
@@ -146,6 +168,7 @@ def main(argv=None) -> int:
         finally:
             bar.close()
         out.flush()
+        err.flush()
     return code
 
 
