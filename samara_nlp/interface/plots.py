@@ -14,6 +14,7 @@ from __future__ import annotations
 import inspect
 import json
 import math
+import warnings
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -189,17 +190,17 @@ def plot_solution(case, system, sol, out, *, dpi=None):
     return _panels(table, xcol, None, out, title=f"{case.name}: {head}", dpi=dpi)
 
 
-def _panels(df, xcol, ycols, out, *, title="", dpi=None, xunit=None, yunit=None):
-    ycols = ycols or [c for c in _numeric(df) if c != xcol and np.nanmax(np.abs(df[c].to_numpy(float))) > 0
-                      and np.nanstd(df[c].to_numpy(float)) > 0][:12]
-    if not ycols:
-        raise PlotError(f"nothing varies to plot against {xcol}")
-    return _column_panels(df, xcol, ycols, out, dict(ncol=3 if len(ycols) > 4 else min(len(ycols), 2)),
+def _panels(df, xcol, ycols, out, *, title="", dpi=None, xunit=None, yunit=None, stages=None):
+    """One panel per column against ``xcol``: the columns asked for, else a few key ones
+    (:func:`_key_columns`, at most 4); ``stages`` a text column whose changes are marked."""
+    ycols = ycols or _key_columns(df, 4, exclude=(xcol,))
+    n = len(ycols)
+    return _column_panels(df, xcol, ycols, out, dict(ncol=2 if n > 1 else 1, width=4.6, height=3.0),
                           dict(fmt="-", marker="." if len(df) <= 40 else None, ms=4),
-                          dpi=dpi, xunit=xunit, yunit=yunit, title=title)
+                          dpi=dpi, xunit=xunit, yunit=yunit, title=title, stages=stages)
 
 
-def _column_panels(df, x, ys, out, grid, marks, *, dpi=None, xunit=None, yunit=None, title=""):
+def _column_panels(df, x, ys, out, grid, marks, *, dpi=None, xunit=None, yunit=None, title="", stages=None):
     """One panel per column of ``ys`` against ``x``: ``grid`` for :func:`_panel_grid`, ``marks`` for
     ``ax.plot`` (its ``fmt`` the format string)."""
     marks = dict(marks)
@@ -211,11 +212,26 @@ def _column_panels(df, x, ys, out, grid, marks, *, dpi=None, xunit=None, yunit=N
             yv, yl = axis(c, df[c].to_numpy(float), yunit)
             ax.plot(xv, yv, fmt, **marks)
             ax.set_ylabel(yl)
+            _zero_line(ax, yv)
+        if stages is not None:
+            _mark_stages(axes.flat[:len(ys)], xv, df[stages].astype(str).to_numpy())
         _finish_grid(axes, len(ys), nrow, ncol, xl)
         if title:
             fig.suptitle(title)
         fig.tight_layout()
         return _save(fig, out, dpi)
+
+
+def _mark_stages(axes, x, stage):
+    """A dotted vertical line where the stage changes, named on the first panel."""
+    change = np.flatnonzero(stage[1:] != stage[:-1]) + 1
+    for k, ax in enumerate(axes):
+        for i in change:
+            ax.axvline(x[i], color="0.4", ls=":", lw=1.0)
+            if k == 0:
+                ax.annotate(f"{stage[i - 1]} -> {stage[i]}".replace("_", " "), (x[i], 1.0),
+                            xycoords=("data", "axes fraction"), xytext=(3, -10), textcoords="offset points",
+                            fontsize=7.5, color="0.3", bbox=dict(fc="w", ec="none", alpha=0.8, pad=1.0))
 
 
 def _numeric(df):
@@ -278,31 +294,51 @@ def kind_of(df) -> str:
     return "table"
 
 
+def palette(n):
+    """``n`` colours a reader tells apart: tab10 up to 10, tab20 (dark shades first) up to 20,
+    evenly spaced viridis beyond (then the order, not the hue, is what one reads)."""
+    n = max(int(n), 1)
+    if n <= 10:
+        return [plt.get_cmap("tab10")(k) for k in range(n)]
+    if n <= 20:
+        order = list(range(0, 20, 2)) + list(range(1, 20, 2))
+        return [plt.get_cmap("tab20")(k) for k in order[:n]]
+    return [plt.get_cmap("viridis")(v) for v in np.linspace(0.0, 0.95, n)]
+
+
+# special points of a branch: marker, face ("w": open), legend text
+SPECIAL = {"start": ("o", "k", "start (the case)"), "fold": ("D", "w", "fold"),
+           "branch_point": ("s", "w", "branch point"), "hopf": ("^", "w", "Hopf"), "cusp": ("X", "w", "cusp"),
+           "bound": ("|", "k", "end: a bound")}
+
+
 def plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, title=""):
     """The figure for a table, by what it is (:func:`kind_of`); ``x``/``y`` choose the
-    columns (``y`` may be several)."""
+    columns (``y`` may be several: one panel each)."""
     kind = kind_of(df)
-    ys = [c.strip() for c in y.split(",")] if isinstance(y, str) else (list(y) if y else None)
+    ys = [c.strip() for c in y.split(",") if c.strip()] if isinstance(y, str) else (list(y) if y else None)
     for c in ([x] if x else []) + (ys or []):
         if c not in df.columns:
             raise PlotError(f"no column {c!r} (columns: {', '.join(map(str, df.columns))})")
     if kind == "branch":
         xcol = x or _parameter_column(df)
-        return plot_branches(df, xcol, (ys or [_first(df, ("sink_rate_m_s", "spin_rate_hz"))])[0], out, dpi=dpi,
+        return plot_branches(df, xcol, ys or _key_columns(df, 3, exclude=(xcol,)), out, dpi=dpi,
                              xunit=xunit, yunit=yunit, title=title)
     if kind == "spin":
-        return _curve(df, x or "spin_rate_rad_s", ys or ["torque_n_m"], out, dpi=dpi, xunit=xunit, yunit=yunit,
-                      zero=True, title=title or "torque against prescribed spin rate (zeros: equilibria)")
+        return plot_spin_curve(df, x or "spin_rate_rad_s", ys or ["torque_n_m"], out, dpi=dpi, xunit=xunit,
+                               yunit=yunit, title=title)
     if kind == "sweep":
-        swept = list(df.columns[2:list(df.columns).index("converged")])
-        return _groups(df[df["converged"].astype(bool)], x or swept[0], ys or [_first(df, ("sink_rate_m_s",))],
-                       [c for c in swept if c != (x or swept[0])], out, dpi=dpi, xunit=xunit, yunit=yunit,
-                       title=title or f"sweep: {int(df['converged'].sum())} of {len(df)} points converged")
+        swept = [c for c in df.columns[2:list(df.columns).index("converged")] if c not in ("branch", "stable")]
+        xcol = x or swept[0]
+        n_ok = int(df["converged"].astype(bool).sum())
+        return plot_sweep(df, xcol, ys or [_first(df, ("sink_rate_m_s", "descent_speed_m_s"))],
+                          [c for c in swept if c != xcol], out, dpi=dpi, xunit=xunit, yunit=yunit,
+                          title=title or f"sweep: {n_ok} of {len(df)} points converged")
     if kind == "samples":
         params = list(df.columns[1:list(df.columns).index("inside_bounds")])
-        ok = df[df["converged"].astype(bool)]
-        return _scatter(ok, x or params[0], ys or [_first(df, ("sink_rate_m_s",))], out, dpi=dpi, xunit=xunit,
-                        yunit=yunit, title=title or f"uncertainty samples: {len(ok)} of {len(df)} converged")
+        ok = int(df["converged"].astype(bool).sum())
+        return _samples(df, [x] if x else params[:3], ys or [_first(df, ("sink_rate_m_s",))], out, dpi=dpi,
+                        xunit=xunit, yunit=yunit, title=title or f"uncertainty samples: {ok} of {len(df)} converged")
     if kind == "validation":
         return _validation(df, out, dpi=dpi, title=title)
     num = _numeric(df)
@@ -310,7 +346,9 @@ def plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, tit
         raise PlotError("the table has no numeric column to plot")
     from ..core.names import BOOKKEEPING
 
-    quantities = [c for c in num if c not in BOOKKEEPING and np.nanstd(df[c].to_numpy(float)) > 0]
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():   # a column of NaN has no spread
+        warnings.simplefilter("ignore", RuntimeWarning)
+        quantities = [c for c in num if c not in BOOKKEEPING and np.nanstd(df[c].to_numpy(float)) > 0]
     xcol = x or next((c for c in ("r_m", "span_position_m", "t_s", "frame", "strip") if c in df.columns), None)
     text = [c for c in df.columns if df[c].dtype.kind == "O"]
     if xcol is None and text:          # rows that are things (drops, tests, cases): one bar per row
@@ -321,8 +359,49 @@ def plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, tit
         xcol = (with_unit or quantities or num)[0]
     if df[xcol].dtype.kind not in "fiu":
         return _categorical(df, ys or quantities or num, out, dpi=dpi, yunit=yunit, title=title)
-    return _panels(df, xcol, ys or [c for c in quantities if c != xcol] or None, out, dpi=dpi, xunit=xunit,
-                   yunit=yunit, title=title)
+    return _panels(df, xcol, ys, out, dpi=dpi, xunit=xunit, yunit=yunit, title=title,
+                   stages="stage" if xcol == "t_s" and "stage" in df.columns else None)
+
+
+def _key_columns(df, n, exclude=()):
+    """The ``n`` columns a reader looks at first: the key outputs in :data:`KEY_OUTPUTS` order, then the
+    others that vary; one column per quantity (spin rate in Hz, not also in rad/s; angles in deg);
+    no element-indexed columns (``inflow_3_m_s``) and no bookkeeping."""
+    import re
+
+    from ..core.names import BOOKKEEPING, split
+
+    def varies(c):
+        v = df[c].to_numpy(float)
+        v = v[np.isfinite(v)]
+        return v.size > 0 and np.ptp(v) > 1e-12 * max(np.max(np.abs(v)), 1e-300)
+
+    num = [c for c in _numeric(df) if c not in exclude and c not in BOOKKEEPING and unit_of(c) is not None
+           and not re.search(r"_\d+$", split(c)[0]) and varies(c)]
+    preferred = {"rad": "deg", "rad_s": "hz"}         # of two columns of one quantity, the readable one
+
+    def stem(c):
+        return split(c)[0]
+
+    stems = {}
+    for c in num:
+        stems.setdefault(stem(c), []).append(c)
+
+    def pick(cols):
+        for c in cols:
+            if split(c)[1] in preferred.values() or not any(split(o)[1] == preferred.get(split(c)[1]) for o in cols):
+                return c
+        return cols[0]
+
+    chosen = {q: pick(cols) for q, cols in stems.items()}
+    ordered = [c for c in KEY_OUTPUTS if c in num and chosen.get(stem(c)) == c]
+    if "spin_rate_hz" not in ordered and "spin_rate_rad_s" in num and chosen.get("spin_rate") == "spin_rate_rad_s":
+        ordered.insert(1, "spin_rate_rad_s")
+    rest = [c for c in num if chosen[stem(c)] == c and c not in ordered]
+    out = (ordered + rest)[:n]
+    if not out:
+        raise PlotError("the table has no numeric column that varies")
+    return out
 
 
 def _first(df, names):
@@ -343,87 +422,302 @@ def _parameter_column(df):
     raise PlotError(f"the branch table has no column for its parameter {name!r}")
 
 
+def _stable_mask(df, sel=None):
+    """True stable, False unstable, None where the table says nothing (no column or a missing value)."""
+    if "stable" not in df.columns:
+        return None
+    col = df["stable"] if sel is None else df["stable"][sel]
+    return [None if (v is None or (isinstance(v, float) and math.isnan(v))) else bool(v) for v in col]
+
+
+def _draw_stability(ax, xs, ys, stable, color, lw=1.6):
+    """One line in runs: solid where both ends are stable, dashed where one is unstable, dotted where the
+    table does not say; a run keeps its last point so the line has no holes."""
+    n = len(xs)
+    if n == 0:
+        return
+    if stable is None:
+        stable = [True] * n
+
+    def style(i):       # the style of the segment from point i to i + 1
+        a, b = stable[i], stable[i + 1]
+        if a is False or b is False:
+            return "--"
+        return "-" if (a and b) else ":"
+
+    if n == 1:
+        ax.plot(xs, ys, "o", color=color, ms=3)
+        return
+    start = 0
+    for i in range(1, n):
+        if i == n - 1 or style(i) != style(start):
+            ax.plot(xs[start:i + 1], ys[start:i + 1], style(start), color=color, lw=lw)
+            start = i
+
+
 def plot_branches(df, x, y, out, title="", *, dpi=None, xunit=None, yunit=None):
-    """Bifurcation diagram from a points table (``samara continue --out``):
-    stable parts solid, unstable dashed, special points marked, all in the legend."""
+    """Bifurcation diagram from a points table (``samara continue --out``): one panel per ``y``
+    (a name or several), a colour per branch, stable parts solid, unstable dashed, special points
+    marked and their parameter value written beside them, all in the legend."""
     from matplotlib.lines import Line2D
 
+    ys = [y] if isinstance(y, str) else list(y)
+    branches = sorted(df["branch"].unique()) if "branch" in df else [0]
+    colors = dict(zip(branches, palette(len(branches))))
+    stab_all = _stable_mask(df)
     with plt.rc_context(STYLE):
-        fig, ax = plt.subplots(figsize=(6.0, 4.2))
+        fig, axes = plt.subplots(len(ys), 1, figsize=(6.4, 1.0 + 2.5 * len(ys)), sharex=True, squeeze=False)
+        axes = axes[:, 0]
         xs_all, xl = axis(x, df[x].to_numpy(float), xunit)
-        ys_all, yl = axis(y, df[y].to_numpy(float), yunit)
-        handles = []
-        has_stab = "stable" in df.columns
-        for b in (sorted(df["branch"].unique()) if "branch" in df else [0]):
-            sel = (df["branch"] == b).to_numpy() if "branch" in df else np.ones(len(df), bool)
-            xs, ys = xs_all[sel], ys_all[sel]
-            stable = df["stable"].to_numpy()[sel].astype(bool) if has_stab else np.ones(sel.sum(), bool)
-            color = f"C{int(b) % 10}"
-            for i in range(len(xs) - 1):
-                ax.plot(xs[i:i + 2], ys[i:i + 2], "-" if (stable[i] and stable[i + 1]) else "--", color=color)
-            labels = df["label"].fillna("").to_numpy()[sel] if "label" in df else np.array([""] * len(xs))
-            for kind, marker, text in (("start", "o", "start (the case)"), ("fold", "D", "fold"),
-                                       ("branch_point", "s", "branch point")):
-                m = labels == kind
-                if m.any():
-                    ax.plot(xs[m], ys[m], marker, color="k", ms=6, mfc="w" if kind != "start" else "k", ls="none")
-                    if text not in [h.get_label() for h in handles]:
-                        handles.append(Line2D([], [], marker=marker, color="k", ms=6, ls="none",
-                                              mfc="w" if kind != "start" else "k", label=text))
-        if has_stab:      # with a spin-torque slope, stability is the spin's (d torque / d spin rate < 0)
-            what = "spin-" if "spin_torque_slope_n_m_s" in df.columns else ""
-            handles = [Line2D([], [], color="C0", ls="-", label=f"{what}stable"),
-                       Line2D([], [], color="C0", ls="--", label=f"{what}unstable")] + handles
-        ax.set_xlabel(xl)
-        ax.set_ylabel(yl)
-        if handles:
-            ax.legend(handles=handles, loc="best")
-        if title:
-            ax.set_title(title)
-        fig.tight_layout()
-        return _save(fig, out, dpi)
-
-
-def _curve(df, x, ys, out, *, dpi=None, xunit=None, yunit=None, zero=False, title=""):
-    with plt.rc_context(STYLE):
-        fig, ax = plt.subplots(figsize=(6.0, 4.2))
-        xv, xl = axis(x, df[x].to_numpy(float), xunit)
-        for k, c in enumerate(ys):
-            yv, yl = axis(c, df[c].to_numpy(float), yunit)
-            ax.plot(xv, yv, "-", color=f"C{k}", label=yl)
-        if zero:
-            ax.axhline(0.0, color="k", lw=0.8)
-        ax.set_xlabel(xl)
-        ax.set_ylabel(yl if len(ys) == 1 else ", ".join(name_label(c) for c in ys))
-        if len(ys) > 1:
-            ax.legend()
-        if title:
-            ax.set_title(title)
-        fig.tight_layout()
-        return _save(fig, out, dpi)
-
-
-def _groups(df, x, ys, by, out, *, dpi=None, xunit=None, yunit=None, title=""):
-    """y against x, one line per value of the other swept parameters (a legend with their units)."""
-    with plt.rc_context(STYLE):
-        fig, axes, nrow, ncol = _panel_grid(len(ys), ncol=min(len(ys), 2), width=5.2, height=3.8)
-        groups = [((), df)] if not by else list(df.groupby(by, sort=True))
-        for ax, c in zip(axes.flat, ys):
-            for k, (key, part) in enumerate(groups[:12]):
-                part = part.sort_values(x)
-                xv, xl = axis(x, part[x].to_numpy(float), xunit)
-                yv, yl = axis(c, part[c].to_numpy(float), yunit)
-                key = key if isinstance(key, tuple) else (key,)
-                text = ", ".join(_value_text(n, v) for n, v in zip(by, key)) if by else None
-                ax.plot(xv, yv, "-o", ms=3, color=f"C{k % 10}", label=text)
+        xunit_shown = xl.split("[")[-1].rstrip("]") if "[" in xl else ""
+        handles, seen = [], set()
+        for k, (ax, yc) in enumerate(zip(axes, ys)):
+            ys_all, yl = axis(yc, df[yc].to_numpy(float), yunit)
+            for b in branches:
+                sel = (df["branch"] == b).to_numpy() if "branch" in df else np.ones(len(df), bool)
+                stable = None if stab_all is None else [s for s, m in zip(stab_all, sel) if m]
+                _draw_stability(ax, xs_all[sel], ys_all[sel], stable, colors[b])
+                labels = df["label"].fillna("").astype(str).to_numpy()[sel] if "label" in df else \
+                    np.array([""] * int(sel.sum()))
+                for kind, (marker, face, text) in SPECIAL.items():
+                    m = labels == kind
+                    if not m.any():
+                        continue
+                    ax.plot(xs_all[sel][m], ys_all[sel][m], marker, color="k", ms=6 if kind != "bound" else 10,
+                            mfc=face, mew=1.2, ls="none", zorder=5)
+                    if k == 0 and kind in ("fold", "branch_point", "hopf", "cusp"):
+                        mid = 0.5 * (np.nanmin(xs_all) + np.nanmax(xs_all))
+                        for xv, yv in list(zip(xs_all[sel][m], ys_all[sel][m]))[:4]:
+                            ax.annotate(f"{text} {xv:.4g} {xunit_shown}".rstrip(), (xv, yv),
+                                        xytext=(-8 if xv > mid else 8, 6), ha="right" if xv > mid else "left",
+                                        textcoords="offset points", fontsize=8)
+                    if text not in seen:
+                        seen.add(text)
+                        handles.append(Line2D([], [], marker=marker, color="k", ms=6, ls="none", mfc=face,
+                                              label=text))
             ax.set_ylabel(yl)
+            _zero_line(ax, ys_all)
+        axes[-1].set_xlabel(xl)
+        lead = []
+        if len(branches) > 1:
+            lead += [Line2D([], [], color=colors[b], lw=2, label=f"branch {b}") for b in branches[:12]]
+        if stab_all is not None:      # with a spin-torque slope, stability is the spin's (d torque / d spin rate < 0)
+            what = "spin-" if "spin_torque_slope_n_m_s" in df.columns else ""
+            c0 = "k" if len(branches) > 1 else colors[branches[0]]
+            lead += [Line2D([], [], color=c0, ls="-", label=f"{what}stable"),
+                     Line2D([], [], color=c0, ls="--", label=f"{what}unstable")]
+            if any(s is None for s in stab_all):
+                lead += [Line2D([], [], color=c0, ls=":", label="stability not known")]
+        if lead or handles:
+            axes[0].legend(handles=lead + handles, loc="best")
+        if title:
+            axes[0].set_title(title)
+        fig.tight_layout()
+        return _save(fig, out, dpi)
+
+
+def _zero_line(ax, values):
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if v.size and v.min() < 0 < v.max():
+        ax.axhline(0.0, color="0.35", lw=0.8, zorder=1)
+
+
+def spin_zeros(x, y):
+    """The zeros of a sampled curve (linear between the samples that change sign) and the slope there."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    out = []
+    for i in range(len(x) - 1):
+        a, b = y[i], y[i + 1]
+        if not (np.isfinite(a) and np.isfinite(b)):
+            continue
+        if a == 0.0:
+            out.append((x[i], (b - a) / (x[i + 1] - x[i]) if x[i + 1] != x[i] else np.nan))
+        elif a * b < 0:
+            t = a / (a - b)
+            out.append((x[i] + t * (x[i + 1] - x[i]), (b - a) / (x[i + 1] - x[i])))
+    return out
+
+
+def plot_spin_curve(df, x, ys, out, *, dpi=None, xunit=None, yunit=None, title=""):
+    """Torque against the prescribed spin rate (``samara spin --out``). Its zeros are the equilibria:
+    each marked, filled where it is spin-stable (torque falls as the spin rate rises), open where not,
+    and its spin rate written beside it. Where the curve runs far from zero (it dives near a bound),
+    a second panel shows the band around zero in which the equilibria sit."""
+    from matplotlib.lines import Line2D
+
+    d = df.sort_values(x)
+    xv, xl = axis(x, d[x].to_numpy(float), xunit)
+    xu = xl.split("[")[-1].rstrip("]") if "[" in xl else ""
+    with plt.rc_context(STYLE):
+        curves = [(c,) + axis(c, d[c].to_numpy(float), yunit) for c in ys]
+        zeros = spin_zeros(xv, curves[0][1])
+        y0 = curves[0][1]
+        finite = y0[np.isfinite(y0)]
+        full = float(np.max(np.abs(finite))) if finite.size else 1.0
+        band = _zero_band(xv, y0, zeros)
+        zoom = band is not None and band < full / 4
+        fig, axes = plt.subplots(2 if zoom else 1, 1, figsize=(6.4, 7.4 if zoom else 4.4), squeeze=False)
+        axes = axes[:, 0]
+        colors = palette(len(ys))
+        for n_ax, ax in enumerate(axes):
+            for (c, yv, yl), col in zip(curves, colors):
+                ax.plot(xv, yv, "-", color=col, label=yl if len(ys) > 1 else None)
+            ax.axhline(0.0, color="k", lw=0.8)
+            for k, (xz, slope) in enumerate(zeros):
+                stable = slope < 0
+                ax.plot([xz], [0.0], "o", ms=7, color=colors[0], mfc=colors[0] if stable else "w", mew=1.5,
+                        zorder=5)
+                if n_ax == len(axes) - 1:     # values where the zeros are seen best
+                    ax.annotate(f"{xz:.4g} {xu}".rstrip(), (xz, 0.0), xytext=(0, 10 if k % 2 == 0 else -16),
+                                textcoords="offset points", ha="center", fontsize=8)
+            if "label" in d.columns:
+                lab = d["label"].fillna("").astype(str).to_numpy()
+                for kind, style in (("start", dict(marker="o", ms=13, mfc="none", mew=1.3)),
+                                    ("bound", dict(marker="|", ms=10, mew=1.5))):
+                    m = lab == kind
+                    if m.any():
+                        ax.plot(xv[m], y0[m], color="k", ls="none", zorder=6, **style)
+            ax.set_ylabel(curves[0][2] if len(ys) == 1 else ", ".join(name_label(c) for c in ys))
+        if zoom:
+            axes[1].set_ylim(-1.6 * band, 1.6 * band)
+            axes[1].set_title("near zero: the equilibria", fontsize=9)
+        axes[-1].set_xlabel(xl)
+        for ax in axes[:-1]:
+            ax.set_xlabel(xl)
+        handles = [Line2D([], [], marker="o", color=colors[0], mfc=colors[0], ls="none", ms=7,
+                          label="equilibrium, spin-stable (torque falls with spin rate)"),
+                   Line2D([], [], marker="o", color=colors[0], mfc="w", ls="none", ms=7,
+                          label="equilibrium, spin-unstable")]
+        if "label" in d.columns:
+            lab = set(d["label"].fillna("").astype(str))
+            if "start" in lab:
+                handles.append(Line2D([], [], marker="o", ms=11, mfc="none", mew=1.3, color="k", ls="none",
+                                      label="the case's equilibrium"))
+            if "bound" in lab:
+                handles.append(Line2D([], [], marker="|", ms=10, mew=1.5, color="k", ls="none",
+                                      label="end of the curve (the range or a bound)"))
+        if not zeros:
+            handles = [Line2D([], [], ls="none", label="no zero in the range: no equilibrium")] + handles[2:]
+        if len(ys) > 1:
+            handles = axes[0].get_legend_handles_labels()[0] + handles
+        axes[0].legend(handles=handles, loc="lower left" if zoom else "best", fontsize=7.5)
+        axes[0].set_title(title or "torque against prescribed spin rate (zeros: equilibria)")
+        fig.tight_layout()
+        return _save(fig, out, dpi)
+
+
+def _zero_band(x, y, zeros):
+    """Half-height of a band around zero that shows every zero's neighbourhood: the largest |y| between
+    the first and the last zero and at the two samples either side of each; None without zeros."""
+    if not zeros:
+        return None
+    y = np.asarray(y, float)
+    lo, hi = min(z for z, _ in zeros), max(z for z, _ in zeros)
+    idx = set(np.flatnonzero((x >= lo) & (x <= hi)))
+    for z, _ in zeros:
+        i = int(np.searchsorted(x, z))
+        idx.update(range(max(i - 2, 0), min(i + 2, len(x))))
+    vals = np.abs(y[sorted(idx)])
+    vals = vals[np.isfinite(vals)]
+    return float(vals.max()) if vals.size and vals.max() > 0 else None
+
+
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "<", ">", "h", "*", "p")
+
+
+def plot_sweep(df, x, ys, by, out, *, dpi=None, xunit=None, yunit=None, title=""):
+    """A sweep (``samara sweep --out``): ``ys`` against ``x``, a line per value of the other swept
+    parameters ``by``. Lines join only neighbouring grid points that both converged on the same
+    branch: a failed point or a change of branch (a fold between them) leaves a gap. With a
+    ``branch`` column the colour is the branch (the other parameters then by marker); with a
+    ``stable`` column stable points are filled and joined solid, unstable open and dashed. Points
+    that did not converge are marked on the x axis."""
+    from matplotlib.lines import Line2D
+
+    conv = df["converged"].astype(bool).to_numpy()
+    has_branch = "branch" in df.columns
+    branch = df["branch"].astype(str).where(df["branch"].notna(), "") if has_branch else None
+    groups = [((), np.ones(len(df), bool))] if not by else \
+        [(k if isinstance(k, tuple) else (k,), df.index.isin(part.index)) for k, part in df.groupby(by, sort=True)]
+    shown = groups[:12]
+    branches = sorted(set(branch[conv])) if has_branch else []
+    bcolors = dict(zip(branches, palette(len(branches))))
+    gcolors = palette(len(shown))
+    stab = _stable_mask(df)
+    with plt.rc_context(STYLE):
+        fig, axes, nrow, ncol = _panel_grid(len(ys), ncol=min(len(ys), 2), width=5.6, height=4.0)
+        xall, xl = axis(x, df[x].to_numpy(float), xunit)
+        for ax, c in zip(axes.flat, ys):
+            yall, yl = axis(c, df[c].to_numpy(float), yunit)
+            for g, (key, gsel) in enumerate(shown):
+                marker = MARKERS[g % len(MARKERS)] if has_branch else "o"
+                for r in _sweep_runs(xall, gsel, conv, branch):
+                    color = bcolors[branch.iloc[r[0]]] if has_branch else gcolors[g]
+                    st = None if stab is None else [stab[i] for i in r]
+                    _draw_stability(ax, xall[r], yall[r], st, color, lw=1.3)
+                    for i in r:
+                        filled = stab is None or stab[i] is not False
+                        ax.plot(xall[i], yall[i], marker, ms=3.5, color=color, mfc=color if filled else "w",
+                                mew=1.0, ls="none")
+            failed = ~conv
+            if failed.any():
+                ax.plot(xall[failed], np.zeros(failed.sum()), "x", color="C3", ms=5, mew=1.2, ls="none",
+                        transform=ax.get_xaxis_transform(), clip_on=False, zorder=6)
+            ax.set_ylabel(yl)
+            _zero_line(ax, yall[conv])
+        handles = []
+        if has_branch:
+            handles += [Line2D([], [], color=bcolors[b], lw=2, label=f"branch {b}" if b else "branch not known")
+                        for b in branches[:12]]
             if by:
-                ax.legend(title=None if len(groups) <= 12 else f"first 12 of {len(groups)}")
+                handles += [Line2D([], [], marker=MARKERS[g % len(MARKERS)], color="0.3", ls="none", ms=5,
+                                   label=", ".join(_value_text(n, v) for n, v in zip(by, key)))
+                            for g, (key, _) in enumerate(shown)]
+        elif by:
+            handles += [Line2D([], [], marker="o", ms=3.5, color=gcolors[g],
+                               label=", ".join(_value_text(n, v) for n, v in zip(by, key)))
+                        for g, (key, _) in enumerate(shown)]
+        if stab is not None:
+            handles += [Line2D([], [], marker="o", color="0.3", ls="-", ms=4, label="stable"),
+                        Line2D([], [], marker="o", color="0.3", mfc="w", ls="--", ms=4, label="unstable")]
+        if (~conv).any():
+            handles.append(Line2D([], [], marker="x", color="C3", ls="none", ms=5, mew=1.2,
+                                  label=f"not converged ({int((~conv).sum())})"))
+        if handles:
+            axes.flat[0].legend(handles=handles, loc="best",
+                                title=None if len(groups) <= 12 else f"first 12 of {len(groups)} lines")
         _finish_grid(axes, len(ys), nrow, ncol, xl)
         if title:
             fig.suptitle(title)
         fig.tight_layout()
         return _save(fig, out, dpi)
+
+
+def _sweep_runs(x, group, conv, branch=None):
+    """Row indices to join by a line, in x order: converged points of one branch (``branch`` a Series of
+    labels, or None: one branch) at neighbouring grid values of ``x`` within ``group`` (a mask). A grid
+    value where that branch has no converged point (a failed point, or the sweep there found another
+    branch: a fold lies between) ends the run."""
+    idx = np.flatnonzero(group)
+    grid = np.unique(np.round(x[idx], 12))
+    labels = [None] if branch is None else sorted(set(branch.iloc[idx[conv[idx]]]))
+    runs = []
+    for b in labels:
+        at = {}
+        for i in idx:
+            if conv[i] and (branch is None or branch.iloc[i] == b):
+                at.setdefault(round(float(x[i]), 12), i)
+        run = []
+        for gx in grid:
+            if gx in at:
+                run.append(at[gx])
+            elif run:
+                runs.append(run)
+                run = []
+        if run:
+            runs.append(run)
+    return runs
 
 
 def _value_text(name, v):
@@ -432,9 +726,38 @@ def _value_text(name, v):
     return f"{lab.split(' [')[0]} = {val[0]:.4g} {unit}".rstrip()
 
 
-def _scatter(df, x, ys, out, *, dpi=None, xunit=None, yunit=None, title=""):
-    return _column_panels(df, x, ys, out, dict(ncol=min(len(ys), 2), width=5.2, height=3.8),
-                          dict(fmt="o", ms=3, alpha=0.7), dpi=dpi, xunit=xunit, yunit=yunit, title=title)
+def _samples(df, xs, ys, out, *, dpi=None, xunit=None, yunit=None, title=""):
+    """Uncertainty samples: each output against each sampled parameter (up to 3), converged samples as
+    dots, samples without an equilibrium marked on the x axis."""
+    from matplotlib.lines import Line2D
+
+    ok = df["converged"].astype(bool).to_numpy()
+    ys = ys[:2]
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(len(ys), len(xs), figsize=(3.9 * len(xs) + 0.6, 3.2 * len(ys) + 0.8),
+                                 squeeze=False, sharey="row")
+        for i, c in enumerate(ys):
+            yv, yl = axis(c, df[c].to_numpy(float), yunit)
+            for j, p in enumerate(xs):
+                ax = axes[i, j]
+                xv, xl = axis(p, df[p].to_numpy(float), xunit)
+                ax.plot(xv[ok], yv[ok], "o", ms=3.5, color="C0", alpha=0.75)
+                if (~ok).any():
+                    ax.plot(xv[~ok], np.zeros((~ok).sum()), "x", color="C3", ms=5, mew=1.2,
+                            transform=ax.get_xaxis_transform(), clip_on=False, ls="none")
+                if i == len(ys) - 1:
+                    ax.set_xlabel(xl)
+                if j == 0:
+                    ax.set_ylabel(yl)
+        handles = [Line2D([], [], marker="o", color="C0", ls="none", ms=4, label=f"converged ({int(ok.sum())})")]
+        if (~ok).any():
+            handles.append(Line2D([], [], marker="x", color="C3", mew=1.2, ls="none", ms=5,
+                                  label=f"no equilibrium ({int((~ok).sum())})"))
+        axes[0, 0].legend(handles=handles, loc="best")
+        if title:
+            fig.suptitle(title)
+        fig.tight_layout()
+        return _save(fig, out, dpi)
 
 
 def _validation(df, out, *, dpi=None, title=""):
@@ -449,7 +772,7 @@ def _validation(df, out, *, dpi=None, title=""):
         for k, ref in enumerate(refs):
             part = df[df["reference"] == ref]
             yy = [rows.index((c, o)) + 0.12 * (k - (len(refs) - 1) / 2) for c, o in zip(part["case"], part["output"])]
-            ax.plot(part["deviation_pct"], yy, "o", color=f"C{k}", label=ref)
+            ax.plot(part["deviation_pct"], yy, "o", color=palette(len(refs))[k], label=ref)
         ax.axvline(0, color="k", lw=0.8)
         ax.set_yticks(range(len(rows)), [f"{c}: {name_label(o)}" for c, o in rows])
         ax.invert_yaxis()
@@ -518,11 +841,14 @@ def plot_rotary_coefficients(df, out, title="", *, dpi=None):
     rot = [c[len("C_N_"):] for c in df.columns if c.startswith("C_N_") and c.endswith("_rotational")]
     comps = [c[len("C_N_"):] for c in df.columns if c.startswith("C_N_")]
     alphas = sorted(df["alpha_deg"].round(6).unique())
+    if len(alphas) > 20:
+        raise PlotError(f"{len(alphas)} angles of attack: at most 20 in one figure (choose some with --alpha)")
     with plt.rc_context(STYLE):
         return _rotary(df, out, title, rot, comps, alphas, dpi)
 
 
 def _rotary(df, out, title, rot, comps, alphas, dpi):
+    acol, ccol = palette(len(alphas)), palette(len(comps))
     fig, axes = plt.subplots(2, 3, figsize=(13, 7.2), sharex=True)
     for ax, key in zip(axes.flat, ROTARY_ORDER):
         for n, a in enumerate(alphas):
@@ -537,10 +863,10 @@ def _rotary(df, out, title, rot, comps, alphas, dpi):
                                 label="rotational-flow increments (eqs. 11-17, 39-41, 53-56)")
                 for k, c in enumerate(comps):
                     ls = ":" if c.endswith("_rotational") else "-"
-                    ax.plot(w, part[f"{key}_{c}"].to_numpy(), ls, color=f"C{k % 10}", lw=1.1, label=c.replace("_", " "))
+                    ax.plot(w, part[f"{key}_{c}"].to_numpy(), ls, color=ccol[k], lw=1.1, label=c.replace("_", " "))
             else:
-                ax.plot(w, total, "-", color=f"C{n % 10}", lw=1.8, label=f"alpha = {a:g} deg")
-                ax.plot(w, strip, "--", color=f"C{n % 10}", lw=1.0)
+                ax.plot(w, total, "-", color=acol[n], lw=1.8, label=f"alpha = {a:g} deg")
+                ax.plot(w, strip, "--", color=acol[n], lw=1.0)
         ax.axhline(0, color="0.5", lw=0.6)
         ax.axvline(0, color="0.5", lw=0.6)
         ax.set_ylabel(ROTARY_LABELS[key], fontsize=9)
@@ -564,5 +890,5 @@ def _rotary(df, out, title, rot, comps, alphas, dpi):
     return _save(fig, out, dpi)
 
 
-__all__ = ["plot_solution", "plot_table", "plot_branches", "read_table", "kind_of", "axis", "PlotError", "DPI",
+__all__ = ["plot_solution", "plot_table", "plot_branches", "plot_spin_curve", "plot_sweep", "palette", "spin_zeros", "read_table", "kind_of", "axis", "PlotError", "DPI",
            "FORMATS", "is_rotary_table", "plot_rotary_coefficients"]

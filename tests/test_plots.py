@@ -1,0 +1,206 @@
+"""The default figures of `samara plot` (issue 25 item 11): a few panels on a bounded image, units,
+zeros and special points marked, distinct colours, stability and branches drawn apart."""
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.colors import to_hex
+
+from samara_nlp.interface import plots
+from samara_nlp.interface.cli import main
+
+MAX_PX = 2600          # a default figure fits a report page at 200 dpi
+
+
+@pytest.fixture
+def figures(monkeypatch):
+    """Every figure plot functions save, kept open for inspection (and still written)."""
+    kept = []
+    real = plots._save
+
+    def save(fig, out, dpi):
+        kept.append(fig)
+        fig.canvas.draw()
+        fig.savefig(out, dpi=dpi or plots.DPI, bbox_inches="tight")
+        return out
+
+    monkeypatch.setattr(plots, "_save", save)
+    yield kept
+    import matplotlib.pyplot as plt
+    for f in kept:
+        plt.close(f)
+
+
+def _png_size(path):
+    from matplotlib.image import imread
+
+    h, w = imread(path).shape[:2]
+    return w, h
+
+
+def _data_lines(ax):
+    return [ln for ln in ax.get_lines() if ln.get_linestyle() not in ("None", "none", "") and len(ln.get_xdata()) > 1
+            and not (len(set(np.round(ln.get_ydata(), 12))) == 1 and len(ln.get_xdata()) == 2
+                     and ln.get_xdata()[0] in (0, 1) and ln.get_xdata()[1] in (0, 1))]
+
+
+@pytest.fixture(scope="module")
+def branch_csv(tmp_path_factory):
+    out = tmp_path_factory.mktemp("branch") / "mass.csv"
+    code = main(["continue", "cases/seed001/acer_palmatum_printed.yaml", "--param", "mass", "--to", "0.45 g",
+                 "--out", str(out), "--no-progress", "--quiet"])
+    assert code == 0 and out.is_file()
+    return out
+
+
+def test_a_wide_trajectory_gives_a_few_panels_on_a_bounded_image(tmp_path, figures):
+    """70 columns (states, 20 inflow elements, outputs in two units) -> at most 4 panels, the key ones."""
+    t = np.linspace(0.0, 3.0, 301)
+    cols = {"t_s": t, "sink_rate_m_s": 1.7 * (1 - np.exp(-3 * t)), "spin_rate_rad_s": 250 * (1 - np.exp(-t)),
+            "spin_rate_hz": 250 * (1 - np.exp(-t)) / (2 * np.pi), "cone_angle_rad": 0.3 * np.exp(-t),
+            "cone_angle_deg": np.degrees(0.3 * np.exp(-t)), "thrust_n": 3e-3 * (1 - np.exp(-4 * t)),
+            "weight_n": np.full_like(t, 3e-3)}
+    for k in range(1, 21):
+        cols[f"inflow_{k}_m_s"] = 0.1 * k * t
+        cols[f"wake_ratio_{k}"] = 0.01 * k * t
+    for k in range(22):
+        cols[f"extra_{k}_n"] = np.sin(t * (k + 1)) * 1e-3
+    df = pd.DataFrame(cols)
+    df["stage"] = np.where(t < 0.2, "free_fall", "flip")
+    assert df.shape[1] >= 68
+    out = plots.plot_table(df, tmp_path / "traj.png")
+    w, h = _png_size(out)
+    assert w <= MAX_PX and h <= MAX_PX, (w, h)
+    fig = figures[-1]
+    shown = [ax.get_ylabel() for ax in fig.axes if ax.get_visible() and ax.axison and ax.get_ylabel()]
+    assert shown == ["sink rate [m/s]", "spin rate [Hz]", "cone angle [deg]", "thrust [mN]"], shown
+    assert all("[s]" in ax.get_xlabel() for ax in fig.axes if ax.axison and ax.get_ylabel() in shown[2:])
+    # the change of stage is marked on the panels
+    assert any("free fall -> flip" in t.get_text() for t in fig.axes[0].texts)
+
+
+def test_continuation_with_two_y_columns_draws_both(branch_csv, tmp_path, figures):
+    code = main(["plot", str(branch_csv), "--y", "sink_rate_m_s,spin_rate_hz", "--out", str(tmp_path / "b.png")])
+    assert code == 0
+    fig = figures[-1]
+    axes = [ax for ax in fig.axes if ax.get_ylabel()]
+    assert [ax.get_ylabel() for ax in axes] == ["sink rate [m/s]", "spin rate [Hz]"]
+    for ax in axes:
+        assert _data_lines(ax), ax.get_ylabel()
+    w, h = _png_size(tmp_path / "b.png")
+    assert w <= MAX_PX and h <= MAX_PX
+
+
+def test_continuation_default_marks_the_fold_and_stability(branch_csv, tmp_path, figures):
+    df = pd.read_csv(branch_csv)
+    assert (df["label"] == "fold").any() and df["stable"].any() and (~df["stable"]).any()
+    plots.plot_table(df, tmp_path / "b.png")
+    fig = figures[-1]
+    ax = fig.axes[0]
+    styles = {ln.get_linestyle() for ln in _data_lines(ax)}
+    assert {"-", "--"} <= styles                     # stable solid, unstable dashed
+    fold = df.loc[df["label"] == "fold", "mass_kg"].iloc[0] * 1e3
+    assert any(t.get_text() == f"fold {fold:.4g} g" for t in ax.texts), [t.get_text() for t in ax.texts]
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert {"spin-stable", "spin-unstable", "fold", "start (the case)"} <= set(legend)
+    assert all(ax.get_ylabel().endswith("]") for ax in fig.axes)      # every panel with its unit
+
+
+def test_spin_curve_marks_its_zeros_and_shows_them_despite_a_dive(tmp_path, figures):
+    """A torque curve with equilibria at 30 and 45 rad/s that dives to -100 times their hump near a
+    bound: the zeros are marked where the curve crosses (stable where the torque falls) and a panel
+    near zero shows them."""
+    w = np.linspace(1.0, 51.5, 60)
+    q = 1e-8 * (w - 30.0) * (45.0 - w) - 3e-4 * np.exp((w - 51.5) / 0.6)
+    df = pd.DataFrame({"spin_rate_rad_s": w, "spin_rate_hz": w / (2 * np.pi), "torque_n_m": q, "label": ""})
+    zeros = plots.spin_zeros(w, q)
+    assert np.allclose([z for z, _ in zeros], [30.0, 45.0], atol=0.3)
+    assert zeros[0][1] > 0 > zeros[1][1]                   # spin-unstable, then spin-stable
+    plots.plot_table(df, tmp_path / "spin.png")
+    fig = figures[-1]
+    assert len(fig.axes) == 2
+    near = fig.axes[1]
+    lo, hi = near.get_ylim()
+    hump = 1e6 * np.max(np.abs(q[(w >= 30) & (w <= 45)]))       # drawn in µN·m
+    assert lo < 0 < hi and hi < 5 * hump < 0.1 * 1e6 * np.abs(q).max()
+    marks = [ln for ln in near.get_lines() if ln.get_marker() == "o" and len(ln.get_xdata()) == 1]
+    assert np.allclose(sorted(float(ln.get_xdata()[0]) for ln in marks), [z for z, _ in zeros])
+    faces = {round(float(ln.get_xdata()[0])): ln.get_markerfacecolor() for ln in marks}
+    assert to_hex(faces[30]) == "#ffffff" and to_hex(faces[45]) != "#ffffff"
+    assert {t.get_text() for t in near.texts} == {f"{z:.4g} rad/s" for z, _ in zeros}
+
+
+def test_palette_colours_are_distinct():
+    for n in (1, 6, 10, 11, 20, 30):
+        cols = [to_hex(c) for c in plots.palette(n)]
+        assert len(set(cols)) == n
+
+
+def test_rotary_coefficients_give_each_angle_its_own_colour(tmp_path, figures):
+    alphas = np.arange(30.0, 81.0, 5.0)
+    w = np.linspace(-0.9, 0.9, 7)
+    rows = []
+    for a in alphas:
+        for o in w:
+            r = {"alpha_deg": a, "omega_hat": o, "beta_deg": 0.0}
+            for key in plots.ROTARY_ORDER:
+                r[key] = np.sin(np.radians(a)) * (1 + o ** 2)
+                r[f"{key}_wing"] = r[key]
+                r[f"{key}_wing_rotational"] = 0.1 * o
+            rows.append(r)
+    plots.plot_rotary_coefficients(pd.DataFrame(rows), tmp_path / "rot.png")
+    ax = figures[-1].axes[0]
+    solid = [to_hex(ln.get_color()) for ln in ax.get_lines() if ln.get_linestyle() == "-" and len(ln.get_xdata()) > 2]
+    assert len(solid) == len(alphas) and len(set(solid)) == len(alphas)
+
+
+def _sweep_table(with_branches=True):
+    """Two swept parameters; along mass a lower (stable) and an upper (unstable) branch meet in a fold
+    near 0.395 g; one failed point in the middle of the lower branch at the 35 mm span."""
+    rows = []
+    for span in (0.035, 0.040):
+        for m in np.linspace(0.30e-3, 0.45e-3, 16):
+            for br, sign in (("lower", -1.0), ("upper", 1.0)):
+                ok = m <= 0.395e-3 and not (br == "lower" and span == 0.035 and abs(m - 0.35e-3) < 1e-9)
+                v = 1.28 + sign * np.sqrt(max(0.395e-3 - m, 0.0)) * 10 + 5 * (span - 0.035)
+                rows.append(dict(point=len(rows), key=f"k{len(rows)}", mass_kg=m, span_m=span, converged=ok,
+                                 iterations=3, sink_rate_m_s=v if ok else np.nan,
+                                 **({"branch": br if ok else None, "stable": (br == "lower") if ok else None}
+                                    if with_branches else {})))
+    return pd.DataFrame(rows)
+
+
+def test_sweep_never_joins_branches_or_across_a_failed_point(tmp_path, figures):
+    df = _sweep_table()
+    plots.plot_table(df, tmp_path / "sweep.png")
+    ax = figures[-1].axes[0]
+    lines = _data_lines(ax)
+    assert lines
+    ok = df[df["converged"]]
+    for ln in lines:
+        xs, ys = ln.get_xdata(), ln.get_ydata()
+        rows = [ok[np.isclose(ok["mass_kg"] * 1e3, x) & np.isclose(ok["sink_rate_m_s"], y)] for x, y in zip(xs, ys)]
+        assert all(len(r) == 1 for r in rows)
+        assert len({r["branch"].iloc[0] for r in rows}) == 1, "a line joins two branches"
+        assert len({r["span_m"].iloc[0] for r in rows}) == 1
+        assert not (np.min(xs) < 0.35 < np.max(xs) and rows[0]["span_m"].iloc[0] == 0.035
+                    and rows[0]["branch"].iloc[0] == "lower"), "a line crosses the failed point"
+        stable = {bool(r["stable"].iloc[0]) for r in rows}
+        assert ln.get_linestyle() == ("-" if stable == {True} else "--")
+    colours = {}
+    for ln in lines:
+        r = ok[np.isclose(ok["mass_kg"] * 1e3, ln.get_xdata()[0]) & np.isclose(ok["sink_rate_m_s"], ln.get_ydata()[0])]
+        colours.setdefault(r["branch"].iloc[0], set()).add(to_hex(ln.get_color()))
+    assert len(colours["lower"]) == 1 and colours["lower"] != colours["upper"]      # coloured by branch
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert {"branch lower", "branch upper", "stable", "unstable"} <= set(legend)
+
+
+def test_sweep_without_branch_columns_still_breaks_at_gaps(tmp_path, figures):
+    df = _sweep_table(with_branches=False)
+    df = df.drop_duplicates(["mass_kg", "span_m"]).reset_index(drop=True)    # one row per grid point
+    df["point"] = range(len(df))
+    plots.plot_table(df, tmp_path / "sweep.png")
+    lines = _data_lines(figures[-1].axes[0])
+    pieces = sorted((round(min(ln.get_xdata()), 3), round(max(ln.get_xdata()), 3)) for ln in lines)
+    # 35 mm: a hole at the failed 0.35 g; 40 mm: one line; none past the last converged 0.39 g
+    assert pieces == [(0.3, 0.34), (0.3, 0.39), (0.36, 0.39)], pieces
