@@ -283,7 +283,7 @@ CORPUS += [
     E("sweep-grid-and-lhs", ["sweep", str(SEED), *GRID, "--lhs", "span=30 mm:40 mm", "--out", "{tmp}/s.parquet"],
       "not both"),
     E("sweep-no-axes", ["sweep", str(SEED), "--out", "{tmp}/s.parquet"], "at least one"),
-    E("sweep-out-csv", ["sweep", str(SEED), *GRID, "--out", "{tmp}/s.csv"], ".parquet"),
+    E("sweep-out-txt", ["sweep", str(SEED), *GRID, "--out", "{tmp}/s.txt"], ".csv or .parquet"),
     E("optimize-20000-terms", ["optimize", str(SEED), "--design", "span=30 mm:45 mm", "--minimize",
                                "+".join(["mass"] * 20000)], "at most", timeout=60),
     E("optimize-constraint-20000-terms", ["optimize", str(SEED), "--design", "span=30 mm:45 mm", "--minimize",

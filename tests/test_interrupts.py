@@ -62,9 +62,9 @@ def test_continue_interrupted_while_writing_keeps_a_whole_file(monkeypatch, tmp_
     out = tmp_path / "b.csv"
     real = tables.write_frame
 
-    def interrupted_write(df, path):
+    def interrupted_write(df, path, **meta):
         signal.raise_signal(signal.SIGINT)          # arrives as the file is written: deferred
-        return real(df, path)
+        return real(df, path, **meta)
 
     monkeypatch.setattr(tables, "write_frame", interrupted_write)
     import samara_nlp.interface.commands.continuation as cont

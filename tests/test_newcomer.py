@@ -1,10 +1,12 @@
 """What a new user meets outside the figures (issue 25 items 12, 13, 16): help text, dependencies,
 output files that other tools read, log levels."""
+import json
 import re
 import sys
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from samara_nlp.interface.cli import parser
@@ -99,3 +101,100 @@ def test_quiet_hides_library_warnings_and_verbose_shows_info():
             log.warning("w")
         assert term.getvalue().splitlines() == want, (kw, term.getvalue())
     assert logging.getLogger("samara_nlp").propagate and not logging.getLogger("samara_nlp").handlers
+
+
+# ---------------------------------------------------------------------------- 12: output files
+PRINTED = str(ROOT / "cases" / "seed001" / "acer_palmatum_printed.yaml")
+
+
+def test_parquet_metadata_round_trips(tmp_path):
+    import pandas as pd
+    import pyarrow.parquet as pq
+
+    from samara_nlp.core.case import load_case
+    from samara_nlp.core.names import SCHEMA_VERSION
+    from samara_nlp.core.serialize import TABLE_META_KEY, read_table_meta
+    from samara_nlp.interface.outputs import write_table
+
+    case = load_case(PRINTED)
+    df = pd.DataFrame({"mass_kg": [3.5e-4, 3.6e-4], "sink_rate_m_s": [1.40, 1.39], "label": ["start", ""]})
+    out = tmp_path / "t.parquet"
+    write_table(df, out, case=case, display_units={"mass_kg": "g"})
+    raw = pq.read_schema(out).metadata[TABLE_META_KEY]
+    meta = json.loads(raw)
+    assert meta == read_table_meta(out)
+    assert meta["schema_version"] == SCHEMA_VERSION and meta["case"] == "acer_palmatum_printed"
+    assert meta["model"] == case.model and meta["case_path"].endswith("acer_palmatum_printed.yaml")
+    assert meta["units"]["mass_kg"] == "kg" and meta["units"]["sink_rate_m_s"] == "m/s"
+    assert meta["display_units"] == {"mass_kg": "g"}
+    pd.testing.assert_frame_equal(pd.read_parquet(out), df)        # the data as it was
+
+
+def test_csv_tables_are_plain_with_a_sidecar(tmp_path):
+    """No '#' lines: pandas reads the file as it is; the notes (the tracking CSV's) go to F.csv.json."""
+    import pandas as pd
+
+    from samara_nlp.core.serialize import read_table_meta
+    from samara_nlp.interface.outputs import write_table
+
+    df = pd.DataFrame({"frame": [0, 1], "t_s": [0.0, 0.01], "x_m": [0.1, np.nan], "lost": [0, 1]})
+    out = tmp_path / "track.csv"
+    write_table(df, out, header_lines=["one pixel = 0.001 m"])
+    assert out.read_text().splitlines()[0] == "frame,t_s,x_m,lost"
+    pd.testing.assert_frame_equal(pd.read_csv(out), df)
+    assert read_table_meta(out)["notes"] == ["one pixel = 0.001 m"]
+    assert (tmp_path / "track.csv.json").is_file()
+
+
+def test_sweep_writes_csv_and_keeps_the_typed_unit(tmp_path):
+    """`sweep --out F.csv` like the other commands; the grid typed in mm stays in mm on the figure."""
+    import pandas as pd
+
+    from samara_nlp.core.serialize import read_table_meta
+    from samara_nlp.interface.cli import main
+
+    out = tmp_path / "s.csv"
+    code = main(["sweep", PRINTED, "--grid", "span=36 mm:38 mm:3", "--out", str(out), "--quiet"])
+    assert code == 0
+    df = pd.read_csv(out)
+    assert len(df) == 3 and df["converged"].all() and np.allclose(df["span_m"], [0.036, 0.037, 0.038])
+    meta = read_table_meta(out)
+    assert meta["display_units"] == {"span_m": "mm"} and meta["case"] == "acer_palmatum_printed"
+    # resumable from the CSV like from a parquet file
+    assert main(["sweep", PRINTED, "--grid", "span=36 mm:38 mm:3", "--out", str(out), "--resume", "--quiet",
+                 "--json"]) == 0
+    from samara_nlp.interface import plots
+
+    fig = tmp_path / "s.png"
+    assert main(["plot", str(out), "--out", str(fig)]) == 0
+    seen = {}
+    real = plots.axis
+
+    def spy(name, values, unit=None):
+        v, lab = real(name, values, unit)
+        seen[name] = lab
+        return v, lab
+
+    import unittest.mock as mock
+
+    with mock.patch.object(plots, "axis", spy):
+        plots.plot_table(plots.read_table(out), tmp_path / "s2.png")
+    assert seen["span_m"] == "span [mm]"
+
+
+def test_continuation_in_pounds_is_drawn_in_pounds(tmp_path):
+    from samara_nlp.core.serialize import read_table_meta
+    from samara_nlp.interface import plots
+    from samara_nlp.interface.cli import main
+
+    out = tmp_path / "lb.parquet"
+    assert main(["continue", PRINTED, "--param", "mass", "--to", "0.0008 lb", "--out", str(out), "--quiet"]) == 0
+    assert read_table_meta(out)["display_units"] == {"mass_kg": "lb"}
+    df = plots.read_table(out)
+    v, lab = None, None
+    token = plots._TYPED.set(df.attrs["samara"]["display_units"])
+    try:
+        v, lab = plots.axis("mass_kg", df["mass_kg"].to_numpy())
+    finally:
+        plots._TYPED.reset(token)
+    assert lab == "mass [lb]" and np.allclose(v, df["mass_kg"] / 0.45359237)

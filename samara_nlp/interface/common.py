@@ -97,6 +97,38 @@ def stability_text(sol, n=6) -> str:
     return f"{head}; eigenvalues [1/s], rightmost first: {shown}{more}"
 
 
+def user_unit(text, si_unit):
+    """(unit, factor from SI) of a value as the user wrote it (``"0.45 g"`` -> ("g", 1000));
+    the SI unit where the value has none or pint cannot print it."""
+    from ..core.units import Quantity, parse_quantity
+
+    try:
+        q = parse_quantity(str(text))
+        if q.unitless or not si_unit:
+            return si_unit, 1.0
+        return f"{q.units:~}", float(Quantity(1.0, si_unit).to(q.units).magnitude)
+    except Exception:       # the value was read already; a unit pint cannot print is shown in SI
+        return si_unit, 1.0
+
+
+def grid_units(case, texts) -> dict:
+    """The unit the user typed for each axis of ``--grid``/``--lhs`` (``"span=30 mm:45 mm:10"`` ->
+    ``{"span_m": "mm"}``), by column; axes typed in SI are left out."""
+    from ..core.names import column
+
+    out = {}
+    for text in texts or []:
+        name, _, body = str(text).partition("=")
+        prm = case.spec.parameter(name.strip())
+        if prm is None or not body.strip():
+            continue
+        first = body.split(":")[0] if ":" in body else body.split(",")[0]
+        unit, _ = user_unit(first.strip(), prm.unit)
+        if unit != prm.unit:
+            out[column(name.strip(), prm.unit)] = unit
+    return out
+
+
 def load_from_args(args):
     """The case named by ``args.case`` with the ``--set`` overrides applied."""
     from ..core.case import load_case, parse_assignments

@@ -89,17 +89,54 @@ def write_json(path, obj, indent=2):
     write_text(path, json.dumps(obj, indent=indent) + "\n")
 
 
-def write_table(df, path, *, header_lines=()):
-    """A table by suffix: ``.parquet``, else CSV (``#`` comment lines first), atomically."""
+def table_meta(df, *, case=None, display_units=None, notes=()) -> dict:
+    """What a table file says about itself: the schema version, the samara version, the case
+    (name, model, file), each column's unit (from its name, :mod:`samara_nlp.core.names`),
+    the unit the user typed for a column (``display_units``: figures and echoes show it), notes."""
+    from .. import __version__
+    from ..core.names import SCHEMA_VERSION, unit_of
+
+    meta = {"schema_version": SCHEMA_VERSION, "samara_version": __version__}
+    if case is not None:
+        meta.update(case=case.name, model=case.model, case_path=str(case.path) if case.path else None)
+    meta["units"] = {str(c): unit_of(str(c)) for c in df.columns if unit_of(str(c)) is not None}
+    if display_units:
+        meta["display_units"] = {str(k): str(v) for k, v in display_units.items() if v}
+    if notes:
+        meta["notes"] = [str(n) for n in notes]
+    return meta
+
+
+def write_table(df, path, *, case=None, display_units=None, header_lines=()):
+    """A table by suffix, atomically: ``.parquet`` with :func:`table_meta` in its schema metadata
+    (key ``b"samara"``), else a plain CSV (``pandas.read_csv`` reads it as it is) with the same
+    metadata in the sidecar ``F.csv.json``. ``header_lines``: notes about the columns."""
+    from ..core.serialize import sidecar_path, write_table_file
+
     path = Path(path)
+    meta = table_meta(df, case=case, display_units=display_units, notes=header_lines)
     with atomic_path(path) as tmp:
-        if path.suffix.lower() == ".parquet":
-            df.to_parquet(tmp, index=False)
-        else:
-            with open(tmp, "w", encoding="utf-8", newline="") as fh:
-                for line in header_lines:
-                    fh.write(f"# {line}\n")
-                df.to_csv(fh, index=False)
+        write_table_file(df, tmp, meta)
+    if path.suffix.lower() != ".parquet":
+        write_json(sidecar_path(path), meta)
+
+
+def annotate_table(path, *, case=None, display_units=None, notes=()):
+    """Give a table another writer wrote (a sweep's) the metadata of :func:`write_table`."""
+    import pandas as pd
+
+    from ..core.serialize import read_table_meta, sidecar_path, write_table_file
+
+    path = Path(path)
+    parquet = path.suffix.lower() == ".parquet"
+    df = pd.read_parquet(path) if parquet else pd.read_csv(path, nrows=0)
+    meta = {**read_table_meta(path), **table_meta(df, case=case, display_units=display_units, notes=notes)}
+    if parquet:
+        full = pd.read_parquet(path)
+        with atomic_path(path) as tmp:
+            write_table_file(full, tmp, meta)
+    else:
+        write_json(sidecar_path(path), meta)
 
 
 def save_figure(fig, path, **kw):

@@ -11,6 +11,7 @@ there is more than one series; ``.png`` at ``dpi`` (default 200), or vector
 """
 from __future__ import annotations
 
+import contextvars
 import inspect
 import json
 import math
@@ -32,6 +33,9 @@ FORMATS = (".png", ".pdf", ".svg")
 # what a reader looks for first in a table of drops or solutions
 KEY_OUTPUTS = ("sink_rate_m_s", "descent_speed_m_s", "spin_rate_hz", "rotation_rate_hz", "cone_angle_deg",
                "thrust_n", "coning_rate_hz", "transition_time_s")
+# what a reader looks for first along a wing: the loading, then the shape
+PROFILE_OUTPUTS = ("alpha_deg", "cl", "thrust_element_n", "torque_element_n_m", "deflection_m",
+                   "local_cone_angle_deg", "inflow_angle_deg", "upflow_m_s")
 DPI = 200
 STYLE = {
     "axes.formatter.useoffset": False,     # no "+2.251" above an axis: the values as they are
@@ -77,10 +81,16 @@ def _save(fig, out, dpi):
 
 
 # ---------------------------------------------------------------------------- units on axes
+# the units the user typed for a table's columns while it is drawn (its metadata's display_units)
+_TYPED = contextvars.ContextVar("typed_units", default={})
+
+
 def axis(name, values, unit=None):
-    """(values in the unit shown, axis label) for a column: its own unit, a readable
-    prefixed one, or ``unit`` (any unit pint converts the column's to)."""
+    """(values in the unit shown, axis label) for a column: ``unit`` (any unit pint converts
+    the column's to), else the unit the user typed for it (the table's metadata), else its
+    own unit or a readable prefixed one."""
     v = np.asarray(values, float)
+    unit = unit or _TYPED.get().get(name)
     col_unit = unit_of(name)
     if unit:
         if col_unit is None:
@@ -187,7 +197,8 @@ def plot_solution(case, system, sol, out, *, dpi=None):
     o = sol.outputs
     shown = [k for k in ("sink_rate_m_s", "spin_rate_hz", "cone_angle_deg") if k in o]
     head = ", ".join(f"{name_label(k).split(' [')[0]} {o[k]:.4g} {unit_of(k)}" for k in shown)
-    return _panels(table, xcol, None, out, title=f"{case.name}: {head}", dpi=dpi)
+    ys = _key_columns(table, 6, exclude=(xcol,), first=PROFILE_OUTPUTS)
+    return _panels(table, xcol, ys, out, title=f"{case.name}: {head}", dpi=dpi)
 
 
 def _panels(df, xcol, ycols, out, *, title="", dpi=None, xunit=None, yunit=None, stages=None):
@@ -195,7 +206,8 @@ def _panels(df, xcol, ycols, out, *, title="", dpi=None, xunit=None, yunit=None,
     (:func:`_key_columns`, at most 4); ``stages`` a text column whose changes are marked."""
     ycols = ycols or _key_columns(df, 4, exclude=(xcol,))
     n = len(ycols)
-    return _column_panels(df, xcol, ycols, out, dict(ncol=2 if n > 1 else 1, width=4.6, height=3.0),
+    return _column_panels(df, xcol, ycols, out, dict(ncol=1 if n == 1 else (3 if n > 4 else 2),
+                                                      width=4.0 if n > 4 else 4.6, height=3.0),
                           dict(fmt="-", marker="." if len(df) <= 40 else None, ms=4),
                           dpi=dpi, xunit=xunit, yunit=yunit, title=title, stages=stages)
 
@@ -250,6 +262,9 @@ def read_table(path):
     df = _read_rows(path)
     if df.empty:
         raise PlotError(f"{path}: a table with rows to plot (it has none)")
+    from ..core.serialize import read_table_meta
+
+    df.attrs["samara"] = read_table_meta(path)       # schema version, case, units, the units the user typed
     return df
 
 
@@ -314,7 +329,16 @@ SPECIAL = {"start": ("o", "k", "start (the case)"), "fold": ("D", "w", "fold"),
 
 def plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, title=""):
     """The figure for a table, by what it is (:func:`kind_of`); ``x``/``y`` choose the
-    columns (``y`` may be several: one panel each)."""
+    columns (``y`` may be several: one panel each). Columns the user typed in another unit
+    (the table's metadata, ``df.attrs["samara"]["display_units"]``) are drawn in it."""
+    token = _TYPED.set(dict((df.attrs.get("samara") or {}).get("display_units") or {}))
+    try:
+        return _plot_table(df, out, x=x, y=y, dpi=dpi, xunit=xunit, yunit=yunit, title=title)
+    finally:
+        _TYPED.reset(token)
+
+
+def _plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, title=""):
     kind = kind_of(df)
     ys = [c.strip() for c in y.split(",") if c.strip()] if isinstance(y, str) else (list(y) if y else None)
     for c in ([x] if x else []) + (ys or []):
@@ -363,7 +387,7 @@ def plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, tit
                    stages="stage" if xcol == "t_s" and "stage" in df.columns else None)
 
 
-def _key_columns(df, n, exclude=()):
+def _key_columns(df, n, exclude=(), first=KEY_OUTPUTS):
     """The ``n`` columns a reader looks at first: the key outputs in :data:`KEY_OUTPUTS` order, then the
     others that vary; one column per quantity (spin rate in Hz, not also in rad/s; angles in deg);
     no element-indexed columns (``inflow_3_m_s``) and no bookkeeping."""
@@ -394,7 +418,7 @@ def _key_columns(df, n, exclude=()):
         return cols[0]
 
     chosen = {q: pick(cols) for q, cols in stems.items()}
-    ordered = [c for c in KEY_OUTPUTS if c in num and chosen.get(stem(c)) == c]
+    ordered = [c for c in first if c in num and chosen.get(stem(c)) == c]
     if "spin_rate_hz" not in ordered and "spin_rate_rad_s" in num and chosen.get("spin_rate") == "spin_rate_rad_s":
         ordered.insert(1, "spin_rate_rad_s")
     rest = [c for c in num if chosen[stem(c)] == c and c not in ordered]

@@ -52,9 +52,10 @@ def _is_num(v):
         return False
 
 
-def write_frame(df, out):
-    """Write a table (.parquet, else CSV) whole or not at all (:func:`outputs.write_table`)."""
+def write_frame(df, out, **meta):
+    """Write a table (.parquet, else CSV) whole or not at all, with its metadata (``case=``,
+    ``display_units=``: :func:`outputs.write_table`)."""
     from .outputs import write_table
 
-    write_table(df, out)
+    write_table(df, out, **meta)
     return out

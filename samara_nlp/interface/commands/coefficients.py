@@ -89,7 +89,7 @@ def run(args) -> int:
     if args.out:
         from ..outputs import write_table
 
-        write_table(df, args.out)                          # nothing half-written
+        write_table(df, args.out, case=case)               # nothing half-written
     if args.json:
         if len(df) == 1:
             doc = point_json(df.iloc[0], comps)

@@ -70,9 +70,9 @@ def branch_json(branch, name, unit, table, x_names=None):
     }
 
 
-def _write(df, out):
-    """Write a table atomically: an interrupt never leaves half a file."""
-    write_frame(df, out)
+def _write(df, out, **meta):
+    """Write a table atomically (an interrupt never leaves half a file), with its metadata."""
+    write_frame(df, out, **meta)
 
 
 def _empty_points(system, name, unit, outputs):
@@ -122,6 +122,10 @@ def cmd_continue(args):
             from ...core.case import CaseError
             raise CaseError("--root", str(args.root), f"a root number from 1 to {len(found)} (samara roots lists them)")
         start = found[args.root - 1].x_vec
+    from ...core.names import column as _column
+
+    shown_unit = _user_unit(args.to, unit)[0]          # the unit the user typed: the figures show it
+    meta = dict(case=case, display_units={_column(args.param, unit): shown_unit} if shown_unit != unit else None)
     try:
         branch, _ = continue_parameter(system, args.param, to, frm=frm, start=start, max_steps=max_steps,
                                        outputs=args.outputs, progress=args.progress)
@@ -131,14 +135,14 @@ def cmd_continue(args):
     except KeyboardInterrupt:            # during the start solve: nothing traced yet
         kept = ""
         if args.out:
-            _write(_empty_points(system, args.param, unit, outputs), args.out)
+            _write(_empty_points(system, args.param, unit, outputs), args.out, **meta)
             kept = f"; {args.out} holds the (no) points traced"
         print(f"samara continue: interrupted while solving the start point, before the first point{kept}",
               file=sys.stderr)
         return 130
     pts = points_table(branch, args.param, unit, outputs)
     if args.out:
-        _write(pts, args.out)     # interrupts are deferred: the file is whole or absent
+        _write(pts, args.out, **meta)     # interrupts are deferred: the file is whole or absent
     if args.json:
         print(json.dumps(_jsonable({"schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name,
                                     "tolerance": branch.meta.get("tolerance"), "x_units": _x_units(case, system),
@@ -174,15 +178,9 @@ def cmd_continue(args):
 
 def _user_unit(text, si_unit):
     """(unit, factor from SI) of the value the user wrote (``"0.45 g"`` -> ("g", 1000))."""
-    from ...core.units import Quantity, parse_quantity
+    from ..common import user_unit
 
-    try:
-        q = parse_quantity(text)
-        if q.unitless or not si_unit:
-            return si_unit, 1.0
-        return f"{q.units:~}", float(Quantity(1.0, si_unit).to(q.units).magnitude)
-    except Exception:       # the value was read already; a unit pint cannot print is shown in SI
-        return si_unit, 1.0
+    return user_unit(text, si_unit)
 
 
 def _x_units(case, system):
@@ -321,7 +319,7 @@ def cmd_spin(args):
     table_df = pd.DataFrame({"spin_rate_rad_s": w, "spin_rate_hz": w / (2 * np.pi),
                              "torque_n_m": df["torque"].to_numpy(float), "label": df["label"].fillna("")})
     if args.out:
-        _write(table_df, args.out)
+        _write(table_df, args.out, case=case)
     zeros, unrefined = spin_zeros(system, [dn, up])
     print(f"{case.model}: {case.name}: torque against spin rate over {lo:.6g}:{hi:.6g} rad/s "
           f"({len(table_df)} points)")

@@ -68,11 +68,11 @@ def _out_path(text):
     return check_writable(text, "--out", TABLE_SUFFIXES)      # before the work: a folder, writable, not a dir
 
 
-def write_atomic(df, out: Path):
+def write_atomic(df, out: Path, case=None):
     """Write to a temporary file beside ``out`` and rename it: ``out`` is whole or untouched."""
     from ..outputs import write_table
 
-    write_table(df, out)
+    write_table(df, out, case=case)
 
 
 class _Bar:
@@ -133,7 +133,7 @@ def run(args) -> int:
         status = "interrupted"
     traj.attrs.clear()
     try:
-        write_atomic(traj, out)
+        write_atomic(traj, out, case=case)
     except KeyboardInterrupt:
         print("samara simulate: interrupted while writing; nothing written", file=sys.stderr)
         return 130

@@ -30,14 +30,14 @@ def run(args):
     written = []
     if sol.converged:                       # an unconverged point is never written as a solution
         if args.table:
-            write_table(system.profile_table(sol.x_vec, sol.p_vec), args.table)
+            write_table(system.profile_table(sol.x_vec, sol.p_vec), args.table, case=case)
             written.append(f"distributions written to {args.table}")
         if args.nodes:
             df = system.table("nodes", sol.x_vec, sol.p_vec)
             for c in df.columns:
                 if not c.endswith("_m"):           # node indices
                     df[c] = df[c].round().astype(int)
-            write_table(df, args.nodes)
+            write_table(df, args.nodes, case=case)
             written.append(f"node coordinates written to {args.nodes}")
     elif args.table or args.nodes:
         written.append("not converged: no distributions or node coordinates written")

@@ -28,7 +28,7 @@ def register(subparsers):
                    help='a Latin-hypercube range with units, e.g. --lhs "span=30 mm:45 mm" (repeatable)')
     p.add_argument("--samples", metavar="N", help="number of Latin-hypercube samples (with --lhs)")
     p.add_argument("--seed", metavar="S", default="0", help="seed of the Latin-hypercube samples (default 0)")
-    p.add_argument("--out", metavar="FILE.parquet", required=True,
+    p.add_argument("--out", metavar="FILE.parquet|FILE.csv", required=True,
                    help="results: one row per point (journal FILE.parquet.parts/ while running)")
     p.add_argument("--workers", metavar="N", default="1", help="local worker processes (default 1: in process)")
     p.add_argument("--dask", metavar="ADDRESS", help="a dask scheduler address, or local:N for a local cluster")
@@ -61,7 +61,9 @@ def run(args) -> int:
     workers = _whole(args.workers, "--workers", 1, max(64, 4 * (os.cpu_count() or 1)))
     batch = _whole(args.batch, "--batch", 1, 10_000) if args.batch is not None else None
     tol = check_tolerance(args.tol, "--tol") if args.tol is not None else None
-    check_writable(args.out, "--out", (".parquet",))
+    from ..outputs import TABLE_SUFFIXES
+
+    check_writable(args.out, "--out", TABLE_SUFFIXES)
     if args.dask is not None:
         from ...studies.sweep.executors import local_workers
 
@@ -119,6 +121,11 @@ def run(args) -> int:
         print(f"samara: interrupted; {kept} points kept in {journal}: run the same command with --resume "
               "to compute the rest", file=sys.stderr)
         return 130
+    from ..common import grid_units
+    from ..outputs import annotate_table
+
+    typed = grid_units(case, args.grid or args.lhs)
+    annotate_table(args.out, case=case, display_units=typed)
     s = df.attrs["summary"]
     failed = df[~df["converged"]]
     if args.json:
@@ -127,7 +134,8 @@ def run(args) -> int:
                           "failures": [{"point": int(r.point), "reason": r.reason} for r in failed.itertuples()]},
                          indent=2))
     else:
-        print(f"{case.model}: {case.name}  sweep over {', '.join(c for c in df.columns[2:2 + _n_swept(df)])}")
+        print(f"{case.model}: {case.name}  sweep over "
+              f"{', '.join(_axis_text(df[c], c, typed.get(c)) for c in df.columns[2:2 + _n_swept(df)])}")
         print(f"points: {s['points']}  converged: {s['converged']}  failed: {s['failed']}  "
               f"wall time: {s['wall_s']:.2f} s  {s['points_per_s']:.1f} points/s  "
               f"({s['computed']} computed, {s['reused']} from the journal; {s['workers']} worker"
@@ -140,6 +148,23 @@ def run(args) -> int:
         if len(failed) > 5:
             print(f"  ... and {len(failed) - 5} more (column 'reason')")
     return 0 if s["failed"] == 0 else 3
+
+
+def _axis_text(values, column, unit):
+    """``mass 0.0007 lb to 0.0009 lb (5 values)``: a swept column in the unit the user typed."""
+    from ...core.names import split, unit_of
+    from ...core.units import Quantity
+
+    name = split(column)[0]
+    lo, hi, n = float(values.min()), float(values.max()), int(values.nunique())
+    si = unit_of(column) or ""
+    if unit and si:
+        try:
+            f = float(Quantity(1.0, {"N·m": "N*m"}.get(si, si)).to(unit).magnitude)
+            lo, hi, si = lo * f, hi * f, unit
+        except Exception:        # a unit pint cannot convert to: the SI values
+            pass
+    return f"{name} {lo:.6g} {si} to {hi:.6g} {si} ({n} values)".replace("  ", " ")
 
 
 def _n_swept(df):

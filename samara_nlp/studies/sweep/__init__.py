@@ -671,9 +671,12 @@ def _frame(rows, names, outputs, spec=None) -> pd.DataFrame:
 
 
 def _write_parquet(df, out: Path):
+    """The results, ``.parquet`` or ``.csv`` by the suffix of ``out``."""
+    from ...core.serialize import write_table_file
+
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp")
-    df.to_parquet(tmp, index=False)
+    tmp = out.with_name(f"{out.name}.tmp{out.suffix}")       # the suffix says the format
+    write_table_file(df, tmp)
     fsync_file(tmp)
     os.replace(tmp, out)
 

@@ -99,7 +99,7 @@ class Journal:
                         self.rows.setdefault(row.get("key"), row)
         if self.out.exists():  # a finished run: its rows (without states) under the journal's own
             try:
-                df = pd.read_parquet(self.out)
+                df = _read_results(self.out)
             except Exception:
                 df = None
             cols = meta.get("columns") or {n: n for n in meta["names"]}     # the file's parameter columns
@@ -150,3 +150,14 @@ def fsync_file(path):
         os.fsync(fh.fileno())
 
 
+def _read_results(out):
+    """A finished run's table, ``.parquet`` or ``.csv`` (its text columns read as text: a key of digits
+    stays a key, an empty reason an empty string)."""
+    if out.suffix.lower() != ".csv":
+        return pd.read_parquet(out)
+    text = ("key", "method", "reason", "tried")
+    df = pd.read_csv(out, dtype={c: str for c in text})
+    for c in text:
+        if c in df.columns:
+            df[c] = df[c].fillna("")
+    return df
