@@ -198,3 +198,36 @@ def test_continuation_in_pounds_is_drawn_in_pounds(tmp_path):
     finally:
         plots._TYPED.reset(token)
     assert lab == "mass [lb]" and np.allclose(v, df["mass_kg"] / 0.45359237)
+
+
+# ---------------------------------------------------------------------------- 16: a drop video to try
+SAMPLE = ROOT / "cases" / "seed002" / "rendered_drop"
+
+
+def test_the_shipped_sample_drop_is_small_and_tracks_back_to_its_motion(tmp_path, capsys):
+    """`samara track` on the shipped rendered videos, then `kinematics`: the prescribed helix comes back
+    (descent 20 mm/s, spin 4 Hz, cone 20 deg); the tracking CSV is one pandas.read_csv reads."""
+    import pandas as pd
+
+    from samara_nlp.interface.cli import main
+
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        from render_sample_drop import FPS, MOTION, SCALE
+    finally:
+        sys.path.remove(str(ROOT / "tools"))
+    files = [SAMPLE / "front.avi", SAMPLE / "bottom.avi"]
+    assert sum(f.stat().st_size for f in files) < 1_000_000
+    out = tmp_path / "drop.csv"
+    code = main(["track", "--front", str(files[0]), "--bottom", str(files[1]), "--fps", f"{FPS:g}",
+                 "--scale", f"{SCALE * 1e3:g} mm", "--out", str(out), "--quiet"])
+    assert code == 0
+    df = pd.read_csv(out)
+    assert len(df) == 300 and int(df["lost"].sum()) == 0 and {"t_s", "x_m", "y_m", "z_m"} <= set(df.columns)
+    capsys.readouterr()
+    assert main(["kinematics", str(out), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    k = doc                       # one drop: its values at the top level
+    assert k["descent_speed_m_s"] == pytest.approx(MOTION["descent_speed"], rel=0.02)
+    assert k["rotation_rate_hz"] == pytest.approx(MOTION["spin_rate"], rel=0.005)
+    assert k["cone_angle_deg"] == pytest.approx(np.degrees(MOTION["cone"]), abs=2.0)
