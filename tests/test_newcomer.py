@@ -231,3 +231,20 @@ def test_the_shipped_sample_drop_is_small_and_tracks_back_to_its_motion(tmp_path
     assert k["descent_speed_m_s"] == pytest.approx(MOTION["descent_speed"], rel=0.02)
     assert k["rotation_rate_hz"] == pytest.approx(MOTION["spin_rate"], rel=0.005)
     assert k["cone_angle_deg"] == pytest.approx(np.degrees(MOTION["cone"]), abs=2.0)
+
+
+def test_written_files_get_the_usual_mode(tmp_path):
+    """An atomically written output is readable like any file the user makes (umask), not 0600."""
+    import os
+    import stat
+
+    import pandas as pd
+
+    from samara_nlp.interface.outputs import write_table
+
+    old = os.umask(0o022)
+    try:
+        write_table(pd.DataFrame({"t_s": [0.0]}), tmp_path / "a.parquet")
+        assert stat.S_IMODE(os.stat(tmp_path / "a.parquet").st_mode) == 0o644
+    finally:
+        os.umask(old)

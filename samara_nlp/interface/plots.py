@@ -324,7 +324,7 @@ def palette(n):
 # special points of a branch: marker, face ("w": open), legend text
 SPECIAL = {"start": ("o", "k", "start (the case)"), "fold": ("D", "w", "fold"),
            "branch_point": ("s", "w", "branch point"), "hopf": ("^", "w", "Hopf"), "cusp": ("X", "w", "cusp"),
-           "bound": ("|", "k", "end: a bound")}
+           "bound": ("|", "k", "end (range or bound)")}
 
 
 def plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, title=""):
@@ -340,6 +340,8 @@ def plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, tit
 
 def _plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, title=""):
     kind = kind_of(df)
+    case = (df.attrs.get("samara") or {}).get("case")
+    at = f"{case}: " if case else ""           # the case the table is of (its metadata), in the title
     ys = [c.strip() for c in y.split(",") if c.strip()] if isinstance(y, str) else (list(y) if y else None)
     for c in ([x] if x else []) + (ys or []):
         if c not in df.columns:
@@ -347,22 +349,24 @@ def _plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, ti
     if kind == "branch":
         xcol = x or _parameter_column(df)
         return plot_branches(df, xcol, ys or _key_columns(df, 3, exclude=(xcol,)), out, dpi=dpi,
-                             xunit=xunit, yunit=yunit, title=title)
+                             xunit=xunit, yunit=yunit,
+                             title=title or f"{at}equilibria against {name_label(xcol).split(' [')[0]}")
     if kind == "spin":
         return plot_spin_curve(df, x or "spin_rate_rad_s", ys or ["torque_n_m"], out, dpi=dpi, xunit=xunit,
-                               yunit=yunit, title=title)
+                               yunit=yunit,
+                               title=title or f"{at}torque against prescribed spin rate (zeros: equilibria)")
     if kind == "sweep":
         swept = [c for c in df.columns[2:list(df.columns).index("converged")] if c not in ("branch", "stable")]
         xcol = x or swept[0]
         n_ok = int(df["converged"].astype(bool).sum())
         return plot_sweep(df, xcol, ys or [_first(df, ("sink_rate_m_s", "descent_speed_m_s"))],
                           [c for c in swept if c != xcol], out, dpi=dpi, xunit=xunit, yunit=yunit,
-                          title=title or f"sweep: {n_ok} of {len(df)} points converged")
+                          title=title or f"{at}sweep, {n_ok} of {len(df)} points converged")
     if kind == "samples":
         params = list(df.columns[1:list(df.columns).index("inside_bounds")])
         ok = int(df["converged"].astype(bool).sum())
         return _samples(df, [x] if x else params[:3], ys or [_first(df, ("sink_rate_m_s",))], out, dpi=dpi,
-                        xunit=xunit, yunit=yunit, title=title or f"uncertainty samples: {ok} of {len(df)} converged")
+                        xunit=xunit, yunit=yunit, title=title or f"{at}uncertainty samples, {ok} of {len(df)} converged")
     if kind == "validation":
         return _validation(df, out, dpi=dpi, title=title)
     num = _numeric(df)
@@ -383,7 +387,9 @@ def _plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, ti
         xcol = (with_unit or quantities or num)[0]
     if df[xcol].dtype.kind not in "fiu":
         return _categorical(df, ys or quantities or num, out, dpi=dpi, yunit=yunit, title=title)
-    return _panels(df, xcol, ys, out, dpi=dpi, xunit=xunit, yunit=yunit, title=title,
+    if not title and case and xcol == "t_s":
+        title = f"{case}: time history"
+    return _panels(df, xcol, ys, out, dpi=dpi, xunit=xunit, yunit=yunit, title=title or at.rstrip(": "),
                    stages="stage" if xcol == "t_s" and "stage" in df.columns else None)
 
 
