@@ -204,3 +204,24 @@ def test_sweep_without_branch_columns_still_breaks_at_gaps(tmp_path, figures):
     pieces = sorted((round(min(ln.get_xdata()), 3), round(max(ln.get_xdata()), 3)) for ln in lines)
     # 35 mm: a hole at the failed 0.35 g; 40 mm: one line; none past the last converged 0.39 g
     assert pieces == [(0.3, 0.34), (0.3, 0.39), (0.36, 0.39)], pieces
+
+
+def test_branches_get_their_own_colours_and_every_special_point_a_mark(tmp_path, figures):
+    """Two branches (the second switched onto at a branch point), a Hopf point on the first: each
+    branch its colour, each kind of point its marker in the legend and its parameter value written."""
+    p = np.linspace(0.0, 1.0, 11)
+    a = pd.DataFrame({"branch": 0, "parameter": "mass", "mass_kg": p * 1e-3, "sink_rate_m_s": 1 + p,
+                      "stable": p < 0.55, "label": ""})
+    a.loc[0, "label"], a.loc[5, "label"], a.loc[8, "label"] = "start", "hopf", "branch_point"
+    b = pd.DataFrame({"branch": 1, "parameter": "mass", "mass_kg": (0.8 + 0.02 * np.arange(6)) * 1e-3,
+                      "sink_rate_m_s": 1.8 - 0.1 * np.arange(6), "stable": True, "label": ""})
+    plots.plot_table(pd.concat([a, b], ignore_index=True), tmp_path / "b.png")
+    ax = figures[-1].axes[0]
+    by_colour = {}
+    for ln in _data_lines(ax):
+        by_colour.setdefault(to_hex(ln.get_color()), set()).update(np.round(ln.get_xdata(), 6))
+    assert len(by_colour) == 2
+    legend = {t.get_text() for t in ax.get_legend().get_texts()}
+    assert {"branch 0", "branch 1", "Hopf", "branch point", "start (the case)", "stable", "unstable"} <= legend
+    texts = {t.get_text() for t in ax.texts}
+    assert {"Hopf 0.5 g", "branch point 0.8 g"} <= texts, texts
