@@ -824,7 +824,9 @@ def _categorical(df, ys, out, *, dpi=None, yunit=None, title=""):
         [str(i) for i in df.index]
     key = [c for c in KEY_OUTPUTS if c in ys]
     ys = key or [c for c in ys if c in df.columns and "_sd_" not in c and not c.endswith("_sd")]
-    ys = list(dict.fromkeys(ys))[:6]
+    ys = [c for c in dict.fromkeys(ys) if np.isfinite(df[c].to_numpy(float)).any()][:6]    # no empty panels
+    if not ys:
+        raise PlotError("no column with a value to plot (every value is missing)")
     ncol = min(len(ys), 3)
     nrow = int(math.ceil(len(ys) / ncol))
     with plt.rc_context(STYLE):
