@@ -248,3 +248,20 @@ def test_written_files_get_the_usual_mode(tmp_path):
         assert stat.S_IMODE(os.stat(tmp_path / "a.parquet").st_mode) == 0o644
     finally:
         os.umask(old)
+
+
+def test_echoes_keep_the_typed_unit(capsys):
+    """`uncertainty --range mass="0.33:0.38 g"` and `optimize --design span="30 mm:45 mm"` echo g and mm,
+    not kg and m; a parameter not typed is shown in the case file's unit."""
+    from samara_nlp.interface.cli import main
+
+    assert main(["uncertainty", PRINTED, "--range", "mass=0.33:0.38 g", "--samples", "0", "--quiet"]) == 0
+    rows = {ln.split()[0]: ln.split() for ln in capsys.readouterr().out.splitlines() if ln.startswith("mass ")}
+    assert rows["mass"][2:6] == ["0.35", "0.33", "0.38", "0.0144338"] and rows["mass"][6] == "g"
+    from samara_nlp.interface.common import shown_unit, typed_units
+    from samara_nlp.core.case import load_case
+
+    case = load_case(PRINTED)
+    assert typed_units(case, ["span=30 mm:45 mm", "mass=0.0008 lb"]) == {
+        "span": ("mm", pytest.approx(1e3)), "mass": ("lb", pytest.approx(1 / 0.45359237))}
+    assert shown_unit(case, "span")[0] == "mm"          # the case file writes 36.8 mm

@@ -111,10 +111,11 @@ def user_unit(text, si_unit):
         return si_unit, 1.0
 
 
-def grid_units(case, texts) -> dict:
-    """The unit the user typed for each axis of ``--grid``/``--lhs`` (``"span=30 mm:45 mm:10"`` ->
-    ``{"span_m": "mm"}``), by column; axes typed in SI are left out."""
-    from ..core.names import column
+def typed_units(case, texts) -> dict:
+    """``{parameter: (unit, factor from SI)}`` as the user typed them in ``NAME=...`` options
+    (``--grid "span=30 mm:45 mm:10"``, ``--range mass="0.33:0.38 g"``, ``--sd``, ``--design``): the
+    first value that carries a unit; parameters typed in SI (or without a unit) are left out."""
+    import re
 
     out = {}
     for text in texts or []:
@@ -122,11 +123,30 @@ def grid_units(case, texts) -> dict:
         prm = case.spec.parameter(name.strip())
         if prm is None or not body.strip():
             continue
-        first = body.split(":")[0] if ":" in body else body.split(",")[0]
-        unit, _ = user_unit(first.strip(), prm.unit)
-        if unit != prm.unit:
-            out[column(name.strip(), prm.unit)] = unit
+        for piece in re.split(r"[:,]", body.strip().strip("'\"")):
+            unit, factor = user_unit(piece.strip(), prm.unit)
+            if unit != prm.unit:
+                out[name.strip()] = (unit, factor)
+                break
     return out
+
+
+def shown_unit(case, name, typed=None):
+    """(unit, factor from SI) to show parameter ``name`` in: the one typed on the command line
+    (``typed``: :func:`typed_units`), else the one the case file writes it in."""
+    if typed and name in typed:
+        return typed[name]
+    prm = case.parameters.get(name)
+    si = case.spec.parameter(name).unit if case.spec.parameter(name) is not None else ""
+    return user_unit(prm.written, si) if prm is not None else (si, 1.0)
+
+
+def grid_units(case, texts) -> dict:
+    """The unit the user typed for each axis of ``--grid``/``--lhs`` (``"span=30 mm:45 mm:10"`` ->
+    ``{"span_m": "mm"}``), by column; axes typed in SI are left out."""
+    from ..core.names import column
+
+    return {column(n, case.spec.parameter(n).unit): u for n, (u, _) in typed_units(case, texts).items()}
 
 
 def load_from_args(args):

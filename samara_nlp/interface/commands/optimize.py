@@ -87,12 +87,16 @@ def run(args) -> int:
     print(f"{'converged' if res.converged else 'NOT CONVERGED'}: {res.message}")
     print()
     bounds = {e["name"]: e for e in res.sensitivities if e["kind"].startswith("design")}
+    from ..common import shown_unit, typed_units
+
+    typed = typed_units(case, args.design)
     rows = []
-    for n, (lo, hi) in box.items():
+    for n, (lo, hi) in box.items():     # in the unit the user typed in --design
         act = [e["kind"].split()[1] for e in bounds.values() if e["name"].startswith(n + " ") and e["active"]]
-        rows.append([n, res.start_design[n], res.design[n], lo, hi, case.spec.parameter(n).unit or "-",
+        u, f = typed.get(n, (case.spec.parameter(n).unit, 1.0))
+        rows.append([n, res.start_design[n] * f, res.design[n] * f, lo * f, hi * f, u or "-",
                      " ".join(f"at {a} bound" for a in act)])
-    print(table(["design", "start", "optimum", "low", "high", "unit (SI)", "active"], rows))
+    print(table(["design", "start", "optimum", "low", "high", "unit", "active"], rows))
     print()
     print(f"objective {res.objective_name}: {fmt(res.start_objective)} -> {fmt(res.objective)}"
           + (f" {unit}" if unit else ""))

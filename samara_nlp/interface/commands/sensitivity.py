@@ -197,10 +197,16 @@ def cmd_uncertainty(args):
         return code
     _header(case, sol)
     print()
-    print("uncertain parameters (SI):")
-    print(table(["parameter", "distribution", "nominal", "low", "high", "sd", "unit", "provenance"],
-                [[q.name, q.distribution, q.nominal, q.low, q.high, q.sd, q.unit or "-",
-                  _short(f"{q.kind}: {q.provenance}", 50)] for q in res.parameters]))
+    from ..common import shown_unit, typed_units
+
+    typed = typed_units(case, (args.range or []) + (args.sd or []))
+    rows = []
+    for q in res.parameters:           # in the unit the user typed (or the case file writes)
+        u, f = shown_unit(case, q.name, typed)
+        rows.append([q.name, q.distribution] + [None if v is None else v * f for v in (q.nominal, q.low, q.high, q.sd)]
+                    + [u or "-", _short(f"{q.kind}: {q.provenance}", 50)])
+    print("uncertain parameters:")
+    print(table(["parameter", "distribution", "nominal", "low", "high", "sd", "unit", "provenance"], rows))
     print()
     if n:
         print(f"samples: {n} Latin hypercube (seed {seed}), {res.n_converged} converged, {res.n_unconverged} not "
