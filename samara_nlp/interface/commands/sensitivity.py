@@ -165,7 +165,10 @@ def cmd_uncertainty(args):
         print(f"samara: {exc}", file=sys.stderr)
         return EXIT_NOT_CONVERGED
     if args.samples_table:
-        write_frame(res.samples, args.samples_table, case=case)
+        from ..common import grid_units
+
+        write_frame(res.samples, args.samples_table, case=case,
+                    display_units=grid_units(case, (args.range or []) + (args.sd or [])))
     incomplete = n > 0 and res.n_converged < 2
     code = 130 if res.interrupted else (EXIT_NOT_CONVERGED if incomplete else EXIT_OK)
     if res.interrupted:
