@@ -389,6 +389,8 @@ def _plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, ti
         return _categorical(df, ys or quantities or num, out, dpi=dpi, yunit=yunit, title=title)
     if not title and case and xcol == "t_s":
         title = f"{case}: time history"
+    if ys is None and xcol in ("r_m", "span_position_m"):       # distributions along the wing (solve --table)
+        ys = _key_columns(df, 6, exclude=(xcol,), first=PROFILE_OUTPUTS)
     return _panels(df, xcol, ys, out, dpi=dpi, xunit=xunit, yunit=yunit, title=title or at.rstrip(": "),
                    stages="stage" if xcol == "t_s" and "stage" in df.columns else None)
 
