@@ -225,3 +225,23 @@ def test_branches_get_their_own_colours_and_every_special_point_a_mark(tmp_path,
     assert {"branch 0", "branch 1", "Hopf", "branch point", "start (the case)", "stable", "unstable"} <= legend
     texts = {t.get_text() for t in ax.texts}
     assert {"Hopf 0.5 g", "branch point 0.8 g"} <= texts, texts
+
+
+def test_sweep_rows_as_the_sweep_writes_them(tmp_path, figures):
+    """The sweep's own columns: `branch` a label ('' where not converged), `parent`, `stable` a nullable
+    boolean (NA where not converged). One branch: the colour stays the other parameter's, the legend
+    names the branch."""
+    df = _sweep_table(with_branches=False).drop_duplicates(["mass_kg", "span_m"]).reset_index(drop=True)
+    df["point"] = range(len(df))
+    ok = df["converged"].to_numpy()
+    df["branch"] = np.where(ok, "A", "")
+    df["parent"] = np.where(ok, 0, -1)
+    df["stable"] = pd.array([bool(v) if c else pd.NA for v, c in zip(df["sink_rate_m_s"] < 1.2, ok)],
+                            dtype="boolean")
+    out = tmp_path / "s.parquet"
+    df.to_parquet(out)
+    plots.plot_table(plots.read_table(out), tmp_path / "s.png")
+    ax = [a for a in figures[-1].axes if a.get_legend()][0]
+    assert ax.get_legend().get_title().get_text() == "every point on branch A"
+    colours = {to_hex(ln.get_color()) for ln in _data_lines(figures[-1].axes[0])}
+    assert len(colours) == 2                      # one per span

@@ -458,8 +458,10 @@ def _stable_mask(df, sel=None):
     """True stable, False unstable, None where the table says nothing (no column or a missing value)."""
     if "stable" not in df.columns:
         return None
+    import pandas as pd
+
     col = df["stable"] if sel is None else df["stable"][sel]
-    return [None if (v is None or (isinstance(v, float) and math.isnan(v))) else bool(v) for v in col]
+    return [None if pd.isna(v) else bool(v) for v in col]        # None, NaN or pandas' NA: not known
 
 
 def _draw_stability(ax, xs, ys, stable, color, lw=1.6):
@@ -662,7 +664,8 @@ def plot_sweep(df, x, ys, by, out, *, dpi=None, xunit=None, yunit=None, title=""
     """A sweep (``samara sweep --out``): ``ys`` against ``x``, a line per value of the other swept
     parameters ``by``. Lines join only neighbouring grid points that both converged on the same
     branch: a failed point or a change of branch (a fold between them) leaves a gap. With a
-    ``branch`` column the colour is the branch (the other parameters then by marker); with a
+    ``branch`` column naming several branches the colour is the branch (the other parameters then by
+    marker; with one branch the colour stays the other parameters', the legend names it); with a
     ``stable`` column stable points are filled and joined solid, unstable open and dashed. Points
     that did not converge are marked on the x axis."""
     from matplotlib.lines import Line2D
@@ -674,6 +677,7 @@ def plot_sweep(df, x, ys, by, out, *, dpi=None, xunit=None, yunit=None, title=""
         [(k if isinstance(k, tuple) else (k,), df.index.isin(part.index)) for k, part in df.groupby(by, sort=True)]
     shown = groups[:12]
     branches = sorted(set(branch[conv])) if has_branch else []
+    by_branch = len(branches) > 1                  # colour says the branch only where there are several
     bcolors = dict(zip(branches, palette(len(branches))))
     gcolors = palette(len(shown))
     stab = _stable_mask(df)
@@ -683,9 +687,9 @@ def plot_sweep(df, x, ys, by, out, *, dpi=None, xunit=None, yunit=None, title=""
         for ax, c in zip(axes.flat, ys):
             yall, yl = axis(c, df[c].to_numpy(float), yunit)
             for g, (key, gsel) in enumerate(shown):
-                marker = MARKERS[g % len(MARKERS)] if has_branch else "o"
+                marker = MARKERS[g % len(MARKERS)] if by_branch else "o"
                 for r in _sweep_runs(xall, gsel, conv, branch):
-                    color = bcolors[branch.iloc[r[0]]] if has_branch else gcolors[g]
+                    color = bcolors[branch.iloc[r[0]]] if by_branch else gcolors[g]
                     st = None if stab is None else [stab[i] for i in r]
                     _draw_stability(ax, xall[r], yall[r], st, color, lw=1.3)
                     for i in r:
@@ -699,7 +703,7 @@ def plot_sweep(df, x, ys, by, out, *, dpi=None, xunit=None, yunit=None, title=""
             ax.set_ylabel(yl)
             _zero_line(ax, yall[conv])
         handles = []
-        if has_branch:
+        if by_branch:
             handles += [Line2D([], [], color=bcolors[b], lw=2, label=f"branch {b}" if b else "branch not known")
                         for b in branches[:12]]
             if by:
@@ -717,8 +721,11 @@ def plot_sweep(df, x, ys, by, out, *, dpi=None, xunit=None, yunit=None, title=""
             handles.append(Line2D([], [], marker="x", color="C3", ls="none", ms=5, mew=1.2,
                                   label=f"not converged ({int((~conv).sum())})"))
         if handles:
-            axes.flat[0].legend(handles=handles, loc="best",
-                                title=None if len(groups) <= 12 else f"first 12 of {len(groups)} lines")
+            head = [f"first 12 of {len(groups)} lines"] if len(groups) > 12 else []
+            if has_branch and len(branches) == 1:
+                head.append(f"every point on branch {branches[0]}" if branches[0] else "")
+            kw = dict(loc="upper left", bbox_to_anchor=(1.02, 1.0)) if len(handles) > 6 else dict(loc="best")
+            axes.flat[ncol - 1].legend(handles=handles, title="; ".join(h for h in head if h) or None, **kw)
         _finish_grid(axes, len(ys), nrow, ncol, xl)
         if title:
             fig.suptitle(title)
