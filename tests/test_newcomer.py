@@ -265,3 +265,4 @@ def test_echoes_keep_the_typed_unit(capsys):
     assert typed_units(case, ["span=30 mm:45 mm", "mass=0.0008 lb"]) == {
         "span": ("mm", pytest.approx(1e3)), "mass": ("lb", pytest.approx(1 / 0.45359237))}
     assert shown_unit(case, "span")[0] == "mm"          # the case file writes 36.8 mm
+    assert typed_units(case, ["air_density=1.1:1.3 kg/m^3", "span=0.03 m:0.04 m"]) == {}    # typed in SI

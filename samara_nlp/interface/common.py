@@ -106,7 +106,10 @@ def user_unit(text, si_unit):
         q = parse_quantity(str(text))
         if q.unitless or not si_unit:
             return si_unit, 1.0
-        return f"{q.units:~}", float(Quantity(1.0, si_unit).to(q.units).magnitude)
+        factor = float(Quantity(1.0, si_unit).to(q.units).magnitude)
+        if abs(factor - 1.0) < 1e-12:         # typed in the SI unit ("kg/m^3"): shown as the names write it
+            return si_unit, 1.0
+        return f"{q.units:~}", factor
     except Exception:       # the value was read already; a unit pint cannot print is shown in SI
         return si_unit, 1.0
 
