@@ -13,6 +13,15 @@ class InputError(Exception):
     """Bad command-line input that is not a case-file problem."""
 
 
+def plain_text(rest: str) -> str:
+    """A docstring's reST as the plain text ``--help`` shows: ``literal`` and :role:`target` lose their marks."""
+    import re
+
+    text = re.sub(r":\w+:`~?([^`]+)`", r"\1", rest)
+    text = re.sub(r"``([^`]+)``", r"\1", text)
+    return re.sub(r"\s+", " ", text).strip()
+
+
 def add_case_arguments(p, *, case_help="case file (YAML)"):
     """The positional CASE and the repeatable --set NAME=VALUE every command takes."""
     p.add_argument("case", help=case_help)
@@ -98,6 +107,61 @@ def stability_text(sol, n=6) -> str:
     shown = ", ".join(f"{e.real:.6g}{e.imag:+.6g}i" if abs(e.imag) > 0 else f"{e.real:.6g}" for e in ev[:n])
     more = f" (and {len(ev) - n} more)" if len(ev) > n else ""
     return f"{head}; eigenvalues [1/s], rightmost first: {shown}{more}"
+
+
+def user_unit(text, si_unit):
+    """(unit, factor from SI) of a value as the user wrote it (``"0.45 g"`` -> ("g", 1000));
+    the SI unit where the value has none or pint cannot print it."""
+    from ..core.units import Quantity, parse_quantity
+
+    try:
+        q = parse_quantity(str(text))
+        if q.unitless or not si_unit:
+            return si_unit, 1.0
+        factor = float(Quantity(1.0, si_unit).to(q.units).magnitude)
+        if abs(factor - 1.0) < 1e-12:         # typed in the SI unit ("kg/m^3"): shown as the names write it
+            return si_unit, 1.0
+        return f"{q.units:~}", factor
+    except Exception:       # the value was read already; a unit pint cannot print is shown in SI
+        return si_unit, 1.0
+
+
+def typed_units(case, texts) -> dict:
+    """``{parameter: (unit, factor from SI)}`` as the user typed them in ``NAME=...`` options
+    (``--grid "span=30 mm:45 mm:10"``, ``--range mass="0.33:0.38 g"``, ``--sd``, ``--design``): the
+    first value that carries a unit; parameters typed in SI (or without a unit) are left out."""
+    import re
+
+    out = {}
+    for text in texts or []:
+        name, _, body = str(text).partition("=")
+        prm = case.spec.parameter(name.strip())
+        if prm is None or not body.strip():
+            continue
+        for piece in re.split(r"[:,]", body.strip().strip("'\"")):
+            unit, factor = user_unit(piece.strip(), prm.unit)
+            if unit != prm.unit:
+                out[name.strip()] = (unit, factor)
+                break
+    return out
+
+
+def shown_unit(case, name, typed=None):
+    """(unit, factor from SI) to show parameter ``name`` in: the one typed on the command line
+    (``typed``: :func:`typed_units`), else the one the case file writes it in."""
+    if typed and name in typed:
+        return typed[name]
+    prm = case.parameters.get(name)
+    si = case.spec.parameter(name).unit if case.spec.parameter(name) is not None else ""
+    return user_unit(prm.written, si) if prm is not None else (si, 1.0)
+
+
+def grid_units(case, texts) -> dict:
+    """The unit the user typed for each axis of ``--grid``/``--lhs`` (``"span=30 mm:45 mm:10"`` ->
+    ``{"span_m": "mm"}``), by column; axes typed in SI are left out."""
+    from ..core.names import column
+
+    return {column(n, case.spec.parameter(n).unit): u for n, (u, _) in typed_units(case, texts).items()}
 
 
 def load_from_args(args):
