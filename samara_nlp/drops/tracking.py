@@ -290,7 +290,7 @@ def _backgrounds(fs, bs, total, opts):
                 keep_f.append(imf)
                 keep_b.append(imb)
     if len(keep_f) < 5:
-        log.warning("only %d frames: no background estimated (raw frames segmented)", len(keep_f))
+        log.info("only %d frames: no background estimated (raw frames segmented)", len(keep_f))
         return None, None
     return estimate_background(keep_f, opts), estimate_background(keep_b, opts)
 
