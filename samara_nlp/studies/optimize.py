@@ -675,11 +675,25 @@ AUTO_SAMPLES_PER_PARAMETER = 12
 MAX_SAMPLE_STARTS = 3              # IPOPT runs from the best feasible samples (besides the case's design)
 
 
+@dataclass(frozen=True)
+class OptimizeOptions:
+    """How an optimisation runs; its defaults in one place (``optimize(..., options=OptimizeOptions(...))``
+    or the same names as keywords). The meaning of each is in :func:`optimize`."""
+
+    multistart: int | None = None
+    seed: int = 0
+    formulation: str = "auto"
+    active_tol: float = 1e-6
+    feas_tol: float = 1e-7
+    branch: str = "start"
+    require_stable: bool = False
+    fold_margin: float | None = None
+    fold_guard: float | None = FOLD_GUARD
+
+
 def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = "min", constraints=(), *,
-             multistart: int | None = None, starts=None, seed: int = 0, overrides: dict | None = None,
-             formulation: str = "auto", active_tol: float = 1e-6, feas_tol: float = 1e-7,
-             branch: str = "start", require_stable: bool = False, fold_margin: float | None = None,
-             fold_guard: float | None = FOLD_GUARD, progress=None) -> OptimizationResult:
+             starts=None, overrides: dict | None = None, progress=None, options: OptimizeOptions | None = None,
+             **settings) -> OptimizationResult:
     """Optimise ``objective`` over the ``design`` box subject to the equilibrium and ``constraints``.
 
     ``design``: ``{name: (lo, hi)}`` with SI numbers or strings with units,
@@ -713,6 +727,16 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
     between runs keeps the best run so far (``interrupted`` is then set); one
     before the first run raises ``KeyboardInterrupt``.
     """
+    import dataclasses
+
+    try:
+        opts = dataclasses.replace(options or OptimizeOptions(), **settings)
+    except TypeError as exc:
+        raise CaseError("optimize", None, "options among " + ", ".join(f.name for f in dataclasses.fields(
+            OptimizeOptions)) + f" ({exc})") from None
+    multistart, seed, formulation, active_tol, feas_tol = (opts.multistart, opts.seed, opts.formulation,
+                                                           opts.active_tol, opts.feas_tol)
+    branch, require_stable, fold_margin, fold_guard = opts.branch, opts.require_stable, opts.fold_margin, opts.fold_guard
     t0 = time.perf_counter()
     if not isinstance(case, Case):
         case = load_case(case, overrides=overrides, origin="overrides")
@@ -1000,5 +1024,5 @@ def _read_box(design, case, system) -> dict:
     return box
 
 
-__all__ = ["optimize", "OptimizationResult", "parse_constraint", "parse_design", "Expression", "Constraint",
+__all__ = ["optimize", "OptimizeOptions", "OptimizationResult", "parse_constraint", "parse_design", "Expression", "Constraint",
            "output_unit"]

@@ -31,10 +31,12 @@ final parquet file is written.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import time
 from collections import deque
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -287,10 +289,26 @@ class _Progress:
 
 
 # ============================================================================ executors
-def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None, workers: int = 1, dask=None,
-          out=None, resume: bool = False, progress=None, method: str | None = None, tol: float | None = None,
-          batch: int | None = None, overrides: dict | None = None, with_x: bool = False,
-          retry_failed: bool = False, partial: bool = False, start_workers: str = "auto") -> pd.DataFrame:
+@dataclass(frozen=True)
+class SweepOptions:
+    """How a sweep runs; its defaults in one place (``sweep(..., options=SweepOptions(workers=2))`` or the
+    same names as keywords)."""
+
+    workers: int = 1                  # local worker processes
+    dask: object = None               # a scheduler address, "local:N" or a distributed.Client
+    resume: bool = False              # keep the journal's rows, compute the rest
+    method: str | None = None         # the anchors' solve method (default the case's)
+    tol: float | None = None          # tolerance (default the case's numerics)
+    batch: int | None = None          # points per task (default 1 in process, 4 with workers)
+    with_x: bool = False              # a column x with each converged point's unknowns
+    retry_failed: bool = False        # then solve the failed points cold (rows labelled branch "cold")
+    partial: bool = False             # on an interrupt, return the rows done instead of raising
+    start_workers: str = "auto"       # "auto": in process until the work outweighs starting workers; "always"
+
+
+def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None, out=None,
+          overrides: dict | None = None, progress=None, options: SweepOptions | None = None,
+          **settings) -> pd.DataFrame:
     """Solve ``case`` at every point of ``grid`` or ``samples``; one row per point.
 
     The columns: ``point``, ``key``, each swept parameter in SI with its unit
@@ -329,6 +347,14 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
     from ...core.limits import check_tolerance
     from ...solve import case_tolerance, check_method
 
+    try:
+        opts = dataclasses.replace(options or SweepOptions(), **settings)
+    except TypeError as exc:
+        raise CaseError("sweep", None, f"options among {', '.join(f.name for f in dataclasses.fields(SweepOptions))} "
+                        f"({exc})") from None
+    workers, dask, resume, method, tol, batch = (opts.workers, opts.dask, opts.resume, opts.method, opts.tol,
+                                                 opts.batch)
+    with_x, retry_failed, partial, start_workers = opts.with_x, opts.retry_failed, opts.partial, opts.start_workers
     t_start = time.perf_counter()
     if tol is not None:
         tol = check_tolerance(tol, "tol")
@@ -726,6 +752,6 @@ def _write_parquet(df, out: Path):
     os.replace(tmp, out)
 
 
-__all__ = ["sweep", "parameter_columns", "run_steps", "retry_batch", "case_hash", "case_overrides", "point_key", "parse_grid", "parse_range", "split_range",
+__all__ = ["sweep", "SweepOptions", "parameter_columns", "run_steps", "retry_batch", "case_hash", "case_overrides", "point_key", "parse_grid", "parse_range", "split_range",
            "latin_hypercube", "grid_frame", "serpentine_order", "nearest_neighbour_order", "FIXED_COLUMNS",
            "STATUS_COLUMNS", "JOURNAL_VERSION"]
