@@ -39,6 +39,7 @@ from ..numerics.bridge import csc, dense
 from ..numerics.linalg import lu as factor
 from ..solve import case_tolerance
 from ..solve.follow import follow
+from .reduced import ReducedFunction
 
 MODES = ("offset", "scale", "value")
 IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "show_eval_warnings": False,
@@ -145,57 +146,6 @@ class _Case:
         Yp = dense(Yp)[self.yi][:, self.idx] * self.dp_dtheta()[None, :]
         dy = Yx @ dx + Yp
         return (self.w / self.m)[:, None] * dy
-
-
-class _Objective(ca.Callback):
-    def __init__(self, name, fit):
-        ca.Callback.__init__(self)
-        self.fit = fit
-        self.construct(name, {"enable_fd": False})
-
-    def get_n_in(self):
-        return 1
-
-    def get_n_out(self):
-        return 1
-
-    def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self.fit.n, 1)
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(1, 1)
-
-    def eval(self, arg):
-        return [ca.DM(self.fit.value(np.asarray(arg[0], float).reshape(-1)))]
-
-    def has_jacobian(self):
-        return True
-
-    def get_jacobian(self, name, inames, onames, opts):
-        self._jac = _Gradient(name, self.fit, opts)
-        return self._jac
-
-
-class _Gradient(ca.Callback):
-    def __init__(self, name, fit, opts):
-        ca.Callback.__init__(self)
-        self.fit = fit
-        self.construct(name, opts)
-
-    def get_n_in(self):
-        return 2
-
-    def get_n_out(self):
-        return 1
-
-    def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self.fit.n, 1) if i == 0 else ca.Sparsity.dense(1, 1)
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(1, self.fit.n)
-
-    def eval(self, arg):
-        return [ca.DM(self.fit.gradient(np.asarray(arg[0], float).reshape(-1)).reshape(1, -1))]
 
 
 class _Fit:
@@ -308,7 +258,8 @@ def calibrate(cases, shared: dict, outputs=("spin_rate_hz", "sink_rate_ft_s", "c
     prob = _Fit(members, names, box)
     z0 = theta0 / prob.width
     f0 = prob.value(z0)
-    obj = _Objective("fit_objective", prob)
+    obj = ReducedFunction("fit_objective", prob.n, [1], lambda z: [prob.value(z)],
+                          lambda z: [np.asarray(prob.gradient(z), float).reshape(1, -1)])
     Z = ca.MX.sym("z", prob.n)
     solver = ca.nlpsol("fit", "ipopt", {"x": Z, "f": obj(Z)}, dict(IPOPT, **{"ipopt.max_iter": max_iter}))
     res = solver(x0=z0, lbx=prob.lo / prob.width, ubx=prob.hi / prob.width)

@@ -62,6 +62,7 @@ from .. import build
 from ..solve import solve
 from ..solve import case_tolerance
 from ..solve.follow import follow
+from .reduced import ReducedFunction
 from .sampling import latin_hypercube
 from .sweep import parameter_columns, sweep
 from .sweep.grid import parse_range
@@ -459,7 +460,7 @@ class _Problem:
         self._cache = [(np.asarray(d0, float) / self.ds, np.asarray(x0, float).copy())]
         self.reduced_evaluations = 0
         nc = len(self.constraints) + (self.sigma_floor is not None)
-        fun = _ReducedCallback("reduced", self, self.nd, nc)
+        fun = ReducedFunction("reduced", self.nd, [1, nc], self.reduced_values, self.reduced_gradients)
         Z = ca.MX.sym("zd", self.nd)
         f, c = fun(Z)
         cs = np.concatenate([self.cs, [1.0]]) if self.sigma_floor is not None else self.cs
@@ -537,65 +538,6 @@ class _Problem:
                 "iterations": int(st.get("iter_count", 0)), "formulation": formulation,
                 "evaluations": {k[len("n_call_nlp_"):]: int(v) for k, v in st.items() if k.startswith("n_call_nlp_")},
                 "seconds": time.perf_counter() - t0}
-
-
-class _ReducedCallback(ca.Callback):
-    """(f, c)(zd) with the equilibrium solved inside; its Jacobian by the IFT."""
-
-    def __init__(self, name, prob, nd, nc):
-        ca.Callback.__init__(self)
-        self.prob, self.nd, self.nc = prob, nd, nc
-        self._jac = None
-        self.construct(name, {"enable_fd": False})
-
-    def get_n_in(self):
-        return 1
-
-    def get_n_out(self):
-        return 2
-
-    def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self.nd, 1)
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(1 if i == 0 else self.nc, 1)
-
-    def eval(self, arg):
-        f, c = self.prob.reduced_values(np.asarray(arg[0], float).reshape(-1))
-        return [ca.DM(f), ca.DM(c.reshape(-1, 1)) if self.nc else ca.DM(0, 1)]
-
-    def has_jacobian(self):
-        return True
-
-    def get_jacobian(self, name, inames, onames, opts):
-        self._jac = _ReducedJacobian(name, self.prob, self.nd, self.nc, opts)
-        return self._jac
-
-    def release(self):
-        self._jac = None
-
-
-class _ReducedJacobian(ca.Callback):
-    def __init__(self, name, prob, nd, nc, opts):
-        ca.Callback.__init__(self)
-        self.prob, self.nd, self.nc = prob, nd, nc
-        self.construct(name, opts)
-
-    def get_n_in(self):
-        return 3
-
-    def get_n_out(self):
-        return 2
-
-    def get_sparsity_in(self, i):
-        return [ca.Sparsity.dense(self.nd, 1), ca.Sparsity.dense(1, 1), ca.Sparsity.dense(self.nc, 1)][i]
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(1, self.nd) if i == 0 else ca.Sparsity.dense(self.nc, self.nd)
-
-    def eval(self, arg):
-        gf, gc = self.prob.reduced_gradients(np.asarray(arg[0], float).reshape(-1))
-        return [ca.DM(gf), ca.DM(gc) if self.nc else ca.DM(0, self.nd)]
 
 
 # ============================================================================ branch identity
