@@ -71,4 +71,36 @@ class _Jacobian(ca.Callback):
         return [ca.DM(np.asarray(b, float).reshape(k, self.parent.n)) for b, k in zip(blocks, self.parent.sizes)]
 
 
-__all__ = ["ReducedFunction"]
+
+class IterationRecorder(ca.Callback):
+    """IPOPT's ``iteration_callback``: calls ``record(x, f, g)`` at every iterate (CasADi's nlpsol outputs)."""
+
+    def __init__(self, name: str, nx: int, ng: int, np_: int, record):
+        ca.Callback.__init__(self)
+        self.nx, self.ng, self.np_, self.record = int(nx), int(ng), int(np_), record
+        self.construct(name, {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        n = ca.nlpsol_out(i)
+        size = {"x": self.nx, "lam_x": self.nx, "g": self.ng, "lam_g": self.ng, "p": self.np_, "lam_p": self.np_}
+        return ca.Sparsity.dense(1, 1) if n == "f" else ca.Sparsity.dense(size.get(n, 0), 1)
+
+    def eval(self, arg):
+        d = dict(zip(ca.nlpsol_out(), arg))
+        self.record(np.asarray(d["x"], float).reshape(-1), float(d["f"]), np.asarray(d["g"], float).reshape(-1))
+        return [0]
+
+
+__all__ = ["ReducedFunction", "IterationRecorder"]
