@@ -11,6 +11,8 @@ options:
   fuselage_dynamic_pressure: seed
   htail_rotational: consistent
   fin_kinematics: seed
+  post_stall: aerodas      # [aerodas]: the finite wing of each surface's aspect ratio; "section" keeps the 2-D NACA 0012
+  wing_span: exposed       # wing strips outboard of the fuselage (which is counted whole)
 parameters:
   mass:        {value: 697.18 kg, source: "light_aircraft_reference_mass_geometry.csv: AA-1 mass (stall-spin:airplane/grumman.py, unverified)"}
   inertia:
@@ -28,9 +30,15 @@ parameters:
     mean_chord:  {value: 1.22 m, source: "light_aircraft_reference_mass_geometry.csv: AA-1 wing_chord (S/b = 1.2218 m from its wing_area)"}
     taper_ratio: {value: 1.0, assumed: "rectangular planform: the CSV's wing_area equals span x chord within 0.2 %", range: [0.85, 1.0]}
     leading_edge_x: {value: 1.45 m, assumed: "c.g. (quarter chord) about 0.31 of the fuselage length behind the nose, usual for a tractor light airplane", range: [1.2 m, 1.7 m]}
+    thickness_ratio: {value: 0.12, assumed: "the stand-in's section table is the NACA 0012; Model A's own section not found (the AA-1 is usually given a NACA 64-415, t/c 0.15, as recalled)", range: [0.10, 0.15]}
+    dihedral:    {value: 5 deg, assumed: "a usual low-wing light-airplane dihedral; Model A's not found", range: [3 deg, 7 deg]}
     height:      {value: -0.35 m, assumed: "low wing: chord plane near the cabin floor, below the c.g.", range: [-0.6 m, -0.15 m]}
   section:
     stall_angle: {value: 13 deg, source: "the section table's maximum lift (Sheldahl & Klimas 1981, NACA 0012, Re 2e6: c_l = 1.217 at 13 deg)"}
+    max_lift_coefficient: {value: 1.2169, source: "the section table (Sheldahl & Klimas 1981, NACA 0012, Re 2e6): c_l at 13 deg"}
+    drag_at_stall: {value: 0.0172, source: "the section table: c_d at 13 deg"}
+    zero_lift_drag: {value: 0.0064, source: "the section table: c_d at 0 deg"}
+    lift_slope: {value: 0.11 /deg, source: "the section table: c_l rises 0.11 per degree from 0 to 9 deg"}
     post_stall_normal_force_ratio: {value: 0.678, assumed: "Viterna & Corrigan (1982) C_D,max = 1.11 + 0.018 AR = 1.220 for AR = b/c = 6.11, over the 2-D section's 1.80 at 90 deg: the seed used 3-D wing data (wing-body minus body); the tail the same ('Input Data, Horizontal Tail')", range: [0.6, 1.0]}
   rotational_flow:
     center_of_pressure: {value: 0.5, source: "[spin-airplane] eq. 17: x_cp = 0.5 for the rotational-flow increments"}
@@ -45,11 +53,13 @@ parameters:
     apparent_mass_factor: {value: 1.19, source: "[spin-airplane] 'Input Data, Fuselage': C1 = 1.19 for the idealised section (Jorgensen)"}
     crossflow_normal_scale: {value: 1.0, assumed: "the assumed table fuselage_crossflow_square_section.csv as written (C_xc of a square, 8 % corner radius, after Polhamus as recalled)", range: [0.7, 1.2]}
     crossflow_side_scale: {value: 1.0, assumed: "the assumed table as written (sharp-cornered square's side force; the seed's Fig. 6c was not available)", range: [0.5, 1.5]}
+    side_force_reversal_angle: {value: 30 deg, assumed: "[spin-airplane] 'Input Data, Fuselage' and Fig. 6c: Model A's side-force correlation (eq. 26) is usable and prospin over phi = 0-30 deg; the assumed table (sharp square, turning at 18 deg) is stretched so that it turns there at the earliest", range: [30 deg, 45 deg]}
     strips: {value: 24, source: "[spin-airplane] 'Strip Theory Calculations for a Spinning Fuselage': 20 or 25 axial strips"}
   htail:
     span:       {value: 2.495 m, assumed: "PA-28-181 horizontal_tail_span / wing_span = 0.3345 (CSV) times the AA-1 span", range: [2.2 m, 2.8 m]}
     mean_chord: {value: 0.73 m, assumed: "tail area 0.20 S_w, a usual light-airplane ratio, over the span", range: [0.6 m, 0.9 m]}
     taper_ratio: {value: 1.0, assumed: "rectangular stabiliser", range: [0.7, 1.0]}
+    thickness_ratio: {value: 0.12, assumed: "a symmetric tail section like the wing's stand-in NACA 0012", range: [0.09, 0.15]}
     leading_edge_x: {value: 4.8 m, assumed: "tail trailing edge 0.07 m ahead of the fuselage end", range: [4.6 m, 4.9 m]}
     height:     {value: 0.35 m, assumed: "tail 4: stabiliser raised 0.35 m onto the fin (a third of its height), the other tail placement of the Model A programme as assumed here; tail 3 is on the tail cone", range: [0.2 m, 0.5 m]}
     wake_edge_width: {value: 0.05 m, assumed: "smoothing of the immersion rule's edges (numerical; the result is checked not to depend on it)", range: [0.02 m, 0.1 m]}
@@ -63,6 +73,20 @@ parameters:
     lift_slope:  {value: 3.0 /rad, assumed: "Helmbold 2 pi A/(2 + sqrt(A^2 + 4)) at the effective aspect ratio 1.55 x 1.52 = 2.36 (Datcom end-plate factor on the geometric b_v^2/S_v)", range: [2.2 /rad, 3.6 /rad]}
     stall_angle: {value: 22 deg, assumed: "stall of a low-aspect-ratio swept fin", range: [16 deg, 28 deg]}
     efficiency:  {value: 0.9, assumed: "usual fin dynamic-pressure ratio ([spin-airplane] accounts for the loss through eta_v)", range: [0.7, 1.0]}
+  controls:
+    # Signs: elevator trailing edge down > 0; aileron right trailing edge up (left down) > 0; rudder trailing
+    # edge right > 0. In a right spin, "prospin controls" ([spin-airplane] 'Results and Discussion': the
+    # free-spin tests of Ref. 10 used them) are elevator up (< 0), ailerons and rudder with the spin (> 0).
+    # The deflections of Ref. 10 (NASA TP-1009) were not available: all assumed.
+    elevator: {value: -25 deg, assumed: "prospin: full trailing edge up; 25 deg is a usual light-airplane elevator travel (TP-1009's value not available)", range: [-30 deg, -15 deg]}
+    aileron:  {value: 15 deg, assumed: "prospin: with the spin, a usual light-airplane aileron travel; the range reaches neutral ailerons, the other usual spin-tunnel setting", range: [0 deg, 20 deg]}
+    rudder:   {value: 25 deg, assumed: "prospin: full with the spin, a usual light-airplane rudder travel", range: [20 deg, 30 deg]}
+    elevator_chord_ratio: {value: 0.4, assumed: "a usual light-airplane elevator chord / tail chord", range: [0.3, 0.5]}
+    aileron_chord_ratio:  {value: 0.25, assumed: "a usual aileron chord / wing chord", range: [0.2, 0.3]}
+    rudder_chord_ratio:   {value: 0.45, assumed: "a usual rudder chord / fin chord", range: [0.35, 0.55]}
+    aileron_inboard:  {value: 0.55, assumed: "ailerons on the outer 40 % of the semi-span, usual", range: [0.45, 0.65]}
+    aileron_outboard: {value: 0.95, assumed: "aileron ends short of the tip", range: [0.9, 1.0]}
+    large_deflection_factor: {value: 0.6, assumed: "Datcom's empirical correction K' of plain-flap effectiveness at 20-30 deg deflection (about 0.5-0.65, as recalled; the thin-aerofoil tau holds for small deflections)", range: [0.4, 0.8]}
   wake:
     center_offset:    {value: 0.5, source: "[spin-airplane] eq. 43 and Fig. 4b: a_1 = 0.5 c_f at 90 deg"}
     length:           {value: 3.8, source: "[spin-airplane] Fig. 4b: a = 3.8 c_f (the ellipse, centred a_1 behind the plate, closes 2.4 c_f downstream: Arie & Rouse)"}

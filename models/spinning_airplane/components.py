@@ -21,7 +21,8 @@ import numpy as np
 from . import tables
 
 SIX = ("C_N", "C_A", "C_m", "C_l", "C_n", "C_Y")
-POST_STALL_BLEND = np.radians(10.0)   # finite-span reduction of c_n reached 10 deg past the section stall
+POST_STALL_BLEND = np.radians(10.0)
+DEG_ = np.pi / 180   # finite-span reduction of c_n reached 10 deg past the section stall
 
 
 def zero():
@@ -66,11 +67,7 @@ def section_normal_axial(alpha_local, kappa, stall):
     (1: the 2-D section as the seed's eqs. 1-10 state; the seed's Model A used 3-D wing
     data): c_n is multiplied by 1 - (1 - kappa) s, s rising smoothly in sin^2 from the stall
     to 10 deg past it (and back near 180 deg)."""
-    a = tables.clamp(alpha_local, -np.pi, np.pi)
-    sec = [tables.section()(a[k]) for k in range(a.numel())]
-    cl = ca.vertcat(*[v[0] for v in sec])
-    cd = ca.vertcat(*[v[1] for v in sec])
-    xcp = ca.vertcat(*[v[2] for v in sec])
+    cl, cd, xcp, a = _section_polar(alpha_local)
     sa, ca_ = ca.sin(a), ca.cos(a)
     s1, s2 = ca.sin(stall) ** 2, ca.sin(stall + POST_STALL_BLEND) ** 2
     ramp = smoothstep((sa * sa - s1) / (s2 - s1))
@@ -79,41 +76,149 @@ def section_normal_axial(alpha_local, kappa, stall):
     return cn, cax, xcp
 
 
+def _section_polar(alpha_local):
+    a = tables.clamp(alpha_local, -np.pi, np.pi)
+    sec = [tables.section()(a[k]) for k in range(a.numel())]
+    return (ca.vertcat(*[v[0] for v in sec]), ca.vertcat(*[v[1] for v in sec]),
+            ca.vertcat(*[v[2] for v in sec]), a)
+
+
+# --------------------------------------------------------------------------- finite wing (AERODAS)
+def aerodas_constants(f):
+    """The finite-wing constants of Spera's AERODAS model ([aerodas] eqs. 5, 8-11) from the
+    section's stall data and the wing's aspect ratio AR and thickness t/c; angles in degrees.
+    ``f``: AR, tc, cl_max (section), stall_deg (section alpha at c_l max, also the angle of
+    the section's pre-stall maximum drag), cd_stall (section c_d there), cd0, slope_deg
+    (section lift slope per degree). The section's zero-lift angle is 0 (symmetric)."""
+    AR, tc = f["AR"], f["tc"]
+    r = AR ** -0.9
+    k = {}
+    k["ACL1"] = f["stall_deg"] + 18.2 * f["cl_max"] * r                  # eq. 5a
+    k["S1"] = f["slope_deg"] / (1 + 18.2 * f["slope_deg"] * r)           # eq. 5b
+    k["ACD1"] = f["stall_deg"] + 18.2 * f["cl_max"] * r                  # eq. 5c
+    k["CD1max"] = f["cd_stall"] + 0.280 * f["cl_max"] ** 2 * r           # eq. 5d
+    k["CL1max"] = f["cl_max"] * (0.67 + 0.33 * ca.exp(-(4.0 / AR) ** 2))  # eq. 5e
+    k["RCL1"] = k["S1"] * k["ACL1"] - k["CL1max"]                        # eq. 6c
+    k["N1"] = 1 + k["CL1max"] / k["RCL1"]                                # eq. 6d
+    k["CL2max"] = 1.190 * (1 - tc ** 2) * (0.65 + 0.35 * ca.exp(-(9.0 / AR) ** 2.3))   # eqs. 8a, 9a, 9b
+    k["CD2max"] = 2.3 * ca.exp(-(0.65 * tc) ** 0.9) * (0.52 + 0.48 * ca.exp(-(6.5 / AR) ** 1.1))   # 8b, 10b, 10c
+    k["RCL2"] = 1.632 - k["CL2max"]                                      # eq. 11d
+    k["N2"] = 1 + k["CL2max"] / k["RCL2"]                                # eq. 11e
+    k["CD0"] = f["cd0"]
+    return k
+
+
+def aerodas_lift_drag(x, k):
+    """Finite-wing C_L, C_D at 0 <= x <= ~95 deg [rad] ([aerodas] eqs. 6a, 7a, 11a-c, 12a):
+    C_L = max(C_L1, C_L2) (smoothed over 0.02), C_D = C_D1 up to A_CD1, C_D2 beyond, with
+    C_D2 = C_D1max + (C_D2max - C_D1max) sin[(alpha - A_CD1)/(90 - A_CD1) 90 deg] (eq. 12a
+    with its 90 deg, so that C_D2 = C_D2max at 90 deg)."""
+    d = x / DEG_
+    cl1 = k["S1"] * d - k["RCL1"] * (ca.fmax(d, 0) / k["ACL1"]) ** k["N1"]
+    e = 92.0 - d
+    cl2 = -0.032 * (d - 92.0) - ca.sign(e) * k["RCL2"] * (ca.fabs(e) / 51.0) ** k["N2"]
+    cl = ca.if_else(d < k["ACL1"], cl1, smax(cl1, cl2, 0.02))
+    cd1 = k["CD0"] + (k["CD1max"] - k["CD0"]) * (d / k["ACD1"]) ** 2
+    cd2 = k["CD1max"] + (k["CD2max"] - k["CD1max"]) * ca.sin((d - k["ACD1"]) / (90.0 - k["ACD1"]) * np.pi / 2)
+    cd = ca.if_else(d <= k["ACD1"], cd1, cd2)
+    return cl, cd
+
+
+def finite_wing_normal_axial(alpha_local, k, width):
+    """c_n, c_a and the section c.p. of the finite wing at the strips' local angles [rad]:
+    AERODAS to 90 deg, odd (c_n) and even (c_a) in alpha for the symmetric section, and past
+    90 deg the flat plate's symmetry about 90 deg (c_n(180 - a) = c_n(a), c_a(180 - a) =
+    -c_a(a)); the two sides joined over ``width`` about 90 deg, where AERODAS' c_a = -C_L(90)
+    is not zero (its C_L crosses zero at 92 deg). The c.p. stays the section's (TN 3361):
+    no finite-wing c.p. to 90 deg was found."""
+    _, _, xcp, a = _section_polar(alpha_local)
+    x = ca.fabs(a)
+    sgn = ca.sign(a)
+    half = np.pi / 2
+    cl_f, cd_f = aerodas_lift_drag(ca.fmin(x, half + 2 * width), k)
+    xm = ca.fmax(np.pi - x, 0)
+    cl_b, cd_b = aerodas_lift_drag(ca.fmin(xm, half + 2 * width), k)
+    cn_f = cl_f * ca.cos(x) + cd_f * ca.sin(x)
+    ca_f = -cl_f * ca.sin(x) + cd_f * ca.cos(x)
+    cn_b = cl_b * ca.cos(xm) + cd_b * ca.sin(xm)
+    ca_b = -(-cl_b * ca.sin(xm) + cd_b * ca.cos(xm))
+    s = smoothstep((x - half) / width + 0.5)
+    cn = sgn * ((1 - s) * cn_f + s * cn_b)
+    cax = (1 - s) * ca_f + s * ca_b
+    return cn, cax, xcp
+
+
+def flap_effectiveness(chord_ratio):
+    """Thin-aerofoil effectiveness tau = d alpha_0 / d delta of a plain flap of chord ratio
+    E = c_f/c (Glauert: tau = 1 - (theta_f - sin theta_f)/pi, cos theta_f = 2E - 1)."""
+    th = ca.acos(2 * chord_ratio - 1)
+    return 1 - (th - ca.sin(th)) / np.pi
+
+
+def window(eta, lo, hi, width=0.02):
+    """Smooth indicator of lo < eta < hi (logistic edges of ``width``)."""
+    return 1 / (1 + ca.exp(-(eta - lo) / width)) * 1 / (1 + ca.exp(-(hi - eta) / width))
+
+
 # --------------------------------------------------------------------------- lifting surfaces
 def lifting_surface(alpha, w, beta, s, ref, n):
     """Strip theory of a wing or tail ([spin-airplane] eqs. 1-10; 34-38 for the tail).
 
-    Written as integrals over the span fraction eta = 2y/span in [0, 1] instead of the
-    theta-form: with tan(theta) = Omega y / V = w (span/b) eta,
-        C_N = span/(2 S_w) int Q c (c_nR + c_nL) d eta,   Q = cos^2(beta) (1 + tan^2 theta)
-        C_A = span/(2 S_w) int Q c (c_aR + c_aL) d eta
-        C_l = (span/2)^2/(S_w b) int eta Q c (c_nL - c_nR) d eta      (eq. 8: c_nL - c_nR)
-        C_n = (span/2)^2/(S_w b) int eta Q c (c_aR - c_aL) d eta      (eq. 9: c_aR - c_aL)
-        C_m = span/(2 S_w c) int Q c [c_nR (x_arm - x_cpR c) + c_nL (x_arm - x_cpL c)] d eta
-    R at alpha + theta, L at alpha - theta; x_arm = x_cg - x_LE. For a rectangular wing these
-    are eqs. 6-10 with y = (b/2) tan(theta)/w, and they are regular at w = 0 and for w < 0.
-    cos^2(beta): the strips see the flow normal to the span (the seed is at beta = 0).
-    ``s``: span, root_chord, taper, x_arm, kappa, stall; ``ref``: S, b, c."""
-    eta, wt = gauss(n)
+    Written as integrals over the span fraction eta = 2y/span in [eta_0, 1] instead of the
+    theta-form: with t = Omega y / V = w (span/b) eta, each side's strip sees the velocity
+    (in units of V, body axes, the strip's chord plane rolled by the dihedral Gamma)
+        u = cos b (cos a -+ t sin a),   n = cos G cos b (sin a +- t cos a) +- sin G sin b
+    (upper signs the right wing), local angle alpha_l = atan2(n, u) + d_alpha (the control's
+    flap increment) and dynamic pressure Q = u^2 + n^2 (the flow along the span ignored):
+        C_N = span/(2 S_w) int c (Q_R c_nR + Q_L c_nL) d eta
+        C_A = span/(2 S_w) int c (Q_R c_aR + Q_L c_aL) d eta
+        C_l = (span/2)^2/(S_w b) int eta c (Q_L c_nL - Q_R c_nR) d eta      (eq. 8: c_nL - c_nR)
+        C_n = (span/2)^2/(S_w b) int eta c (Q_R c_aR - Q_L c_aL) d eta      (eq. 9: c_aR - c_aL)
+        C_m = span/(2 S_w c) int c [Q_R c_nR (x_arm - x_cpR c) + Q_L c_nL (x_arm - x_cpL c)] d eta
+        C_Y = span/(2 S_w) int c sin G (Q_L c_nL - Q_R c_nR) d eta
+    At G = 0 the angles are alpha +- theta, tan theta = t, and Q = cos^2 b (1 + t^2): for a
+    rectangular wing over the whole span (eta_0 = 0) these are eqs. 6-10 with
+    y = (b/2) tan(theta)/w, regular at w = 0 and for w < 0. The seed ignores the dihedral
+    effect and is at b = 0 ("we ignore the dihedral effect"); G enters here only through the
+    strip kinematics (first order in G; the cos G of the forces dropped).
+    ``s``: span, root_chord, taper, x_arm, kappa, stall, data ("section" | "aerodas"), aerodas
+    (its constants), eta_root (eta_0), dihedral, d_R and d_L (functions of eta: the control
+    increments of the local angle), width; ``ref``: S, b, c."""
+    xi, wt = gauss(n)
+    e0 = s.get("eta_root", 0)
+    eta = e0 + (1 - e0) * ca.DM(xi)
+    W = (1 - e0) * ca.DM(wt)
     span, cr, lam = s["span"], s["root_chord"], s["taper"]
-    tan_t = w * (span / ref["b"]) * ca.DM(eta)
-    theta = ca.atan(tan_t)
-    Q = ca.cos(beta) ** 2 * (1 + tan_t ** 2)
-    c = cr * (1 - (1 - lam) * ca.DM(eta))
-    cnR, caR, xR = section_normal_axial(alpha + theta, s["kappa"], s["stall"])
-    cnL, caL, xL = section_normal_axial(alpha - theta, s["kappa"], s["stall"])
-    W = ca.DM(wt)
+    t = w * (span / ref["b"]) * eta
+    c = cr * (1 - (1 - lam) * eta)
+    sa, cs, sb, cb = ca.sin(alpha), ca.cos(alpha), ca.sin(beta), ca.cos(beta)
+    G = s.get("dihedral", 0)
+    sG, cG = ca.sin(G), ca.cos(G)
+    sides = {}
+    for side, sg, d in (("R", 1, s.get("d_R")), ("L", -1, s.get("d_L"))):
+        u = cb * (cs - sg * t * sa)
+        nv = cG * cb * (sa + sg * t * cs) + sg * sG * sb
+        al = ca.atan2(nv, u)
+        if d is not None:
+            al = al + d(eta)
+        if s.get("data", "section") == "aerodas":
+            cn, cax, xcp = finite_wing_normal_axial(al, s["aerodas"], s["width"])
+        else:
+            cn, cax, xcp = section_normal_axial(al, s["kappa"], s["stall"])
+        sides[side] = (u * u + nv * nv, cn, cax, xcp)
+    QR, cnR, caR, xR = sides["R"]
+    QL, cnL, caL, xL = sides["L"]
     k1 = span / (2 * ref["S"])
     k2 = (span / 2) ** 2 / (ref["S"] * ref["b"])
-    QcW = Q * c * W
+    cW = c * W
     arm = s["x_arm"]
     return {
-        "C_N": k1 * ca.sum1(QcW * (cnR + cnL)),
-        "C_A": k1 * ca.sum1(QcW * (caR + caL)),
-        "C_m": k1 / ref["c"] * ca.sum1(QcW * (cnR * (arm - xR * c) + cnL * (arm - xL * c))),
-        "C_l": k2 * ca.sum1(QcW * ca.DM(eta) * (cnL - cnR)),
-        "C_n": k2 * ca.sum1(QcW * ca.DM(eta) * (caR - caL)),
-        "C_Y": 0,
+        "C_N": k1 * ca.sum1(cW * (QR * cnR + QL * cnL)),
+        "C_A": k1 * ca.sum1(cW * (QR * caR + QL * caL)),
+        "C_m": k1 / ref["c"] * ca.sum1(cW * (QR * cnR * (arm - xR * c) + QL * cnL * (arm - xL * c))),
+        "C_l": k2 * ca.sum1(cW * eta * (QL * cnL - QR * cnR)),
+        "C_n": k2 * ca.sum1(cW * eta * (QR * caR - QL * caL)),
+        "C_Y": k1 * sG * ca.sum1(cW * (QL * cnL - QR * cnR)),
     }
 
 
@@ -221,7 +326,9 @@ def fuselage(alpha, w, beta, g, ref, n, option):
     phi = tables.clamp(ca.atan2(v, wv), -np.pi / 2, np.pi / 2)
     sec = [tables.fuselage_section()(phi[k]) for k in range(n)]
     cn = g["fus_cn_scale"] * ca.vertcat(*[v[0] for v in sec])
-    cy = g["fus_cy_scale"] * ca.vertcat(*[v[1] for v in sec])
+    phi_y = side_force_angle(phi, g["fus_cy_reversal"], tables.fuselage_side_force_reversal())
+    sec_y = [tables.fuselage_section()(phi_y[k]) for k in range(n)]
+    cy = g["fus_cy_scale"] * ca.vertcat(*[v[1] for v in sec_y])
     C1k = g["fus_c1"] * g["fus_k"]
     eps = g["fus_eta"]
     qn = Q * wv * wv / (u * u + wv * wv) if option == "seed" else Qc
@@ -237,6 +344,19 @@ def fuselage(alpha, w, beta, g, ref, n, option):
         "C_n": ca.sum1(Y * xb) * dx / (S * b),
         "C_Y": ca.sum1(Y) * dx / S,
     }
+
+
+def side_force_angle(phi, reversal, table_reversal):
+    """The cross-flow angle at which the side-force table is read: |phi| stretched so that
+    the table's change of sign (``table_reversal``, about 18 deg) falls at ``reversal``
+    (linear on [0, reversal] onto [0, table_reversal], and on [reversal, 90 deg] onto
+    [table_reversal, 90 deg]); odd in phi. [spin-airplane] Fig. 6c: Model A's side force,
+    correlated by eq. 26, is prospin over the usable range phi = 0-30 deg."""
+    x = ca.fabs(phi)
+    half = np.pi / 2
+    lo = x * table_reversal / reversal
+    hi = table_reversal + (x - reversal) * (half - table_reversal) / (half - reversal)
+    return ca.sign(phi) * ca.if_else(x <= reversal, lo, hi)
 
 
 def fuselage_width(g):
@@ -341,7 +461,7 @@ def vertical_tail(alpha, w, beta, g, ref, sm, A_s, kinematics):
     roll-rate term Omega cos(b) cos(a) h_v). With v_v = sin b + that velocity / V, the local
     dynamic pressure Q_v = cos^2 b + v_v^2 and sin(beta_v) = v_v / sqrt(Q_v): at b = 0, eq. 45
     (with w, not beta, in the numerator) and eq. 46. Then C_Yv = Q_v eta_v C_yv(beta_v)
-    (S_v - A_s)/S_w (eq. 47), C_lv = C_Yv h_v/b (eq. 48, b for the printed h), C_nv = -C_Yv l_v/b
+    (S_v - A_s)/S_w (eq. 47), the rudder adding tau_r K delta_r to beta_v, C_lv = C_Yv h_v/b (eq. 48, b for the printed h), C_nv = -C_Yv l_v/b
     (eq. 49), C_Nv = C_mv = C_Av = 0 (eq. 50)."""
     Ov = 2 * w / ref["b"]
     cb = ca.cos(beta)
@@ -352,7 +472,8 @@ def vertical_tail(alpha, w, beta, g, ref, sm, A_s, kinematics):
     vv = ca.sin(beta) + move
     Qv = cb * cb + vv * vv
     beta_v = ca.asin(vv / ca.sqrt(Qv))
-    Cy = fin_side_force(beta_v, g, sm)
+    # the rudder (trailing edge right, delta_r > 0) acts as the fin's sideslip increment tau delta_r
+    Cy = fin_side_force(beta_v + g["rudder_increment"], g, sm)
     CY = Qv * g["fin_efficiency"] * Cy * (g["fin_area"] - A_s) / ref["S"]
     return {"C_N": 0, "C_A": 0, "C_m": 0, "C_l": CY * hv / ref["b"], "C_n": -CY * lv / ref["b"],
             "C_Y": CY}, beta_v

@@ -70,6 +70,27 @@ PARAMETERS = [
     ParamSpec("section.stall_angle", "rad", "section stall angle alpha_stall (maximum lift)", min=0, max=np.pi / 4),
     ParamSpec("section.post_stall_normal_force_ratio", "",
               "finite-span post-stall normal force / the 2-D section's (1: the 2-D section)", min=0, max=1.5),
+    ParamSpec("section.max_lift_coefficient", "", "section c_l max (at section.stall_angle): AERODAS' CL1max'", **_pos),
+    ParamSpec("section.drag_at_stall", "", "section c_d at the stall: AERODAS' CD1max'", **_pos),
+    ParamSpec("section.zero_lift_drag", "", "section c_d at zero lift: AERODAS' CD0", min=0, min_inclusive=True),
+    ParamSpec("section.lift_slope", "1/rad", "section lift-curve slope: AERODAS' S1'", **_pos),
+    ParamSpec("wing.thickness_ratio", "", "wing section thickness t/c (AERODAS' post-stall maxima)", min=0, max=0.3),
+    ParamSpec("wing.dihedral", "rad", "wing dihedral Gamma (tips up > 0)", min=-np.pi / 12, max=np.pi / 12),
+    ParamSpec("htail.thickness_ratio", "", "horizontal tail section thickness t/c", min=0, max=0.3),
+    ParamSpec("controls.elevator", "rad", "elevator deflection, trailing edge down > 0 (prospin: up, < 0)",
+              min=-np.pi / 4, max=np.pi / 4),
+    ParamSpec("controls.aileron", "rad", "aileron deflection, right aileron trailing edge up and left down > 0 "
+              "(right wing down: with a right spin)", min=-np.pi / 4, max=np.pi / 4),
+    ParamSpec("controls.rudder", "rad", "rudder deflection, trailing edge right > 0 (nose right: with a right spin)",
+              min=-np.pi / 4, max=np.pi / 4),
+    ParamSpec("controls.elevator_chord_ratio", "", "elevator chord / horizontal tail chord", min=0, max=1),
+    ParamSpec("controls.aileron_chord_ratio", "", "aileron chord / wing chord", min=0, max=1),
+    ParamSpec("controls.rudder_chord_ratio", "", "rudder chord / fin chord", min=0, max=1),
+    ParamSpec("controls.aileron_inboard", "", "aileron inboard end, fraction of the semi-span", min=0, max=1,
+              min_inclusive=True),
+    ParamSpec("controls.aileron_outboard", "", "aileron outboard end, fraction of the semi-span", min=0, max=1),
+    ParamSpec("controls.large_deflection_factor", "", "K': effectiveness of a large deflection / the thin-aerofoil "
+              "tau", min=0, max=1),
     ParamSpec("rotational_flow.center_of_pressure", "", "chordwise c.p. of the rotational-flow increments (x_cp bar)",
               min=0, max=1, min_inclusive=True),
     # fuselage
@@ -85,6 +106,8 @@ PARAMETERS = [
     ParamSpec("fuselage.apparent_mass_factor", "", "C1: apparent mass of the section / that of a circle", **_pos),
     ParamSpec("fuselage.crossflow_normal_scale", "", "factor on the tabulated cross-flow normal force C_xc", **_pos),
     ParamSpec("fuselage.crossflow_side_scale", "", "factor on the tabulated cross-flow side force C_yc", **_pos),
+    ParamSpec("fuselage.side_force_reversal_angle", "rad", "cross-flow angle where the side force turns antispin "
+              "(the table's phi axis stretched to it)", min=5 * np.pi / 180, max=80 * np.pi / 180),
     ParamSpec("fuselage.strips", "", "axial strips of the spinning fuselage", min=2, min_inclusive=True,
               integer=True, structural=True),
     # horizontal tail
@@ -128,7 +151,19 @@ OPTIONS = [
     OptionSpec("fin_kinematics", ("seed", "rigid_body"), "seed",
                "seed: the fin's sideways velocity from the yaw rate only (eq. 45); rigid_body: with the roll rate's "
                "share Omega cos(alpha) h_v"),
+    OptionSpec("post_stall", ("section", "aerodas"), "section",
+               "section: the 2-D section (NACA 0012 to 180 deg) with its normal force past stall times "
+               "section.post_stall_normal_force_ratio; aerodas: the finite wing of the surface's aspect ratio from "
+               "Spera's AERODAS model ([aerodas], fitted to Ostowari & Naik's rectangular wings) at every strip angle"),
+    OptionSpec("wing_span", ("full", "exposed"), "full",
+               "full: wing strips over the whole span (the fuselage added on top counts its covered part twice); "
+               "exposed: strips outboard of the fuselage's side at the wing"),
+    OptionSpec("spin_start", ("estimate", "steep", "flat"), "estimate",
+               "the start of a single solve (not of roots): estimate (60 deg), steep (the middle of the steep-or-"
+               "moderate band 25-60 deg) or flat (the middle of the flat band 65-90 deg), for uncertainty and "
+               "sensitivity on one mode"),
 ]
+START_OPTIONS = ("spin_start",)     # options that change only the start, not the graph
 
 UNKNOWNS = [
     UnknownSpec("alpha", "rad", "angle of attack"),
@@ -184,6 +219,9 @@ def _geometry(P):
         "fin_efficiency": P["vtail.efficiency"],
         "wake_offset": P["wake.center_offset"], "wake_length": P["wake.length"], "wake_width": P["wake.width"],
         "wake_full_angle": P["wake.full_model_angle"], "shield_width": P["wake.shield_width"],
+        "fus_cy_reversal": P["fuselage.side_force_reversal_angle"],
+        "rudder_increment": comp.flap_effectiveness(P["controls.rudder_chord_ratio"])
+        * P["controls.large_deflection_factor"] * P["controls.rudder"],
     }
     g["fus_width"] = comp.fuselage_width(g)
     ref = {"S": b * c, "b": b, "c": c}
@@ -194,6 +232,25 @@ def _geometry(P):
              "x_arm": x_cg - P["htail.leading_edge_x"], "kappa": P["section.post_stall_normal_force_ratio"],
              "stall": P["section.stall_angle"]}
     sm = {"sharpness": P["smoothing.stall_extent_exponent"], "angle_width": P["smoothing.angle_width"]}
+    # finite-wing data ([aerodas]) from the section's stall and each surface's aspect ratio
+    sec = {"cl_max": P["section.max_lift_coefficient"], "stall_deg": P["section.stall_angle"] / DEG,
+           "cd_stall": P["section.drag_at_stall"], "cd0": P["section.zero_lift_drag"],
+           "slope_deg": P["section.lift_slope"] * DEG}
+    wing["aerodas"] = comp.aerodas_constants({**sec, "AR": b / c, "tc": P["wing.thickness_ratio"]})
+    htail["aerodas"] = comp.aerodas_constants({**sec, "AR": P["htail.span"] / ct, "tc": P["htail.thickness_ratio"]})
+    for surf in (wing, htail):
+        surf["width"] = sm["angle_width"]
+    wing["dihedral"] = P["wing.dihedral"]
+    # the fuselage's half width at the wing's mid chord, on the semi-span: where exposed strips start
+    wing["eta_fuselage"] = g["fus_width"](P["wing.leading_edge_x"] + c / 2)[0] / b
+    # controls: the strips' local angle moves by tau K' delta (thin-aerofoil flap effectiveness)
+    K = P["controls.large_deflection_factor"]
+    d_a = comp.flap_effectiveness(P["controls.aileron_chord_ratio"]) * K * P["controls.aileron"]
+    lo, hi = P["controls.aileron_inboard"], P["controls.aileron_outboard"]
+    wing["d_R"] = lambda eta: -d_a * comp.window(eta, lo, hi)       # right trailing edge up
+    wing["d_L"] = lambda eta: d_a * comp.window(eta, lo, hi)
+    d_e = comp.flap_effectiveness(P["controls.elevator_chord_ratio"]) * K * P["controls.elevator"]
+    htail["d_R"] = htail["d_L"] = lambda eta: d_e + 0 * eta
     return g, ref, wing, htail, sm
 
 
@@ -201,6 +258,9 @@ def coefficient_parts(alpha, w, beta, P, options, n_fuselage):
     """The seven components' coefficients (dicts of the six) and diagnostics."""
     g, ref, wing, htail, sm = _geometry(P)
     xrot = P["rotational_flow.center_of_pressure"]
+    for surf in (wing, htail):
+        surf["data"] = options["post_stall"]
+    wing["eta_root"] = wing["eta_fuselage"] if options["wing_span"] == "exposed" else 0
     parts = {}
     parts["wing"] = comp.lifting_surface(alpha, w, beta, wing, ref, WING_STRIPS)
     parts["wing_rotational"] = comp.rotational_increment(alpha, w, wing, ref, sm, xrot)
@@ -242,14 +302,18 @@ def _param_names():
 
 
 def _options_key(options):
-    return tuple(options[o.name] for o in OPTIONS)
+    return tuple(options[o.name] for o in OPTIONS if o.name not in START_OPTIONS)
+
+
+def _graph_options():
+    return [o.name for o in OPTIONS if o.name not in START_OPTIONS]
 
 
 @lru_cache(maxsize=None)
 def coefficients_function(options_key: tuple, n_fuselage: int) -> ca.Function:
     """``coefficients(alpha, w, beta, p) -> (totals[6], components[7 x 6])``, built once per
     structure: the rotary-balance table of the seed's Figs. 7-10."""
-    options = dict(zip([o.name for o in OPTIONS], options_key))
+    options = dict(zip(_graph_options(), options_key))
     names = _param_names()
     p = ca.SX.sym("p", len(names))
     P = {n: p[i] for i, n in enumerate(names)}
@@ -265,7 +329,7 @@ def coefficients_function(options_key: tuple, n_fuselage: int) -> ca.Function:
 @lru_cache(maxsize=None)
 def template(options_key: tuple, n_fuselage: int) -> EquilibriumSystem:
     """The steady-spin equilibrium for one structure; cases only bring numbers."""
-    options = dict(zip([o.name for o in OPTIONS], options_key))
+    options = dict(zip(_graph_options(), options_key))
     names = _param_names()
     p = ca.SX.sym("p", len(names))
     P = {n: p[i] for i, n in enumerate(names)}
@@ -324,7 +388,8 @@ def estimate(case) -> dict:
     Only a start: `samara roots` finds every mode."""
     V = np.sqrt(2 * case["mass"] * case["gravity"] / (case["air_density"] * case["wing.span"] *
                                                         case["wing.mean_chord"]))
-    return {"alpha": 60 * DEG, "reduced_spin_rate": 0.4, "sideslip": 0.0, "descent_speed": V}
+    alpha = {"estimate": 60, "steep": 42.5, "flat": 77.5}[case.options.get("spin_start", "estimate")] * DEG
+    return {"alpha": alpha, "reduced_spin_rate": 0.4, "sideslip": 0.0, "descent_speed": V}
 
 
 ROOT_SEARCH = {"alpha": (20 * DEG, 90 * DEG), "reduced_spin_rate": (0.0, 1.2)}

@@ -82,6 +82,16 @@ def fuselage_section():
 
 
 @lru_cache(maxsize=None)
+def fuselage_side_force_reversal() -> float:
+    """The cross-flow angle [rad] where the side-force table first turns antispin (c_y from
+    + to -; linear between the table's points)."""
+    df = read_table(FUSELAGE_TABLE)
+    phi, cy = np.asarray(df["phi_deg"], float), np.asarray(df["c_y"], float)
+    k = int(np.nonzero((cy[:-1] > 0) & (cy[1:] <= 0))[0][0])
+    return float(phi[k] + cy[k] * (phi[k + 1] - phi[k]) / (cy[k] - cy[k + 1])) * DEG
+
+
+@lru_cache(maxsize=None)
 def square_plate():
     """Normal-force coefficient of a square plate against incidence [rad] on [-pi/2, pi/2]."""
     df = read_table(PLATE_TABLE)
