@@ -22,9 +22,33 @@ SIX = comp.SIX
 DEG = np.pi / 180
 
 
+# The seed's own configuration (eqs. 1-56 as printed): the 2-D section, strips over the whole span,
+# no dihedral, no controls, the assumed fuselage table as written. The formula tests use it; the
+# cases' additions (finite wing, exposed span, dihedral, controls) are tested on their own below.
+SEED_FORM = {"post_stall": "section", "wing_span": "full", "wing.dihedral": "0 deg", "controls.elevator": "0 deg",
+             "controls.aileron": "0 deg", "controls.rudder": "0 deg",
+             "fuselage.side_force_reversal_angle": f"{np.degrees(tables.fuselage_side_force_reversal())} deg"}
+
+
 @pytest.fixture(scope="module")
 def case3():
-    return samara_nlp.load_case(TAIL3)
+    return samara_nlp.load_case(TAIL3).with_overrides(SEED_FORM)
+
+
+@pytest.fixture(scope="module")
+def cases_as_filed():
+    return samara_nlp.load_case(TAIL3), samara_nlp.load_case(TAIL4)
+
+
+def coefficients_at(case):
+    f, p, _ = M.coefficients(case)
+
+    def at(alpha_deg, w, beta_deg=0.0):
+        tot, parts = f(alpha_deg * DEG, w, beta_deg * DEG, p)
+        parts = np.asarray(parts, float)
+        return dict(zip(SIX, np.asarray(tot, float).ravel())), {c: dict(zip(SIX, parts[k])) for k, c in
+                                                                enumerate(COMPONENTS)}
+    return at
 
 
 @pytest.fixture(scope="module")
@@ -219,7 +243,7 @@ def test_shielded_area_geometry():
 
 
 def test_tails_differ_in_shielding_only():
-    c3, c4 = samara_nlp.load_case(TAIL3), samara_nlp.load_case(TAIL4)
+    c3, c4 = samara_nlp.load_case(TAIL3).with_overrides(SEED_FORM), samara_nlp.load_case(TAIL4).with_overrides(SEED_FORM)
     differ = [k for k in c3.parameters if c3[k] != c4[k]]
     assert differ == ["htail.height"]
     s3, s4 = samara_nlp.build(c3), samara_nlp.build(c4)
@@ -396,3 +420,115 @@ def test_inconsistent_geometry_on_the_command_line(cli):
     r = cli("solve", TAIL3, "--set", "fuselage.cabin_length=4.5 m")
     assert r.returncode == 2 and "fuselage.cabin_length" in r.stderr and "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+# --------------------------------------------------------------------------- the finite wing, exposed span, controls
+def _aerodas(case, AR, tc):
+    sec = {"cl_max": case["section.max_lift_coefficient"], "stall_deg": case["section.stall_angle"] / DEG,
+           "cd_stall": case["section.drag_at_stall"], "cd0": case["section.zero_lift_drag"],
+           "slope_deg": case["section.lift_slope"] * DEG, "AR": AR, "tc": tc}
+    k = comp.aerodas_constants(sec)
+    a = ca.SX.sym("a")
+    f = ca.Function("f", [a], [ca.vertcat(*comp.finite_wing_normal_axial(a, k, 2 * DEG)[:2])])
+    return k, lambda deg: np.asarray(f(deg * DEG), float).ravel()
+
+
+def test_aerodas_finite_wing_hand_values(case3):
+    """[aerodas] eqs. 8-11 by hand at Model A's stand-in AR = 6.11, t/c = 0.12: C_D2max and C_L2max,
+    the normal force at 90 deg (C_D2max plus nothing of C_L, which crosses zero at 92 deg) and the
+    post-stall lift at 45 deg; the pre-stall lift peaks at A_CL1 (eq. 6: dC_L1/dalpha = 0 there)."""
+    AR, tc = case3["wing.span"] / case3["wing.mean_chord"], 0.12
+    k, f = _aerodas(case3, AR, tc)
+    G = 2.3 * np.exp(-(0.65 * tc) ** 0.9) * (0.52 + 0.48 * np.exp(-(6.5 / AR) ** 1.1))
+    F = 1.19 * (1 - tc ** 2) * (0.65 + 0.35 * np.exp(-(9 / AR) ** 2.3))
+    assert float(k["CD2max"]) == pytest.approx(G, rel=1e-12) and 1.40 < G < 1.45
+    assert float(k["CL2max"]) == pytest.approx(F, rel=1e-12) and 0.79 < F < 0.81
+    cn90, ca90 = f(90.0)
+    cl90 = -0.032 * (90 - 92) - (1.632 - F) * (2 / 51) ** (1 + F / (1.632 - F))
+    assert cn90 == pytest.approx(G, abs=1e-9)
+    assert abs(ca90) < abs(cl90)                      # joined across 90 deg: between -C_L(90) and +C_L(90)
+    cl45 = -0.032 * (45 - 92) - (1.632 - F) * (47 / 51) ** (1 + F / (1.632 - F))
+    ACD1 = float(k["ACD1"])
+    cd45 = float(k["CD1max"]) + (G - float(k["CD1max"])) * np.sin((45 - ACD1) / (90 - ACD1) * np.pi / 2)
+    cn45 = f(45.0)[0]
+    assert cn45 == pytest.approx(max(cl45, -1) * np.cos(np.pi / 4) + cd45 * np.sin(np.pi / 4), rel=2e-3)
+    A = float(k["ACL1"])
+    d = 1e-4
+    assert (f(A + d)[0] - f(A - d)[0]) / (2 * d) == pytest.approx(
+        (f(A + 2 * d)[0] - f(A)[0]) / (2 * d), abs=0.01)         # smooth through the peak
+    # odd/even in the local angle, the flat plate's symmetry about 90 deg
+    for deg in (20.0, 50.0, 75.0):
+        assert f(-deg)[0] == pytest.approx(-f(deg)[0], abs=1e-12) and f(-deg)[1] == pytest.approx(f(deg)[1], abs=1e-12)
+        assert f(180 - deg)[0] == pytest.approx(f(deg)[0], abs=1e-12)
+        assert f(180 - deg)[1] == pytest.approx(-f(deg)[1], abs=1e-12)
+    # large aspect ratio: the 2-D maxima of eqs. 9-10
+    k_inf, _ = _aerodas(case3, 1e6, tc)
+    assert float(k_inf["CD2max"]) == pytest.approx(2.3 * np.exp(-(0.65 * tc) ** 0.9), rel=1e-6)
+
+
+def test_exposed_span_removes_the_fuselage_covered_strips(cases_as_filed):
+    """At w = 0 every strip of the rectangle sees alpha: the exposed wing's C_N is (1 - b_h/b) of the
+    full one, b_h the fuselage width at the wing's mid chord; the fuselage is the same."""
+    c3 = cases_as_filed[0].with_overrides({"wing.dihedral": "0 deg", "controls.aileron": "0 deg"})
+    full = coefficients_at(c3.with_overrides({"wing_span": "full"}))
+    exp = coefficients_at(c3)
+    P = {k: ca.DM(c3[k]) for k in M._param_names()}
+    g, *_ = M._geometry(P)
+    bh = float(g["fus_width"](c3["wing.leading_edge_x"] + c3["wing.mean_chord"] / 2)[0])
+    for a in (30, 90):
+        _, pf = full(a, 0.0)
+        _, pe = exp(a, 0.0)
+        assert pe["wing"]["C_N"] == pytest.approx((1 - bh / c3["wing.span"]) * pf["wing"]["C_N"], rel=1e-10)
+        assert pe["fuselage"]["C_N"] == pf["fuselage"]["C_N"]
+
+
+def test_flap_effectiveness_thin_aerofoil():
+    assert float(comp.flap_effectiveness(0.25)) == pytest.approx(1 - (2 * np.pi / 3 - np.sin(2 * np.pi / 3)) / np.pi,
+                                                                 rel=1e-12)
+    assert float(comp.flap_effectiveness(1.0)) == pytest.approx(1.0) and float(comp.flap_effectiveness(0.0)) == 0
+
+
+def test_controls_shift_the_strip_angles_with_their_signs(case3):
+    """Elevator: the tail's strips at alpha + tau K delta_e (exactly, at w = 0 where they all see
+    alpha); aileron > 0 rolls right wing down, rudder > 0 yaws nose right (attached flow, low alpha)."""
+    K, de = case3["controls.large_deflection_factor"], -10 * DEG
+    tau = float(comp.flap_effectiveness(case3["controls.elevator_chord_ratio"]))
+    base = coefficients_at(case3)
+    el = coefficients_at(case3.with_overrides({"controls.elevator": f"{de / DEG} deg"}))
+    for a in (5.0, 60.0):
+        _, p_el = el(a, 0.0)
+        _, p_sh = base(a + tau * K * de / DEG, 0.0)
+        # the tail's strips at the shifted angle; its arm the same, only the immersion factor differs
+        assert p_el["htail"]["C_N"] / max(float(samara_nlp.build(case3).eval_outputs([a * DEG, 0, 0, 30])
+                                                ["htail_wake_factor"]), 1e-9) == pytest.approx(
+            p_sh["htail"]["C_N"] / float(samara_nlp.build(case3).eval_outputs(
+                [(a + tau * K * de / DEG) * DEG, 0, 0, 30])["htail_wake_factor"]), rel=1e-9)
+    _, p0 = base(5.0, 0.0)
+    _, pa = coefficients_at(case3.with_overrides({"controls.aileron": "10 deg"}))(5.0, 0.0)
+    assert p0["wing"]["C_l"] == pytest.approx(0, abs=1e-14) and pa["wing"]["C_l"] > 1e-3
+    _, pr = coefficients_at(case3.with_overrides({"controls.rudder": "10 deg"}))(5.0, 0.0)
+    assert p0["vtail"]["C_n"] == pytest.approx(0, abs=1e-14) and pr["vtail"]["C_n"] > 1e-3
+
+
+def test_dihedral_gives_the_wing_a_sideslip_rolling_moment(case3):
+    """Without dihedral the wing's C_l at w = 0 does not depend on beta; with Gamma > 0 a
+    positive sideslip raises the right wing's angle: C_l < 0 below the stall (the dihedral effect)."""
+    flat = coefficients_at(case3)
+    dih = coefficients_at(case3.with_overrides({"wing.dihedral": "5 deg"}))
+    assert flat(8, 0.0, 6.0)[1]["wing"]["C_l"] == pytest.approx(0, abs=1e-14)
+    assert dih(8, 0.0, 6.0)[1]["wing"]["C_l"] < -1e-3
+    assert dih(8, 0.0, -6.0)[1]["wing"]["C_l"] == pytest.approx(-dih(8, 0.0, 6.0)[1]["wing"]["C_l"], rel=1e-10)
+
+
+def test_fuselage_side_force_turns_at_the_reversal_angle(case3):
+    """The side-force table read on the stretched axis: unchanged at the table's own reversal
+    angle, and at 30 deg prospin (c_y > 0) to 30 deg and antispin beyond."""
+    rev0 = tables.fuselage_side_force_reversal()
+    phi = ca.SX.sym("phi")
+    for rev in (rev0, 30 * DEG):
+        f = ca.Function("f", [phi], [tables.fuselage_section()(comp.side_force_angle(phi, rev, rev0))[1]])
+        cy = lambda d: float(f(d * DEG))  # noqa: E731
+        if rev == rev0:
+            for d in (5, 10, 25, 60):
+                assert cy(d) == pytest.approx(float(tables.fuselage_section()(d * DEG)[1]), abs=1e-12)
+        assert cy(rev / DEG - 1) > 0 and cy(rev / DEG + 1) < 0 and cy(-(rev / DEG - 1)) < 0

@@ -110,14 +110,14 @@ def aerodas_constants(f):
 
 def aerodas_lift_drag(x, k):
     """Finite-wing C_L, C_D at 0 <= x <= ~95 deg [rad] ([aerodas] eqs. 6a, 7a, 11a-c, 12a):
-    C_L = max(C_L1, C_L2) (smoothed over 0.02), C_D = C_D1 up to A_CD1, C_D2 beyond, with
+    C_L = max(C_L1, C_L2) (C_L2 from A_CL1 on, where C_L1 > C_L2), C_D = C_D1 up to A_CD1, C_D2 beyond, with
     C_D2 = C_D1max + (C_D2max - C_D1max) sin[(alpha - A_CD1)/(90 - A_CD1) 90 deg] (eq. 12a
     with its 90 deg, so that C_D2 = C_D2max at 90 deg)."""
     d = x / DEG_
     cl1 = k["S1"] * d - k["RCL1"] * (ca.fmax(d, 0) / k["ACL1"]) ** k["N1"]
     e = 92.0 - d
     cl2 = -0.032 * (d - 92.0) - ca.sign(e) * k["RCL2"] * (ca.fabs(e) / 51.0) ** k["N2"]
-    cl = ca.if_else(d < k["ACL1"], cl1, smax(cl1, cl2, 0.02))
+    cl = ca.if_else(d < k["ACL1"], cl1, ca.fmax(cl1, cl2))
     cd1 = k["CD0"] + (k["CD1max"] - k["CD0"]) * (d / k["ACD1"]) ** 2
     cd2 = k["CD1max"] + (k["CD2max"] - k["CD1max"]) * ca.sin((d - k["ACD1"]) / (90.0 - k["ACD1"]) * np.pi / 2)
     cd = ca.if_else(d <= k["ACD1"], cd1, cd2)
@@ -245,7 +245,8 @@ def rotational_increment(alpha, w, s, ref, sm, x_cp_rot):
     the seed's corrected eq. 16 with the sign that makes it damping ("C'_l ... is always
     damping"); eq. 17's lost minus: C'_m = C'_N (x_cg - x_cp'). The tail uses its own span in
     y, i.e. its own reduced rate w b_t/b (eqs. 39-40 as printed omit (b_t/b)^2: option
-    ``htail_rotational``). Zero below the stall (smoothly over ``sm["angle_width"]``)."""
+    ``htail_rotational``). Zero below the stall (smoothly over ``sm["angle_width"]``). With
+    ``s["eta_root"]`` (the exposed span) the integrals start at the fuselage's side."""
     span, cr, lam = s["span"], s["root_chord"], s["taper"]
     u = w * span / ref["b"]
     t = ca.tan(tables.clamp(alpha - s["stall"], 1e-3, 1.4))
@@ -256,11 +257,13 @@ def rotational_increment(alpha, w, s, ref, sm, x_cp_rot):
     k = (2 * w / ref["b"]) ** 2
     slope = cr * (1 - lam) / (span / 2)                      # c(y) = c_r - slope y
     out = zero()
+    y0 = s.get("eta_root", 0) * span / 2                    # exposed span: from the fuselage's side
     for e, side in ((eR, +1), (eL, -1)):
         ye = e * span / 2
-        y = ye * ca.DM(xi)
+        L = ye if isinstance(y0, (int, float)) and y0 == 0 else smax(ye - y0, 0, 1e-3 * span)
+        y = y0 + L * ca.DM(xi)
         c = cr - slope * y
-        f = (ye ** 2 - y ** 2) * c * ca.DM(wt) * ye
+        f = (ye ** 2 - y ** 2) * c * ca.DM(wt) * L
         out["C_N"] = out["C_N"] + k / ref["S"] * ca.sum1(f)
         out["C_l"] = out["C_l"] - side * k / (ref["S"] * ref["b"]) * ca.sum1(f * y)
         out["C_m"] = out["C_m"] + k / (ref["S"] * ref["c"]) * ca.sum1(f * (s["x_arm"] - x_cp_rot * c))
