@@ -260,6 +260,11 @@ def coefficient_parts(alpha, w, beta, P, options, n_fuselage):
     xrot = P["rotational_flow.center_of_pressure"]
     for surf in (wing, htail):
         surf["data"] = options["post_stall"]
+        if options["post_stall"] == "aerodas":
+            # the rotational-flow increments start where the data stall: the finite wing's A_CL1 (eq. 5a)
+            surf["stall"] = surf["aerodas"]["ACL1"] * DEG
+    if options["post_stall"] == "aerodas":
+        g["htail_stall"] = htail["stall"]
     wing["eta_root"] = wing["eta_fuselage"] if options["wing_span"] == "exposed" else 0
     parts = {}
     parts["wing"] = comp.lifting_surface(alpha, w, beta, wing, ref, WING_STRIPS)
