@@ -329,7 +329,7 @@ def fuselage(alpha, w, beta, g, ref, n, option):
     phi = tables.clamp(ca.atan2(v, wv), -np.pi / 2, np.pi / 2)
     sec = [tables.fuselage_section()(phi[k]) for k in range(n)]
     cn = g["fus_cn_scale"] * ca.vertcat(*[v[0] for v in sec])
-    phi_y = side_force_angle(phi, g["fus_cy_reversal"], tables.fuselage_side_force_reversal())
+    phi_y = side_force_angle(phi, g["fus_cy_reversal"], tables.fuselage_side_force_reversal(), g["angle_width"])
     sec_y = [tables.fuselage_section()(phi_y[k]) for k in range(n)]
     cy = g["fus_cy_scale"] * ca.vertcat(*[v[1] for v in sec_y])
     C1k = g["fus_c1"] * g["fus_k"]
@@ -349,17 +349,22 @@ def fuselage(alpha, w, beta, g, ref, n, option):
     }
 
 
-def side_force_angle(phi, reversal, table_reversal):
+def side_force_angle(phi, reversal, table_reversal, width=0.0):
     """The cross-flow angle at which the side-force table is read: |phi| stretched so that
     the table's change of sign (``table_reversal``, about 18 deg) falls at ``reversal``
     (linear on [0, reversal] onto [0, table_reversal], and on [reversal, 90 deg] onto
-    [table_reversal, 90 deg]); odd in phi. [spin-airplane] Fig. 6c: Model A's side force,
-    correlated by eq. 26, is prospin over the usable range phi = 0-30 deg."""
+    [table_reversal, 90 deg]); odd in phi; the two pieces blended over ``width`` about the
+    corner (a kink would put a fold wherever a strip's phi crosses it). [spin-airplane]
+    Fig. 6c: Model A's side force, correlated by eq. 26, is prospin over the usable range
+    phi = 0-30 deg."""
     x = ca.fabs(phi)
     half = np.pi / 2
     lo = x * table_reversal / reversal
     hi = table_reversal + (x - reversal) * (half - table_reversal) / (half - reversal)
-    return ca.sign(phi) * ca.if_else(x <= reversal, lo, hi)
+    if isinstance(width, (int, float)) and width == 0:
+        return ca.sign(phi) * ca.if_else(x <= reversal, lo, hi)
+    s = smoothstep((x - reversal) / width + 0.5)
+    return ca.sign(phi) * ((1 - s) * lo + s * hi)
 
 
 def fuselage_width(g):

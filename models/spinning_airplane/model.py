@@ -219,7 +219,7 @@ def _geometry(P):
         "fin_efficiency": P["vtail.efficiency"],
         "wake_offset": P["wake.center_offset"], "wake_length": P["wake.length"], "wake_width": P["wake.width"],
         "wake_full_angle": P["wake.full_model_angle"], "shield_width": P["wake.shield_width"],
-        "fus_cy_reversal": P["fuselage.side_force_reversal_angle"],
+        "fus_cy_reversal": P["fuselage.side_force_reversal_angle"], "angle_width": P["smoothing.angle_width"],
         "rudder_increment": comp.flap_effectiveness(P["controls.rudder_chord_ratio"])
         * P["controls.large_deflection_factor"] * P["controls.rudder"],
     }
