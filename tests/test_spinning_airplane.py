@@ -532,3 +532,25 @@ def test_fuselage_side_force_turns_at_the_reversal_angle(case3):
             for d in (5, 10, 25, 60):
                 assert cy(d) == pytest.approx(float(tables.fuselage_section()(d * DEG)[1]), abs=1e-12)
         assert cy(rev / DEG - 1) > 0 and cy(rev / DEG + 1) < 0 and cy(-(rev / DEG - 1)) < 0
+
+
+def test_cases_carry_the_prospin_controls_of_a_right_spin(cases_as_filed):
+    """[spin-airplane]: the free-spin modes were measured with prospin controls: in a right spin
+    (w > 0, the modes the cases search) elevator up, ailerons and rudder with the spin."""
+    for c in cases_as_filed:
+        assert c["controls.elevator"] < 0 and c["controls.aileron"] > 0 and c["controls.rudder"] > 0
+        assert c.options["post_stall"] == "aerodas" and c.options["wing_span"] == "exposed"
+
+
+def test_spin_start_selects_a_mode_without_a_new_graph(cli):
+    """`--set spin_start=flat` starts the single solve in the flat band (uncertainty, sensitivity on
+    one mode) and shares the case's graph (the option is not part of the structure)."""
+    c = samara_nlp.load_case(TAIL4)
+    assert M.template(*M._structure(c)) is M.template(*M._structure(c.with_overrides({"spin_start": "flat"})))
+    r = cli("uncertainty", TAIL4, "--set", "spin_start=flat", "--samples", "0", "--outputs", "alpha_deg",
+            "reduced_spin_rate", "--json")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    nominal = {row["output"]: row["nominal"] for row in doc["outputs"]} if isinstance(doc["outputs"], list) \
+        else {k: v["nominal"] for k, v in doc["outputs"].items()}
+    assert 65 <= nominal["alpha_deg"] <= 90 and nominal["reduced_spin_rate"] > 0
