@@ -10,6 +10,8 @@ Parts (each well under 3 min on one core; ``--only`` runs some and keeps the oth
 * ``modes``: every steady spin mode in alpha in [20, 90] deg, w in (0, 1.2] for both tails
   (`samara roots`), the modes before and after each change of issue 27 (cumulative), one
   assumption changed at a time, and the moment balances at the quoted modes.
+* ``reversal``: the steep mode of the side-force table as written continued in the angle where
+  the fuselage's side force turns antispin.
 * ``continuation``: every mode continued in the mass distribution and the c.g. position.
 * ``uncertainty``: each mode's band from the assumed ranges (`samara uncertainty`: linearised
   from the exact sensitivities and 100 Latin-hypercube samples) and the inputs that move it most.
@@ -503,7 +505,39 @@ def part_plane(res, figs, out):
     print(f"plane figure: {f}")
 
 
-PARTS = ("coefficients", "modes", "continuation", "uncertainty", "existence", "plane")
+def part_reversal(res):
+    """The steep mode found with the side-force table as written (turning antispin at 18.15 deg),
+    continued in fuselage.side_force_reversal_angle up to 45 deg: where it folds or goes."""
+    t0 = time.time()
+    res["reversal"] = {}
+    name = "fuselage.side_force_reversal_angle"
+    for tail, path in CASES.items():
+        case = samara_nlp.load_case(path).with_overrides({name: "18.1528 deg"})
+        s = samara_nlp.build(case)
+        steep = [r for r in roots(s) if band_of(r.outputs["alpha_deg"]) == "steep or moderate"
+                 and r.outputs["reduced_spin_rate"] > 0]
+        if not steep:
+            res["reversal"][tail] = None
+            continue
+        br, _ = continue_parameter(s, name, 45 * DEG, start=steep[0].x_vec, max_steps=300)
+        pts = br.points
+        folds = pts[pts["label"] == "fold"]
+        res["reversal"][tail] = {
+            "start": {"alpha_deg": steep[0].outputs["alpha_deg"], "reduced_spin_rate": steep[0].outputs["reduced_spin_rate"]},
+            "folds": [{"reversal_deg": float(np.degrees(r[name])), "alpha_deg": float(r["alpha_deg"]),
+                       "reduced_spin_rate": float(r["reduced_spin_rate"])} for _, r in folds.iterrows()],
+            "end": {"reversal_deg": float(np.degrees(pts[name].iloc[-1])), "alpha_deg": float(pts["alpha_deg"].iloc[-1]),
+                    "reduced_spin_rate": float(pts["reduced_spin_rate"].iloc[-1])}}
+        r = res["reversal"][tail]
+        print(f"reversal tail {tail}: steep mode ({r['start']['alpha_deg']:.1f}, {r['start']['reduced_spin_rate']:.3f}) at "
+              f"18.15 deg; folds at " + ", ".join(f"{f['reversal_deg']:.2f} deg ({f['alpha_deg']:.1f}, "
+                                                 f"{f['reduced_spin_rate']:.3f})" for f in r["folds"])
+              + f"; the branch ends at {r['end']['reversal_deg']:.2f} deg ({r['end']['alpha_deg']:.1f}, "
+                f"{r['end']['reduced_spin_rate']:.3f})")
+    print(f"reversal: {time.time() - t0:.0f} s")
+
+
+PARTS = ("coefficients", "modes", "reversal", "continuation", "uncertainty", "existence", "plane")
 
 
 def main():
@@ -530,6 +564,8 @@ def main():
             fresh, _ = modes(samara_nlp.build(samara_nlp.load_case(CASES[tail])))
             for m, f in zip(rows, fresh):
                 m["x"] = f["x"]
+    if "reversal" in args.only:
+        part_reversal(res)
     if "continuation" in args.only:
         part_continuation(res, figs, out)
     if "uncertainty" in args.only:

@@ -551,6 +551,5 @@ def test_spin_start_selects_a_mode_without_a_new_graph(cli):
             "reduced_spin_rate", "--json")
     assert r.returncode == 0, r.stderr
     doc = json.loads(r.stdout)
-    nominal = {row["output"]: row["nominal"] for row in doc["outputs"]} if isinstance(doc["outputs"], list) \
-        else {k: v["nominal"] for k, v in doc["outputs"].items()}
+    nominal = {row["output"]: row["nominal"] for row in doc["outputs"]}
     assert 65 <= nominal["alpha_deg"] <= 90 and nominal["reduced_spin_rate"] > 0
