@@ -408,11 +408,16 @@ def test_coefficients_bad_input_exits_2(args, key, capsys):
     assert len(err.strip().splitlines()) == 1 and key in err and "Traceback" not in err
 
 
-@pytest.mark.parametrize("key, value", [("fuselage.cabin_length", "4.5 m"), ("fuselage.max_width", "6 m"),
-                                        ("wake.full_model_angle", "10 deg")])
-def test_inconsistent_geometry_is_bad_input(key, value):
+@pytest.mark.parametrize("key, value, reported", [
+    ("fuselage.cabin_length", "4.5 m", None), ("fuselage.max_width", "6 m", None),
+    ("wake.full_model_angle", "10 deg", None),
+    ("wake.full_model_angle", "19 deg", None),              # below the finite tail's stall, 20.3 deg
+    ("htail.span", "0.5 m", "wake.full_model_angle"),        # AR 0.68: the tail's A_CL1 is 44 deg
+    ("section.lift_slope", "0.02 /deg", "wing.span"),        # AERODAS' lift would not peak (eq. 6c)
+    ("controls.aileron_inboard", "0.97", None)])
+def test_inconsistent_geometry_is_bad_input(key, value, reported):
     case = samara_nlp.load_case(TAIL3, overrides={key: value})
-    with pytest.raises(samara_nlp.CaseError, match=key.replace(".", r"\.")):
+    with pytest.raises(samara_nlp.CaseError, match=(reported or key).replace(".", r"\.")):
         samara_nlp.build(case)
 
 

@@ -418,6 +418,22 @@ def _check(case):
     need(case["wake.full_model_angle"] > case["section.stall_angle"], "wake.full_model_angle",
          "an angle above section.stall_angle (the shielded area is extrapolated between them)")
     need(case["vtail.tip_chord"] <= 2 * case["vtail.root_chord"], "vtail.tip_chord", "a fin tip chord up to twice the root chord")
+    need(case["controls.aileron_inboard"] < case["controls.aileron_outboard"], "controls.aileron_inboard",
+         "a span fraction inboard of controls.aileron_outboard")
+    need(case["fuselage.max_width"] < case["wing.span"], "fuselage.max_width",
+         "less than wing.span (the exposed wing starts at the fuselage's side)")
+    if case.options.get("post_stall") == "aerodas":
+        sec = {"cl_max": case["section.max_lift_coefficient"], "stall_deg": case["section.stall_angle"] / DEG,
+               "cd_stall": case["section.drag_at_stall"], "cd0": case["section.zero_lift_drag"],
+               "slope_deg": case["section.lift_slope"] * DEG}
+        for surf, AR, tc in (("wing", case["wing.span"] / case["wing.mean_chord"], case["wing.thickness_ratio"]),
+                             ("htail", case["htail.span"] / case["htail.mean_chord"], case["htail.thickness_ratio"])):
+            k = {n: float(v) for n, v in comp.aerodas_constants({**sec, "AR": AR, "tc": tc}).items()}
+            need(k["RCL1"] > 0, f"{surf}.span", f"an aspect ratio at which AERODAS' finite-wing lift peaks (eq. 6c: "
+                 f"S1 A_CL1 > C_L1max; here {k['S1'] * k['ACL1']:.3g} <= {k['CL1max']:.3g})")
+            if surf == "htail":
+                need(case["wake.full_model_angle"] / DEG > k["ACL1"], "wake.full_model_angle",
+                     f"an angle above the tail's finite-wing stall A_CL1 = {k['ACL1']:.3g} deg (AERODAS eq. 5a)")
 
 
 def build(case) -> EquilibriumSystem:
