@@ -14,10 +14,10 @@ options:
   post_stall: aerodas      # [aerodas]: the finite wing of each surface's aspect ratio; "section" keeps the 2-D NACA 0012
   wing_span: exposed       # wing strips outboard of the fuselage (which is counted whole)
 parameters:
-  mass:        {value: 697.18 kg, source: "light_aircraft_reference_mass_geometry.csv: AA-1 mass (stall-spin:airplane/grumman.py, unverified)"}
+  mass:        {value: 697.18 kg, assumed: "Model A's loading not found: the AA-1 stand-in's mass (light_aircraft_reference_mass_geometry.csv, from stall-spin:airplane/grumman.py, unverified); range +-10 %, the same rule as Ix and Iy", range: [627.5 kg, 766.9 kg]}
   inertia:
-    Ix:  {value: 808.06 kg*m^2,  source: "light_aircraft_reference_mass_geometry.csv: AA-1 Ixx (stall-spin:airplane/grumman.py, unverified)"}
-    Iy:  {value: 1011.43 kg*m^2, source: "light_aircraft_reference_mass_geometry.csv: AA-1 Iyy (stall-spin:airplane/grumman.py, unverified)"}
+    Ix:  {value: 808.06 kg*m^2,  assumed: "Model A's inertias not found: the AA-1 stand-in's Ixx (light_aircraft_reference_mass_geometry.csv, from stall-spin:airplane/grumman.py, unverified); range +-10 %", range: [727.3 kg*m^2, 888.9 kg*m^2]}
+    Iy:  {value: 1011.43 kg*m^2, assumed: "Model A's inertias not found: the AA-1 stand-in's Iyy (light_aircraft_reference_mass_geometry.csv, from stall-spin:airplane/grumman.py, unverified); range +-10 %", range: [910.3 kg*m^2, 1112.6 kg*m^2]}
     Iz:  {value: 1450.7 kg*m^2, assumed: "Iz = 0.797 (Ix + Iy): the ratio of the Navion's published Izz to its Ixx + Iyy (Seckel & Morris 1971, in the CSV); the source gives no AA-1 Izz", range: [1300 kg*m^2, 1820 kg*m^2]}
     Ixz: {value: 0 kg*m^2, assumed: "principal axes along the body axes, as the Navion's published Ixz = 0 (Seckel & Morris 1971)", range: [-100 kg*m^2, 100 kg*m^2]}
     fuselage_ballast: {value: 0 kg*m^2, source: "by definition: the loading above, no mass moved along the fuselage (a study parameter for continuation, not an input)"}
