@@ -6,7 +6,11 @@ Coefficients (see :mod:`.components` for every formula and misprint reading): wi
 theory (eqs. 1-10) plus McCormick's rotational-flow increment (11-17); fuselage cross-flow
 strips (21-33); horizontal tail strips (34-38) immersed or not in the wing's wake, plus its
 increment (39-41); vertical tail with the horizontal tail's near wake shielding it (42-50)
-and the wake's impingement (51-56).
+and the wake's impingement (51-56). Beyond the seed, as options and parameters: the finite
+wing's data past stall ([aerodas], option ``post_stall``), the wing strips over the exposed
+span only (``wing_span``), the dihedral in the strips' kinematics (sideslip in the wing's roll),
+the control deflections (elevator, aileron, rudder: thin-aerofoil flap effectiveness times a
+large-deflection factor), and the angle where the fuselage's side force turns antispin.
 
 Steady spin (beyond the seed, which stops at the coefficients). Euler's equations for a
 rigid body turning at constant body rates omega = Omega e, e = (cos a cos b, sin b,
