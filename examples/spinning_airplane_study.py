@@ -376,8 +376,13 @@ def part_uncertainty(res, samples=100):
                             "change_over_range": d[o].get(r["parameter"], np.nan) *
                             (params[r["parameter"]].high - params[r["parameter"]].low)}
                            for _, r in c.head(6).iterrows()]
+            # samples that stayed in the mode's band of alpha (the others reached another mode of their design)
+            band = BANDS[band_of(m["alpha_deg"])]
+            inb = ok[(ok["alpha_deg"] >= band[0]) & (ok["alpha_deg"] <= band[1])]
+            in_band = {"n": int(len(inb)), **{f"{o}_p{q}": float(np.percentile(inb[o], q)) for o in
+                                             ("alpha_deg", "reduced_spin_rate") for q in (5, 50, 95)}}
             entry = {"mode": {"alpha_deg": m["alpha_deg"], "reduced_spin_rate": m["reduced_spin_rate"],
-                              "band": band_of(m["alpha_deg"])},
+                              "band": band_of(m["alpha_deg"])}, "in_band": in_band,
                      "table": u.table.to_dict(orient="records"), "n_samples": u.n_samples, "n_converged": u.n_converged,
                      "linear_mean": mean.tolist(), "linear_cov": cov.tolist(), "ranking": rank,
                      "samples": ok[["alpha_deg", "reduced_spin_rate"]].to_numpy().tolist()}
@@ -388,6 +393,9 @@ def part_uncertainty(res, samples=100):
                               f"p5-p95 {t.loc[o, 'linear_p5']:.3f}..{t.loc[o, 'linear_p95']:.3f}, sampled p5-p95 "
                               f"{t.loc[o, 'sampled_p5']:.3f}..{t.loc[o, 'sampled_p95']:.3f}"
                               for o in ("alpha_deg", "reduced_spin_rate")))
+            print(f"  {in_band['n']} samples in the {band_of(m['alpha_deg'])} band: alpha p5-p95 "
+                  f"{in_band['alpha_deg_p5']:.1f}..{in_band['alpha_deg_p95']:.1f}, w p5-p95 "
+                  f"{in_band['reduced_spin_rate_p5']:.3f}..{in_band['reduced_spin_rate_p95']:.3f}")
             for o in ("alpha_deg", "reduced_spin_rate"):
                 print(f"  {o}: " + ", ".join(f"{r['parameter']} {100 * r['share']:.0f} % ({r['change_over_range']:+.3g} "
                                              f"over its range)" for r in rank[o]))
