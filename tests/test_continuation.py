@@ -429,3 +429,41 @@ def test_two_parameter_function_is_the_residual_with_two_parameters_freed():
     got = np.asarray(F2(x, p[system.p_index("mass")], p[system.p_index("pitch_angle")])).ravel()
     want = np.asarray(system.residual(x, p)).ravel()
     assert np.allclose(got, want, rtol=1e-14, atol=0) and not np.allclose(got, np.asarray(system.residual(x, system.p0)).ravel())
+
+
+def test_steps_do_not_grow_with_the_number_of_unknowns_or_shrink_with_their_scale():
+    """Issue 30: the arclength weighs the unknowns by their root mean square change relative to
+    max(1, |u|) (``metric="relative"``): a fold (x0^2 + p^2 = 1) with 99 unknowns slaved to it
+    (x_i = 2 + x0), well scaled or with a scale 100 times too small, takes the steps of the
+    2-unknown problem; the Euclidean norm takes 5 times more (and 2000 steps do not reach the fold at
+    the small scale)."""
+    from samara_nlp.continuation import ContinuationOptions
+
+    def points(n, scale=1.0, metric="relative"):
+        x, p = ca.SX.sym("x", n), ca.SX.sym("p")
+        F = ca.Function("F", [x, p], [ca.vertcat(x[0] ** 2 + p * p - 1.0, x[1:] - 2.0 - x[0])])
+        xs = np.full(n, scale)
+        xs[0] = 1.0
+        x0 = np.full(n, 3.0)
+        x0[0] = 1.0
+        b = trace(F, x0, 0.0, -0.5, 1.5, ContinuationOptions(ds=0.02, ds_max=0.1, metric=metric), x_scale=xs)
+        folds = [sp.p for sp in b.special_points if sp.kind == "fold"]
+        assert folds == [pytest.approx(1.0, abs=1e-9)] and b.stop_reason == "reached p_min"
+        return len(b.points)
+
+    two = points(2)
+    assert points(100) <= 1.1 * two and points(100, scale=0.01) <= 1.1 * two
+    assert points(100, metric="euclidean") > 5 * two
+
+
+def test_options_object_holds_the_defaults_and_refuses_nonsense():
+    from samara_nlp.continuation import ContinuationOptions
+
+    o = ContinuationOptions()
+    assert o.with_(ds_max=1.0).ds_max == 1.0 and o.ds_max == 0.1    # frozen: a copy changes
+    with pytest.raises(TypeError, match="unknown option 'dsmax'"):
+        o.with_(dsmax=1.0)
+    for bad in (dict(ds=0.0), dict(ds=0.5, ds_max=0.1), dict(direction=0), dict(metric="l1"),
+                dict(max_steps=0), dict(nominal_distance=float("nan"))):
+        with pytest.raises(ValueError):
+            o.with_(**bad)

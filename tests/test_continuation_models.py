@@ -90,8 +90,13 @@ def test_spin_curve_from_a_start_outside_its_range(printed):
     assert dn.points["p"].iloc[0] == pytest.approx(40.0) and up.points["p"].iloc[0] == pytest.approx(40.0)
     assert dn.stop_reason == "reached p_min" and len(dn.points) == 1
     through = spin_curve(printed, 20.0, 60.0)[1]
-    # both stop where the cone reaches its bound (51.46 rad/s), with the same torque on the way
-    assert up.points["p"].iloc[-1] == pytest.approx(through.points["p"].iloc[-1], rel=1e-4)
+    # both stop at the first point past where the cone reaches its bound (51.46 rad/s): their last steps
+    # bracket the same crossing, with the same torque on the way
+    for b in (up, through):
+        ic = b.meta["keep"].index(printed.x_names.index("cone_angle"))      # b.x: the held problem's unknowns
+        assert b.x[-2, ic] <= 1.5 < b.x[-1, ic]
+    assert max(up.p[-2], through.p[-2]) < min(up.p[-1], through.p[-1])
+    assert up.points["p"].iloc[-1] == pytest.approx(51.46, abs=0.05)
     w = through.points["p"].to_numpy()
     q = np.interp(48.0, w, through.points["torque"].to_numpy())
     # two sets of points, each interpolated linearly
@@ -166,3 +171,45 @@ def test_spin_zeros_agree_with_roots_and_an_unreached_range_is_exit_3(cli, print
     assert "30.14" in res.stdout
     res = cli("spin", PRINTED, "--range", "1:300 m")
     assert res.returncode == 2 and "not a rotation rate" in res.stderr
+
+
+FLEXIBLE = CASES / "seed001" / "acer_palmatum_printed_flexible_coupled.yaml"
+
+
+def test_84_unknowns_reach_the_fold_with_default_steps():
+    """Issue 30: the flexible coupled seed (84 unknowns, most of them deflections whose scale is 1 % of
+    their size) stopped at 400 steps at 0.380 g; the weighted arclength and the adaptive step reach
+    the fold (0.406019 g, located on the Moore-Spence system) and come back in at most 80 points."""
+    system = samara_nlp.build(samara_nlp.load_case(FLEXIBLE))
+    assert system.nx == 84
+    b, _ = continue_parameter(system, "mass", "0.45 g")
+    folds = [sp for sp in b.special_points if sp.kind == "fold" and sp.located]
+    assert len(folds) == 1 and folds[0].p == pytest.approx(0.40602e-3, abs=0.00001e-3)
+    assert len(b.points) <= 80 and b.stop_reason == "reached p_min" and b.meta["complete"]
+    # every point is an equilibrium of the residual the solve uses
+    i = system.p_index("mass")
+    for x, m in zip(b.x[::7], b.points["mass"].to_numpy()[::7]):
+        p = system.p0.copy()
+        p[i] = m
+        assert np.max(np.abs(system.eval_residual(x, p) / system.scales()[1])) < 1e-8
+
+
+def test_cli_continue_step_options_direction_and_incomplete_exit_3(cli, tmp_path):
+    out = tmp_path / "short.csv"
+    res = cli("continue", PRINTED, "--param", "mass", "--to", "0.45 g", "--max-steps", "3", "--out", out)
+    assert res.returncode == 3, res.stderr
+    assert "incomplete" in res.stderr and "max_steps" in res.stderr and "no fold" in res.stderr
+    assert len(pd.read_csv(out)) == 4                      # the start and 3 steps, kept
+    res = cli("continue", PRINTED, "--param", "mass", "--to", "0.45 g", "--ds", "0.01", "--ds-max", "0.05",
+              "--json")
+    assert res.returncode == 0, res.stderr
+    fine = json.loads(res.stdout)["branches"][0]
+    coarse = json.loads(cli("continue", PRINTED, "--param", "mass", "--to", "0.45 g", "--json").stdout)["branches"][0]
+    assert len(fine["points"]) > len(coarse["points"])
+    for b in (fine, coarse):                                # the same fold, whatever the steps
+        f = [sp["value"] for sp in b["special_points"] if sp["kind"] == "fold"]
+        assert f == [pytest.approx(0.395035141e-3, rel=1e-7)]
+    res = cli("continue", PRINTED, "--param", "mass", "--to", "0.45 g", "--direction", "down", "--json")
+    assert res.returncode == 0, res.stderr
+    m = [p["mass_kg"] for p in json.loads(res.stdout)["branches"][0]["points"]]
+    assert m[1] < m[0] and min(m) == pytest.approx(0.25e-3)       # down first, as far as 0.45 g is up

@@ -16,7 +16,7 @@ from .branch import Branch, SpecialPoint
 from .deflation import Solutions, deflate, deflated_continuation
 from .fold_curve import trace_fold
 from .switching import branch_directions, switch_branch
-from .trace import trace
+from .trace import ContinuationOptions, trace
 
-__all__ = ["trace", "switch_branch", "branch_directions", "deflate", "deflated_continuation", "trace_fold",
+__all__ = ["trace", "ContinuationOptions", "switch_branch", "branch_directions", "deflate", "deflated_continuation", "trace_fold",
            "Branch", "SpecialPoint", "Solutions", "ContinuationError"]

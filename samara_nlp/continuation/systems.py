@@ -32,7 +32,35 @@ from ..core.limits import MAX_ROOTS, MAX_STEPS, check_tolerance, whole_number
 from ..solve.scan import scan_roots
 from ..solve.scan2d import scan2d_roots
 from .deflation import deflate
-from .trace import trace
+from .trace import ContinuationOptions, trace
+
+
+def _step_length(value, where):
+    """A continuation step length: a number 0 < ds <= 1 (fractions of the way from the start to the target)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = float("nan")
+    if isinstance(value, bool) or not (math.isfinite(v) and 1e-9 <= v <= 1.0):
+        raise CaseError(where, str(value), "a step length 1e-9 <= ds <= 1, in units of the way from the start "
+                        "to the target value")
+    return v
+
+
+def _completeness(branch, name, unit, to, value):
+    """(complete, reason): a trace is incomplete when it stops short of its target without reaching a
+    bound, a fold or a closed loop (it ran out of steps, or the step fell below its minimum)."""
+    stop = branch.stop_reason
+    if not (stop == "max_steps" or stop.startswith("ds < ds_min")):
+        return True, ""
+    if any(sp.kind == "fold" and sp.located for sp in branch.special_points):
+        return True, ""
+    last = value(float(branch.points["p"].iloc[-1]))
+    u = f" {unit}" if unit else ""
+    why = (f"{branch.stats.get('steps', len(branch.points) - 1)} steps (max_steps)" if stop == "max_steps"
+           else f"the step length falling below its minimum ({stop})")
+    return False, (f"the trace stopped at {name} = {last:.6g}{u} after {why}, short of {to:.6g}{u} "
+                   f"with no fold or bound reached")
 
 
 def _tolerance(system):
@@ -122,12 +150,20 @@ def _si_unit(system, name):
 
 
 def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_max=None, max_steps=400,
-                       tol=None, outputs=None, detect=True, progress=None):
+                       direction=None, tol=None, outputs=None, detect=True, progress=None):
     """Trace the equilibria of ``system`` as parameter ``name`` goes to ``to``.
 
     ``to`` and ``frm`` are SI numbers or strings with units (``"0.45 g"``).
     ``frm`` moves the parameter first (solving there); ``start`` is a
     converged state at the start value (else the system is solved).
+    The parameter is traced as ``t = (value - start) / |to - start|``, so
+    ``ds`` (default 0.02) and ``ds_max`` (default 0.1) are arclengths in units
+    of the way from the start to ``to`` (the unknowns weighed as in
+    :class:`~samara_nlp.numerics.arclength.PathOptions`); ``max_steps`` bounds
+    the accepted steps. ``direction`` (+1/-1) is the way the parameter moves at
+    the start, default toward ``to``; pointing away from ``to``, the range
+    extends as far on that side of the start (within the parameter's physical
+    limits), so a branch that turns at a fold can come back toward ``to``.
     Returns ``(branch, start_solution)``; ``branch.points`` carries the
     outputs (or the listed ones) and, where the model names a spin rate and
     has no dynamics, ``spin_torque_slope``. Stability: for a system with dynamics
@@ -143,6 +179,12 @@ def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_ma
     """
     tol = check_tolerance(tol or _tolerance(system), "tol")
     max_steps = whole_number(max_steps, "max_steps", 1, MAX_STEPS)
+    ds = _step_length(0.02 if ds is None else ds, "ds")
+    ds_max = _step_length(0.1 if ds_max is None else ds_max, "ds_max")
+    if ds > ds_max:
+        raise CaseError("ds", f"{ds:g}", f"a first step no longer than ds_max = {ds_max:g}")
+    if direction is not None and (isinstance(direction, bool) or direction not in (1, -1)):
+        raise CaseError("direction", str(direction), "+1 (the parameter increasing at the start) or -1")
     unknown = [n for n in (outputs or []) if n not in system.y_names]
     if unknown:
         raise CaseError("outputs", unknown[0], f"an output of model '{system.name}' ({', '.join(system.y_names)})")
@@ -193,11 +235,20 @@ def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_ma
             pp[i] = value(t)
             return bool(spin_slope(sysp, x, pp) < 0)
     t_end = (to - p0) / span
+    toward = 1 if t_end >= 0 else -1
+    direction = toward if direction is None else int(direction)
     lo, hi = min(0.0, t_end), max(0.0, t_end)
-    branch = trace(F, start, 0.0, lo, hi, direction=1 if t_end >= 0 else -1, ds=ds or 0.02,
-                   ds_max=ds_max or 0.1, ds_min=1e-9, max_steps=max_steps, tol=tol, record=record,
-                   stability=stability, x_scale=xs, r_scale=rs, detect=detect, mass=mass,
-                   progress=on_progress if progress is not None else None)
+    if direction != toward:          # as far on the other side, inside the parameter's physical range
+        lo, hi = -1.0, 1.0
+        ps = system.case.spec.parameter(name) if system.case is not None else None
+        for lim in (None if ps is None else ps.min, None if ps is None else ps.max):
+            if lim is not None:
+                t_lim = (lim - p0) / span * (1 - 1e-9)     # just inside an open limit (a mass > 0)
+                lo, hi = (max(lo, t_lim), hi) if t_lim < 0 else (lo, min(hi, t_lim))
+    opts = ContinuationOptions(ds=ds, ds_max=ds_max, ds_min=min(1e-9, ds), max_steps=max_steps, tol=tol,
+                               direction=direction, detect=detect)
+    branch = trace(F, start, 0.0, lo, hi, opts, record=record, stability=stability, x_scale=xs, r_scale=rs,
+                   mass=mass, progress=on_progress if progress is not None else None)
     if progress is not None:
         last = value(float(branch.points["p"].iloc[-1]))
         report(progress, "continue", 100 if branch.stop_reason.startswith("reached") else
@@ -209,6 +260,7 @@ def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_ma
         sp.p_error_estimate *= span
     branch.meta.update({"parameter": name, "system": sysp.name, "origin": p0, "scale": span, "tolerance": tol,
                         "unit": unit, "to": to, "x_names": list(sysp.x_names)})
+    branch.meta["complete"], branch.meta["incomplete_reason"] = _completeness(branch, name, unit, to, value)
     return branch, sol
 
 

@@ -19,10 +19,11 @@ recorded indicators and stability of every point.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics.arclength import Entry, PathError, first_tangent, follow, problems, start_point, unit
+from ..numerics.arclength import Entry, PathError, PathOptions, first_tangent, follow, problems, start_point, unit
 from ..numerics.spectrum import as_mass, eigenvalues, hopf_test, stability as spectral_stability
 from .branch import Branch, SpecialPoint, make_table, state_columns
 from .hopf import is_hopf_bracket, locate_hopf
@@ -33,13 +34,35 @@ _Entry = Entry
 _unit = unit
 
 
-def trace(F, x0, p0, p_min, p_max, *, ds=0.01, ds_min=1e-8, ds_max=0.1, max_steps=1000, direction=+1,
-          tol=1e-10, record=None, stability=None, x_scale=None, r_scale=None, detect=True, locate=True,
-          x_names=None, tangent=None, max_corrector=7, max_angle=0.35, predictor="quadratic",
-          closed_loop=True, start_max_iter=50, mass=None, progress=None, stop_when=None) -> Branch:
+@dataclass(frozen=True)
+class ContinuationOptions(PathOptions):
+    """Options of :func:`trace`: the path follower's (:class:`~samara_nlp.numerics.arclength.PathOptions`:
+    ``ds``, ``ds_min``, ``ds_max``, ``max_steps``, ``tol``, the corrector, the metric and the nominal
+    values of the step control) and ``direction`` (+1/-1: increasing or decreasing p at the start),
+    ``detect``/``locate`` (special points), ``start_max_iter`` (Newton at the start)."""
+
+    direction: int = +1
+    detect: bool = True
+    locate: bool = True
+    start_max_iter: int = 50
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.direction not in (1, -1) or isinstance(self.direction, bool):
+            raise ValueError(f"direction must be +1 or -1, not {self.direction!r}")
+        if isinstance(self.start_max_iter, bool) or not isinstance(self.start_max_iter, int) \
+                or self.start_max_iter < 1:
+            raise ValueError(f"start_max_iter must be a whole number >= 1, not {self.start_max_iter!r}")
+
+
+def trace(F, x0, p0, p_min, p_max, options: ContinuationOptions | None = None, *, record=None, stability=None,
+          x_scale=None, r_scale=None, x_names=None, tangent=None, mass=None, progress=None, stop_when=None,
+          **overrides) -> Branch:
     """Trace the branch of ``F(x, p) = 0`` through ``(x0, p0)`` by pseudo-arclength continuation.
 
-    ``F`` is a CasADi Function ``(x[n], p) -> r[n]``. The first point is
+    ``F`` is a CasADi Function ``(x[n], p) -> r[n]``. ``options``
+    (:class:`ContinuationOptions`; any of its fields may also be given as a
+    keyword, e.g. ``ds_max=1.0``) says how to step. The first point is
     converged by Newton at fixed ``p0`` (``ContinuationError`` names the worst
     residual indices if it fails). ``direction`` (+1/-1) picks increasing or
     decreasing p at the start, unless ``tangent`` (x-part, p) is given.
@@ -49,7 +72,7 @@ def trace(F, x0, p0, p_min, p_max, *, ds=0.01, ds_min=1e-8, ds_max=0.1, max_step
     points traced so far (``Branch.stop_reason`` says which).
 
     ``tol`` bounds ``|r / r_scale|_inf`` at every reported point. Arclength is
-    measured in ``(x / x_scale, p)``. ``record(x, p) -> dict`` adds scalar
+    measured in ``(x / x_scale, p)`` with the options' ``metric``. ``record(x, p) -> dict`` adds scalar
     columns; ``stability`` is None, ``"eigenvalues"`` (M x' = F; stable iff all
     finite eigenvalues of ``dF/dx v = lambda M v`` have negative real part;
     ``n_unstable`` counts the others, ``hopf_test`` is the Hopf test function,
@@ -63,15 +86,11 @@ def trace(F, x0, p0, p_min, p_max, *, ds=0.01, ds_min=1e-8, ds_max=0.1, max_step
     ``stop_when(x, p)`` may return a reason to stop after an accepted point
     (e.g. the branch running off to infinity), which becomes the stop reason.
     """
+    opts = (options if options is not None else ContinuationOptions()).with_(**overrides)
+    direction, tol, detect, locate = opts.direction, opts.tol, opts.detect, opts.locate
     t_start = time.perf_counter()
     if not p_min <= p0 <= p_max:
         raise ValueError(f"p0 = {p0} lies outside [p_min, p_max] = [{p_min}, {p_max}]")
-    if direction not in (1, -1):
-        raise ValueError("direction must be +1 or -1")
-    if predictor not in ("quadratic", "tangent"):
-        raise ValueError("predictor must be 'quadratic' or 'tangent'")
-    if not 0 < ds_min <= ds <= ds_max:
-        raise ValueError("need 0 < ds_min <= ds <= ds_max")
     prob = problems.get(F, x_scale, r_scale)
     c0 = dict(prob.counters)
     n = prob.n
@@ -80,7 +99,7 @@ def trace(F, x0, p0, p_min, p_max, *, ds=0.01, ds_min=1e-8, ds_max=0.1, max_step
     if mass is not None and stability != "eigenvalues":
         raise ValueError("a mass matrix is used by stability='eigenvalues' only")
 
-    u, it0 = start_point(prob, x0, p0, tol, start_max_iter)
+    u, it0 = start_point(prob, x0, p0, tol, opts.start_max_iter)
     y = np.concatenate([u, [float(p0)]])
     t, lu, tau, nz = first_tangent(prob, u, float(p0), tangent, direction)
     extras = _Extras(prob, record, stability, mass)
@@ -108,9 +127,7 @@ def trace(F, x0, p0, p_min, p_max, *, ds=0.01, ds_min=1e-8, ds_max=0.1, max_step
                 inserted.append(entry)
         return inserted
 
-    entries, stop, fstats = follow(prob, first, p_min, p_max, ds=ds, ds_min=ds_min, ds_max=ds_max,
-                                   max_steps=max_steps, tol=tol, max_corrector=max_corrector, max_angle=max_angle,
-                                   predictor=predictor, closed_loop=closed_loop, row=row, on_step=on_step,
+    entries, stop, fstats = follow(prob, first, p_min, p_max, opts, row=row, on_step=on_step,
                                    progress=None if progress is None else (lambda y, k: progress(float(y[n]), k)),
                                    halt=halt)
     if halt:
@@ -127,7 +144,7 @@ def trace(F, x0, p0, p_min, p_max, *, ds=0.01, ds_min=1e-8, ds_max=0.1, max_step
     stats.update(steps=fstats["steps"], rejected_steps=fstats["rejected_steps"],
                  elapsed_s=time.perf_counter() - t_start, linear_solver="superlu" if prob.sparse else "lapack",
                  arclength=fstats["arclength"], final_ds=fstats["final_ds"])
-    meta = dict(F=F, x_scale=x_scale, r_scale=r_scale, tol=tol, mass=mass)
+    meta = dict(F=F, x_scale=x_scale, r_scale=r_scale, tol=tol, mass=mass, options=opts)
     return Branch(table, xs, tangents, specials, stop, stats, meta=meta)
 
 

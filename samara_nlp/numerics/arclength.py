@@ -14,10 +14,20 @@ branch points):
 * Newton corrector (the engine's kernel, undamped, contracting updates) on
   ``[r(y); t . (y - y_pred)] = 0`` with the exact bordered Jacobian; a point
   is accepted only when ``|r|_inf <= tol`` and the next update is small;
-* step length adapted to the corrector's iterations and the angle between
-  successive tangents; failed or suspicious steps are halved, and the path
-  stops with a recorded reason if ``ds < ds_min``; an exact landing on a
-  parameter bound; detection of a closed loop.
+* arclength in a weighted norm (:class:`PathOptions`, ``metric``): the
+  unknowns enter as the root mean square of their changes relative to
+  ``max(1, |u_i|)`` (the error weights of ODE step control), the parameter
+  with weight 1, as AUTO weights the parameter against the state (THL/THU)
+  and BifurcationKit divides the state part by its length, so that a step
+  does not shrink with the number of unknowns or with a scale the model set
+  too small;
+* step length from the corrector and the curve: Newton's first contraction
+  rate, the distance from the predictor to the curve (the curvature times
+  ds^2, or the cubic term for the quadratic predictor) and the angle between
+  successive tangents, each against a nominal value; the factor is bounded
+  to [1/2, 2] (Allgower & Georg 1990, Sec. 6.1); failed or suspicious steps
+  are halved, and the path stops with a recorded reason if ``ds < ds_min``;
+  an exact landing on a parameter bound; detection of a closed loop.
 
 :func:`follow` is the loop alone. Continuation (``samara_nlp.continuation``)
 adds special points through its ``on_step`` hook; the solve layer's global
@@ -27,6 +37,7 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
+from dataclasses import dataclass, fields, replace
 from functools import cached_property
 
 import casadi as ca
@@ -349,13 +360,14 @@ class _Corrector:
         return np.concatenate([self.prob.residual(y[:n], y[n]), [float(self.normal @ (y - self.anchor))]])
 
 
-def correct(prob, y0, normal, anchor, tol, max_iter, xtol=None):
+def correct(prob, y0, normal, anchor, tol, max_iter, xtol=None, info=None):
     """Newton on [r(y); normal . (y - anchor)] = 0 from y0.
 
     Converged when ``|r|_inf <= tol`` and the next Newton update (one solve
     with the factorisation already made) is below ``xtol (1 + |y|_inf)``.
     Returns (y, nz, lu, iterations) with lu the bordered factorisation at y
-    (border ``normal``), or None; the updates must contract.
+    (border ``normal``), or None; the updates must contract. ``info`` (a
+    dict) receives the residual norms of the iterations (``history``).
     """
     n = prob.n
     xtol = tol if xtol is None else xtol
@@ -363,6 +375,8 @@ def correct(prob, y0, normal, anchor, tol, max_iter, xtol=None):
                  NewtonOptions(tol=tol, max_iter=max_iter, step_tol=xtol, line_search=False, contraction=True,
                                label="corrector"),
                  measure=lambda f: float(np.max(np.abs(f[:n]))) if n else 0.0)
+    if info is not None:
+        info["history"] = res.history
     if not res.converged:
         return None
     return res.x, res.extra, res.lu, res.iterations
@@ -400,21 +414,95 @@ def first_tangent(prob, u, p0, tangent, direction):
     return t, lu, tau, nz
 
 
-def follow(prob, first: Entry, p_min, p_max, *, ds, ds_min, ds_max, max_steps, tol, max_corrector=7,
-           max_angle=0.35, predictor="quadratic", closed_loop=True, row=None, on_step=None, progress=None,
-           halt=None):
+@dataclass(frozen=True)
+class PathOptions:
+    """How the path follower steps: every default in one place (like AUTO's constants file or
+    BifurcationKit's ContinuationPar). Lengths are arclengths in the ``metric``.
+
+    ``metric``: ``"relative"`` (the default) measures a change (du, dp) as
+    ``sqrt(mean_i (du_i / max(1, |u_i|))^2 + dp^2)`` at the current point (u the
+    scaled unknowns), so the parameter weighs like the typical unknown whatever
+    their number; ``"euclidean"`` as ``|(du, dp)|``. The step control compares
+    the corrector's first contraction rate with ``nominal_contraction``, the
+    distance from the predictor to the converged point with
+    ``nominal_distance`` and the turning angle with ``nominal_angle`` (rad);
+    the worst of the three sets the next ds (a factor in [1/2, 2]). A step is
+    rejected (halved) when its corrector fails, its tangent turns by more than
+    ``max_angle`` or the corrector moves farther than the step.
+    """
+
+    ds: float = 0.01
+    ds_min: float = 1e-8
+    ds_max: float = 0.1
+    max_steps: int = 1000
+    tol: float = 1e-10
+    max_corrector: int = 7
+    max_angle: float = 0.35
+    nominal_angle: float = 0.35 / 3
+    nominal_contraction: float = 0.25
+    nominal_distance: float = 0.1
+    predictor: str = "quadratic"
+    metric: str = "relative"
+    closed_loop: bool = True
+
+    def __post_init__(self):
+        for name in ("ds", "ds_min", "ds_max", "tol", "max_angle", "nominal_angle", "nominal_contraction",
+                     "nominal_distance"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a positive finite number, not {v!r}")
+        if not self.ds_min <= self.ds <= self.ds_max:
+            raise ValueError(f"need 0 < ds_min <= ds <= ds_max (ds_min = {self.ds_min:g}, ds = {self.ds:g}, "
+                             f"ds_max = {self.ds_max:g})")
+        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
+            raise ValueError(f"max_steps must be a whole number >= 1, not {self.max_steps!r}")
+        if isinstance(self.max_corrector, bool) or not isinstance(self.max_corrector, int) or self.max_corrector < 1:
+            raise ValueError(f"max_corrector must be a whole number >= 1, not {self.max_corrector!r}")
+        if self.predictor not in ("quadratic", "tangent"):
+            raise ValueError("predictor must be 'quadratic' or 'tangent'")
+        if self.metric not in ("relative", "euclidean"):
+            raise ValueError("metric must be 'relative' or 'euclidean'")
+
+    def with_(self, **changes):
+        """A copy with ``changes`` (names of fields; ``None`` keeps the default)."""
+        changes = {k: v for k, v in changes.items() if v is not None}
+        known = {f.name for f in fields(self)}
+        bad = sorted(set(changes) - known)
+        if bad:
+            raise TypeError(f"unknown option {bad[0]!r} (known: {', '.join(sorted(known))})")
+        return replace(self, **changes)
+
+
+def path_weights(y, n, metric):
+    """Diagonal of the arclength metric at the scaled point y (see :class:`PathOptions`)."""
+    w = np.ones(n + 1)
+    if metric == "relative" and n:
+        w[:n] = 1.0 / (n * np.maximum(1.0, np.abs(y[:n])) ** 2)
+    return w
+
+
+def _wnorm(v, w):
+    return math.sqrt(float(v @ (w * v)))
+
+
+def follow(prob, first: Entry, p_min, p_max, opts: PathOptions = PathOptions(), *, row=None, on_step=None,
+           progress=None, halt=None):
     """Follow the path from the converged ``first`` entry; returns ``(entries, stop_reason, stats)``.
 
-    ``row(y, nz, step, ds, iterations, label)`` makes each accepted point's
-    table row; ``on_step(previous, new, step)`` may return entries to insert
-    between them (located special points) and set ``new.pending``;
-    ``progress(y, steps)`` is called before every step; a reason put into
-    the dict ``halt`` (by ``on_step``) stops after that point. Stops at
-    ``max_steps`` accepted steps, on landing exactly on ``p_min``/``p_max``,
-    at a closed loop, when the step falls below ``ds_min``, or on an
-    interrupt (Ctrl-C), keeping the points traced so far.
+    ``opts`` (:class:`PathOptions`) says how to step. ``row(y, nz, step, ds,
+    iterations, label)`` makes each accepted point's table row; ``on_step(previous,
+    new, step)`` may return entries to insert between them (located special
+    points) and set ``new.pending``; ``progress(y, steps)`` is called before
+    every step; a reason put into the dict ``halt`` (by ``on_step``) stops after
+    that point. Stops at ``max_steps`` accepted steps, on landing exactly on
+    ``p_min``/``p_max``, at a closed loop, when the step falls below ``ds_min``,
+    or on an interrupt (Ctrl-C), keeping the points traced so far. Entries keep
+    Euclidean unit tangents; the metric only measures steps.
     """
     n = prob.n
+    tol, ds, ds_min, ds_max = opts.tol, opts.ds, opts.ds_min, opts.ds_max
+    max_corrector, max_angle = opts.max_corrector, opts.max_angle
+    order = 2 if opts.predictor == "quadratic" else 1      # the predictor's error is O(ds^(order + 1))
     e_last = np.zeros(n + 1)
     e_last[n] = 1.0
     row = row or (lambda y, nz, step, ds_, it, label: dict(p=float(y[n]), step=step, ds=ds_,
@@ -422,33 +510,38 @@ def follow(prob, first: Entry, p_min, p_max, *, ds, ds_min, ds_max, max_steps, t
     entries = [first]
     stop = "max_steps"
     steps = rejected = 0
-    t_prev = h_prev = None
+    tw_prev = h_prev = None
     y_start, t_start_vec = first.y.copy(), first.t.copy()
     arclength = 0.0
     try:
-        while steps < max_steps:
+        while steps < opts.max_steps:
             check_stop()      # a deferred Ctrl-C stops here (kept points), a spent time budget raises
             if progress is not None:
                 progress(entries[-1].y, steps)
             cur = entries[-1]
-            y, t = cur.y, cur.t
-            pred = y + ds * t
-            if predictor == "quadratic" and t_prev is not None and h_prev:
-                curv = 0.5 * ds * ds * (t - t_prev) / h_prev
-                if np.linalg.norm(curv) <= 0.25 * ds:
+            y = cur.y
+            w = path_weights(y, n, opts.metric)
+            tw = cur.t / _wnorm(cur.t, w)                  # the tangent of unit length in the metric
+            pred = y + ds * tw
+            if order == 2 and tw_prev is not None and h_prev:
+                curv = 0.5 * ds * ds * (tw - tw_prev) / h_prev
+                if _wnorm(curv, w) <= 0.25 * ds:
                     pred = pred + curv
-            out = correct(prob, pred, t, pred, tol, max_corrector)
+            normal = w * tw                               # <tw, y - pred>_w = 0: the pseudo-arclength plane
+            info = {}
+            out = correct(prob, pred, normal, pred, tol, max_corrector, info=info)
             reason = None
             if out is None:
                 reason = "corrector did not converge"
             else:
                 yc, nzc, luc, itc = out
-                border = t
-                t_new = unit(luc.solve(e_last))
-                cosang = float(t_new @ t)
+                border = normal
+                t_new = unit(luc.solve(e_last))            # <tw, t_new>_w > 0: the orientation is kept
+                cosang = float(t_new @ (w * tw)) / _wnorm(t_new, w)
+                dist = _wnorm(yc - pred, w)
                 if cosang < math.cos(max_angle):
                     reason = f"tangent turned by {math.degrees(math.acos(max(-1.0, min(1.0, cosang)))):.1f} deg"
-                elif np.linalg.norm(yc - pred) > ds:
+                elif dist > ds:
                     reason = "corrector moved farther than the step"
             if reason is not None:
                 rejected += 1
@@ -477,22 +570,23 @@ def follow(prob, first: Entry, p_min, p_max, *, ds, ds_min, ds_max, max_steps, t
                 yc, nzc, _, itb = landed
                 itc += itb
                 yc[n] = bound
-                border = t
+                border = normal
                 luc = prob.bordered(nzc, border)
                 if luc.singular:
-                    border = unit(t + 1e-3 * np.random.default_rng(2).standard_normal(n + 1))
+                    border = unit(normal + 1e-3 * np.random.default_rng(2).standard_normal(n + 1))
                     luc = prob.bordered(nzc, border)
                 zb = luc.solve(e_last)
-                t_new = unit(zb) * np.sign(zb @ t)
+                t_new = unit(zb) * np.sign(zb @ (w * tw))
                 label = "bound"
                 if np.linalg.norm(yc - y) <= 1e-14 * max(1.0, np.linalg.norm(y)):
                     cur.row["label"] = cur.row["label"] or "bound"
                     stop = f"reached p_{'max' if bound == p_max else 'min'}"
                     break
-            # sign of det [[J, Jp], [t_new^T]] from the factorisation bordered with t (Allgower & Georg 1990, 8.1)
+            # sign of det [[J, Jp], [t_new^T]] from the factorisation with any border b: det is linear in
+            # b's component along the kernel (Allgower & Georg 1990, 8.1)
             tau_new = luc.sign * np.sign(float(border @ t_new))
             steps += 1
-            h = float(np.linalg.norm(yc - y))
+            h = _wnorm(yc - y, w)
             ds_used = ds
 
             new_entry = Entry(yc, t_new, None, luc, tau_new, nzc)
@@ -502,7 +596,7 @@ def follow(prob, first: Entry, p_min, p_max, *, ds, ds_min, ds_max, max_steps, t
             entries.append(new_entry)
             cur.lu = cur.nz = None  # only the newest factorisation is needed (for the next bracket)
             arclength += h
-            t_prev, h_prev = t, h
+            tw_prev, h_prev = tw, h
 
             if bound is not None:
                 stop = f"reached p_{'max' if bound == p_max else 'min'}"
@@ -511,18 +605,21 @@ def follow(prob, first: Entry, p_min, p_max, *, ds, ds_min, ds_max, max_steps, t
                 stop = halt.get("reason", "halted")
                 break
             # ---- closed loop: the last segment passes the start point again
-            if closed_loop and steps >= 3 and arclength > 2 * ds_used:
+            if opts.closed_loop and steps >= 3 and arclength > 2 * ds_used:
                 d = yc - y
-                s = float((y_start - y) @ d) / max(float(d @ d), 1e-300)
-                if 0.0 <= s <= 1.0 and np.linalg.norm(y + s * d - y_start) <= 0.05 * h + 10 * tol \
+                s = float((y_start - y) @ (w * d)) / max(float(d @ (w * d)), 1e-300)
+                if 0.0 <= s <= 1.0 and _wnorm(y + s * d - y_start, w) <= 0.05 * h + 10 * tol \
                         and t_new @ t_start_vec > 0.5:
                     stop = "closed loop"
                     break
-            # ---- next step length from the corrector's effort and the turning angle
-            ang = math.acos(max(-1.0, min(1.0, float(t_new @ t))))
-            f_it = 2.0 ** ((3 - itc) / 2.0)
-            f_ang = (max_angle / 3.0) / ang if ang > 0 else 2.0
-            ds = min(max(ds * min(f_it, f_ang, 2.0), ds * 0.5, ds_min), ds_max)
+            # ---- next step length: the worst of contraction, distance to the curve and turning angle
+            hist = info.get("history") or []
+            kappa = hist[1] / hist[0] if len(hist) >= 2 and hist[0] > 0 else 0.0
+            ang = math.acos(max(-1.0, min(1.0, cosang)))
+            f = max(math.sqrt(kappa / opts.nominal_contraction),
+                    (dist / opts.nominal_distance) ** (1.0 / (order + 1)) if dist > 0 else 0.0,
+                    ang / opts.nominal_angle, 0.5)
+            ds = min(max(ds / min(f, 2.0), ds_min), ds_max)
     except KeyboardInterrupt:      # keep what is traced so far: the caller writes it out
         stop = "interrupted"
     stats = dict(steps=steps, rejected_steps=rejected, arclength=arclength, final_ds=ds)
@@ -530,5 +627,5 @@ def follow(prob, first: Entry, p_min, p_max, *, ds, ds_min, ds_max, max_steps, t
 
 
 __all__ = ["PathError", "Problem", "ProblemCache", "problems", "SystemFun", "solve_system", "newton_fixed_p",
-           "start_point", "correct", "Entry", "first_tangent", "follow", "unit", "check_function",
+           "start_point", "correct", "Entry", "first_tangent", "follow", "PathOptions", "path_weights", "unit", "check_function",
            "symbolic_call", "as_vector", "factor", "worst"]

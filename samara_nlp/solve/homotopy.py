@@ -13,7 +13,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..numerics.arclength import Entry, PathError, first_tangent, follow, problems, start_point
+from ..numerics.arclength import Entry, PathError, PathOptions, first_tangent, follow, problems, start_point
 from .newton import finish, newton
 
 
@@ -34,8 +34,8 @@ def global_homotopy(system, x0=None, p=None, *, tol=1e-10, max_steps=400, t_min=
     except PathError as exc:
         return finish(system, x0, p, "global homotopy", 0, f"the homotopy could not start: {exc}", tol)
     first = Entry(np.concatenate([u, [0.0]]), t, dict(p=0.0, label="start"), lu, tau, nz)
-    entries, stop, _ = follow(prob, first, t_min, 1.0, ds=0.01, ds_min=1e-10, ds_max=0.2, max_steps=max_steps,
-                              tol=tol)
+    entries, stop, _ = follow(prob, first, t_min, 1.0, PathOptions(ds=0.01, ds_min=1e-10, ds_max=0.2,
+                                                                    max_steps=max_steps, tol=tol, metric="euclidean"))
     y_end = entries[-1].y
     x_end = prob.x_of(y_end)
     if y_end[-1] < 1.0 - 1e-12:

@@ -96,6 +96,7 @@ def cmd_continue(args):
     from ..outputs import TABLE_SUFFIXES, check_writable
 
     max_steps = whole_number(args.max_steps, "--max-steps", 1, MAX_STEPS)
+    ds, ds_max, direction = _step_options(args)
     if args.out:
         check_writable(args.out, "--out", TABLE_SUFFIXES)
     case = load_from_args(args)
@@ -124,7 +125,8 @@ def cmd_continue(args):
         start = found[args.root - 1].x_vec
     try:
         branch, _ = continue_parameter(system, args.param, to, frm=frm, start=start, max_steps=max_steps,
-                                       outputs=args.outputs, progress=args.progress)
+                                       ds=ds, ds_max=ds_max, direction=direction, outputs=args.outputs,
+                                       progress=args.progress)
     except RuntimeError as exc:          # no equilibrium at the start: nothing to continue from
         print(f"samara: {exc}", file=sys.stderr)
         return 3
@@ -169,7 +171,46 @@ def cmd_continue(args):
         kept = f"; the {len(pts)} points traced are in {args.out}" if args.out else ""
         print(f"samara continue: interrupted{kept}", file=sys.stderr)
         return 130
+    if not branch.meta.get("complete", True):      # short of --to with no fold or bound: exit 3, say why
+        kept = f"; the {len(pts)} points traced are in {args.out}" if args.out else ""
+        print(f"samara continue: incomplete: {branch.meta['incomplete_reason']} (more --max-steps, or a larger "
+              f"--ds-max if the corrector converged easily){kept}", file=sys.stderr)
+        return 3
     return 0
+
+
+def _step_options(args):
+    """(ds, ds_max, direction) from --ds, --ds-max, --direction, each checked (bad: one line, exit 2)."""
+    import math
+
+    from ...core.errors import CaseError
+
+    def length(text, flag):
+        if text is None:
+            return None
+        try:
+            v = float(text)
+        except ValueError:
+            v = float("nan")
+        if not (math.isfinite(v) and 1e-9 <= v <= 1.0):
+            raise CaseError(flag, str(text), "a step length 1e-9 <= ds <= 1, in units of the way from the start "
+                            "to --to (0.1: a tenth of it)")
+        return v
+
+    ds, ds_max = length(args.ds, "--ds"), length(args.ds_max, "--ds-max")
+    if ds is not None and ds > (0.1 if ds_max is None else ds_max):
+        raise CaseError("--ds", str(args.ds), f"a first step no longer than --ds-max "
+                        f"({'0.1, its default' if ds_max is None else args.ds_max})")
+    if ds_max is not None and ds is None and ds_max < 0.02:
+        ds = ds_max                                     # the default first step would exceed it
+    direction = None
+    if args.direction is not None:
+        words = {"up": 1, "+1": 1, "1": 1, "down": -1, "-1": -1}
+        direction = words.get(str(args.direction).strip().lower())
+        if direction is None:
+            raise CaseError("--direction", str(args.direction), "up (the parameter increasing at the start) or "
+                            "down (decreasing); +1 and -1 also work")
+    return ds, ds_max, direction
 
 
 def _user_unit(text, si_unit):
@@ -369,9 +410,15 @@ def register(sub):
     p.add_argument("--root", type=int, metavar="K", help="start from the K-th equilibrium `samara roots` lists "
                    "(default: the ordinary solve)")
     p.add_argument("--outputs", nargs="+", help="outputs to record (default all)")
-    p.add_argument("--max-steps", default="400", help="most continuation steps (default 400)")
+    p.add_argument("--max-steps", default="400", help="most continuation steps (default 400); a trace that "
+                   "runs out of them short of --to, with no fold on the way, exits 3")
+    p.add_argument("--ds", help="first step length, in units of the way from the start to --to (default 0.02)")
+    p.add_argument("--ds-max", help="longest step, in the same units (default 0.1); the step adapts below it to "
+                   "the corrector's convergence and the branch's curvature")
+    p.add_argument("--direction", metavar="up|down", help="the way the parameter moves at the start (default: "
+                   "toward --to); away from --to, the range extends as far on that side of the start")
     p.add_argument("--json", action="store_true", help="print the branch as JSON")
-    p.add_argument("--out", help="points table (.parquet or .csv); written also when interrupted")
+    p.add_argument("--out", help="points table (.parquet or .csv); written also when interrupted or incomplete")
     p.set_defaults(func=cmd_continue)
 
     p = sub.add_parser("roots", help="all distinct equilibria deflation finds for one case")
