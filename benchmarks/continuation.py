@@ -1,6 +1,13 @@
 """Side-by-side benchmark of samara_nlp.continuation against AUTO-07p and bice.
 
-Run:  python benchmarks/continuation.py   (prints a markdown table)
+Run:  python benchmarks/continuation.py [--only seed84] [--bice-python PATH]   (prints markdown tables)
+
+The second table is issue 30's 84-unknown case (the flexible coupled seed, traced in mass from
+0.35 g toward 0.45 g; benchmarks/peers/seed84.py): this engine with its default options, bice on
+the same scaled residual with its exact Jacobian (with the engine's ds/ds_max, and with ds_max =
+10), and a natural-parameter loop of scipy.optimize.root. bice is no dependency of samara_nlp: give
+``--bice-python`` (or BICE_PYTHON) a Python that has bice and casadi, e.g. a virtual environment
+made with ``python -m venv /tmp/bice && /tmp/bice/bin/pip install bice casadi``.
 
 Each tool runs every problem in its own child process (benchmarks/peers/),
 so peak memory is per run: ru_maxrss of the child (for AUTO, of its Fortran
@@ -15,10 +22,12 @@ digits, which bounds its visible error near 1e-12 relative.
 """
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import subprocess
 import sys
+import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "peers"))
@@ -54,7 +63,59 @@ def fmt(v, spec):
     return "n/a" if v is None or v != v else format(v, spec)
 
 
+def seed84(bice_python=None):
+    """Issue 30's 84-unknown case: one child process per tool; ratios to the engine."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([os.path.dirname(HERE)] +
+                                                        [p for p in [os.environ.get("PYTHONPATH")] if p]))
+
+    def run(cmd):
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=1800, env=env)
+        lines = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
+        if not lines:
+            return dict(error=(out.stderr.strip().splitlines() or ["no output"])[-1])
+        return json.loads(lines[-1])
+
+    peer = os.path.join(HERE, "peers")
+    res = [("samara_nlp, default options", run([sys.executable, os.path.join(peer, "seed84.py"), "engine"]))]
+    if bice_python:
+        folder = tempfile.mkdtemp(prefix="seed84_")
+        run([sys.executable, os.path.join(peer, "seed84.py"), "export", folder])
+        for dsm in ("0.1", "10"):
+            res.append((f"bice (exact Jacobian), ds = 0.02, ds_max = {dsm}",
+                        run([bice_python, os.path.join(peer, "run_bice_seed84.py"), folder, dsm])))
+    else:
+        res.append(("bice", dict(error="not run: no --bice-python (bice is not installed with samara_nlp)")))
+    res.append(("scipy.optimize.root, natural parameter", run([sys.executable, os.path.join(peer, "seed84.py"),
+                                                               "scipy"])))
+    base = res[0][1]
+    rate0 = base["path_g"] / base["cpu_s"] if "error" not in base else float("nan")
+    print("| tool | points | corrector its/point | mass traced (g) | mass per CPU second vs engine | "
+          "CPU s vs engine | fold located (g) | how it stopped | peak RSS (MB) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for label, r in res:
+        if "error" in r:
+            print(f"| {label} | {r['error']} |  |  |  |  |  |  |  |")
+            continue
+        fold = "none" if r.get("fold_g") is None else f"{r['fold_g']:.7f}"
+        print(f"| {label} | {r['points']} | {r['iters']:.2f} | {r['path_g']:.4f} (to {r['reached_g']:.5f}) | "
+              f"{r['path_g'] / r['cpu_s'] / rate0:.2f} | {r['cpu_s'] / base['cpu_s']:.2f} | {fold} | {r['stop']} | "
+              f"{r['rss_peak_kb'] / 1024:.0f} |")
+
+
 def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--only", choices=["textbook", "seed84"], help="one of the two tables")
+    ap.add_argument("--bice-python", default=os.environ.get("BICE_PYTHON"),
+                    help="a Python with bice and casadi, for the 84-unknown case")
+    a = ap.parse_args()
+    if a.only != "seed84":
+        textbook()
+    if a.only != "textbook":
+        print()
+        seed84(a.bice_python)
+
+
+def textbook():
     rows = []
     notes = []
     for name, cfg in PROBLEMS.items():

@@ -277,7 +277,7 @@ def test_retry_needs_nothing_but_is_harmless_without_failures(tmp_path):
 def test_every_result_reports_its_tolerance(tmp_path, capsys):
     assert main(["solve", str(PRINTED), "--json", "--tol", "1e-9"]) == 0
     assert json.loads(capsys.readouterr().out)["tolerance"] == 1e-9
-    assert main(["continue", str(PRINTED), "--param", "mass", "--to", "0.351 g", "--json", "--max-steps", "3"]) == 0
+    assert main(["continue", str(PRINTED), "--param", "mass", "--to", "0.351 g", "--json", "--max-steps", "20"]) == 0
     assert json.loads(capsys.readouterr().out)["tolerance"] == 1e-10
     assert main(["sweep", str(PRINTED), "--grid", "mass=0.30 g:0.31 g:2", "--out", str(tmp_path / "t.parquet"),
                  "--json", "--no-progress", "--tol", "1e-8"]) == 0

@@ -60,15 +60,15 @@ def test_continue_interrupted_while_writing_keeps_a_whole_file(monkeypatch, tmp_
     from samara_nlp.interface import tables
 
     out = tmp_path / "b.csv"
-    real = tables.write_frame
+    real = tables.write_columns
 
-    def interrupted_write(df, path):
+    def interrupted_write(cols, path, *args):
         signal.raise_signal(signal.SIGINT)          # arrives as the file is written: deferred
-        return real(df, path)
+        return real(cols, path, *args)
 
-    monkeypatch.setattr(tables, "write_frame", interrupted_write)
+    monkeypatch.setattr(tables, "write_columns", interrupted_write)
     import samara_nlp.interface.commands.continuation as cont
-    monkeypatch.setattr(cont, "write_frame", interrupted_write)
+    monkeypatch.setattr(cont, "write_columns", interrupted_write)
     res = run_cli("continue", PRINTED, "--param", "mass", "--to", "0.38 g", "--out", out)
     assert res.returncode == 130, res.stderr
     df = pd.read_csv(out)

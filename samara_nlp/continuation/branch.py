@@ -4,7 +4,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pandas as pd
 
 STATE_COLUMNS_MAX = 50  # above this many unknowns the table holds only the recorded indicators
 
@@ -60,10 +59,10 @@ class Branch:
     ``stop_reason`` why tracing ended, ``stats`` counters and timings.
     """
 
-    def __init__(self, points: pd.DataFrame, x: np.ndarray, tangents: np.ndarray | None,
+    def __init__(self, points, x: np.ndarray, tangents: np.ndarray | None,
                  special_points: list, stop_reason: str, stats: dict | None = None,
                  params: tuple = ("p",), meta: dict | None = None):
-        self.points = points
+        self._points = points          # a DataFrame, or a Table that becomes one when first asked for
         self.x = np.asarray(x, float)
         self.tangents = tangents
         self.special_points = list(special_points)
@@ -73,11 +72,33 @@ class Branch:
         self.meta = dict(meta or {})
 
     @property
+    def points(self):
+        """The points as a pandas DataFrame (pandas is imported on first use: a command that only
+        writes CSV or JSON never needs it)."""
+        if isinstance(self._points, Table):
+            self._points = self._points.frame()
+        return self._points
+
+    @points.setter
+    def points(self, df):
+        self._points = df
+
+    def columns(self) -> list:
+        """The column names of :attr:`points`, in order."""
+        return self._points.names() if isinstance(self._points, Table) else list(self._points.columns)
+
+    def column(self, name) -> np.ndarray:
+        """One column of :attr:`points` as an array (without building the DataFrame)."""
+        if isinstance(self._points, Table):
+            return self._points.column(name)
+        return self._points[name].to_numpy()
+
+    @property
     def p(self) -> np.ndarray:
-        return self.points["p"].to_numpy(float)
+        return np.asarray(self.column("p"), float)
 
     def __len__(self):
-        return len(self.points)
+        return len(self._points)
 
     @property
     def folds(self):
@@ -111,13 +132,51 @@ def state_columns(n: int, x_names=None):
     return []
 
 
-def make_table(rows: list[dict], x: np.ndarray, names: list[str], lead=("p",)) -> pd.DataFrame:
-    """The points table: parameters, states (if any), then the rest in first-seen order."""
-    df = pd.DataFrame(rows)
-    if names:
-        states = pd.DataFrame(np.asarray(x, float).reshape(len(rows), -1), columns=names, index=df.index)
-        rest = [c for c in df.columns if c not in lead]
-        df = pd.concat([df[list(lead)], states, df[rest]], axis=1)
-    if "label" in df.columns:
-        df["label"] = df["label"].fillna("").astype(str)
-    return df
+class Table:
+    """The points table before it is a DataFrame: rows (dicts) and the states, with the
+    columns in the order :func:`make_table` gives them."""
+
+    def __init__(self, rows: list[dict], x: np.ndarray, names: list[str], lead=("p",)):
+        self.rows, self.names_x, self.lead = rows, list(names), tuple(lead)
+        self.x = np.asarray(x, float).reshape(len(rows), -1) if rows else np.zeros((0, len(names)))
+
+    def __len__(self):
+        return len(self.rows)
+
+    def names(self) -> list:
+        seen = {}
+        for r in self.rows:
+            for k in r:
+                seen.setdefault(k, None)
+        rest = [c for c in seen if c not in self.lead]
+        if not self.names_x:
+            return list(seen)
+        return [c for c in self.lead if c in seen] + self.names_x + rest
+
+    def column(self, name) -> np.ndarray:
+        if name in self.names_x:
+            return self.x[:, self.names_x.index(name)].copy()
+        if name == "label":
+            return np.array([str(r.get("label") or "") for r in self.rows], dtype=object)
+        if not any(name in r for r in self.rows):
+            raise KeyError(name)
+        vals = [r.get(name, np.nan) for r in self.rows]
+        return np.asarray(vals, dtype=object if any(isinstance(v, (bool, np.bool_)) for v in vals) else float)
+
+    def frame(self):
+        import pandas as pd
+
+        df = pd.DataFrame(self.rows)
+        if self.names_x:
+            states = pd.DataFrame(self.x, columns=self.names_x, index=df.index)
+            rest = [c for c in df.columns if c not in self.lead]
+            df = pd.concat([df[list(self.lead)], states, df[rest]], axis=1)
+        if "label" in df.columns:
+            df["label"] = df["label"].fillna("").astype(str)
+        return df
+
+
+def make_table(rows: list[dict], x: np.ndarray, names: list[str], lead=("p",)) -> Table:
+    """The points table: parameters, states (if any), then the rest in first-seen order
+    (a :class:`Table`; ``Branch.points`` makes it a DataFrame)."""
+    return Table(rows, x, names, lead)

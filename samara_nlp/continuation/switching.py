@@ -13,7 +13,6 @@ A simple branch point has a12^2 - a11 a22 > 0: two distinct real roots.
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 
 from ..numerics.arclength import PathError as ContinuationError, correct as _correct, problems, solve_system, unit as _unit
 from .branch import Branch, SpecialPoint, state_columns
@@ -128,6 +127,8 @@ def switch_branch(F, bp: SpecialPoint, p_min, p_max, *, direction=+1, ds=0.01, d
     x0_user = prob.x_of(y0)
     for j, name in enumerate(state_columns(n, trace_kwargs.get("x_names"))):
         row0[name] = float(x0_user[j])
+    import pandas as pd     # on first use: commands that only trace never import it
+
     head = pd.DataFrame([row0])
     pts = rest.points.copy()
     pts.loc[pts.index[0], "label"] = "" if pts["label"].iloc[0] == "start" else pts["label"].iloc[0]

@@ -55,9 +55,9 @@ def _completeness(branch, name, unit, to, value):
         return True, ""
     if any(sp.kind == "fold" and sp.located for sp in branch.special_points):
         return True, ""
-    last = value(float(branch.points["p"].iloc[-1]))
+    last = value(float(branch.p[-1]))
     u = f" {unit}" if unit else ""
-    why = (f"{branch.stats.get('steps', len(branch.points) - 1)} steps (max_steps)" if stop == "max_steps"
+    why = (f"{branch.stats.get('steps', len(branch) - 1)} steps (max_steps)" if stop == "max_steps"
            else f"the step length falling below its minimum ({stop})")
     return False, (f"the trace stopped at {name} = {last:.6g}{u} after {why}, short of {to:.6g}{u} "
                    f"with no fold or bound reached")
@@ -250,7 +250,7 @@ def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_ma
     branch = trace(F, start, 0.0, lo, hi, opts, record=record, stability=stability, x_scale=xs, r_scale=rs,
                    mass=mass, progress=on_progress if progress is not None else None)
     if progress is not None:
-        last = value(float(branch.points["p"].iloc[-1]))
+        last = value(float(branch.p[-1]))
         report(progress, "continue", 100 if branch.stop_reason.startswith("reached") else
                int(round(100 * min(max((last - p0) / (to - p0) if to != p0 else 1.0, 0.0), 1.0))), 100,
                f"{branch.stop_reason}, {name} = {last:.6g}{' ' + unit if unit else ''}")

@@ -58,3 +58,25 @@ def write_frame(df, out):
 
     write_table(df, out)
     return out
+
+
+def write_columns(cols, out, records, frame):
+    """Write a dict of columns (name -> array) whole or not at all: CSV with the csv module (no
+    pandas: floats as Python writes them, NaN empty, as pandas writes them), Parquet through
+    ``frame(cols)`` (a DataFrame). ``records(cols)`` gives the rows as dicts."""
+    import csv
+    import math
+    from pathlib import Path
+
+    from .outputs import atomic_path
+
+    if Path(out).suffix.lower() == ".parquet":
+        return write_frame(frame(cols), out)
+    with atomic_path(Path(out)) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            w = csv.writer(fh, lineterminator="\n")
+            w.writerow(list(cols))
+            for rec in records(cols):
+                w.writerow(["" if v is None or (isinstance(v, float) and math.isnan(v)) else v
+                            for v in rec.values()])
+    return out

@@ -22,9 +22,7 @@ branch point) or where two real eigenvalues merge into a complex pair.
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg as sla
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 EIG_DENSE_MAX = 400   # above this, only the rightmost few eigenvalues (ARPACK)
 ARPACK_K = 8
@@ -78,6 +76,8 @@ def eigenvalues(J, mass=None):
             except np.linalg.LinAlgError:
                 raise ValueError("the algebraic block dg/dz is singular: no finite spectrum (not index one)") from None
         return np.linalg.eigvals(A / m[d][:, None])
+    import scipy.sparse.linalg as spla     # with scipy.linalg 0.1-0.2 s: imported where a sparse spectrum needs it
+
     J = sp.csc_matrix(J)
     Jdd, Jda, Jad, Jaa = J[d][:, d], J[d][:, a], J[a][:, d], J[a][:, a].tocsc()
     lu = spla.splu(Jaa) if a.size else None
@@ -94,6 +94,8 @@ def eigenvalues(J, mass=None):
 
 
 def _arpack(A, n):
+    import scipy.sparse.linalg as spla
+
     if n <= ARPACK_K + 2:
         return np.linalg.eigvals(A.toarray() if sp.issparse(A) else A @ np.eye(n))
     try:
@@ -137,6 +139,8 @@ def critical_pair(ev):
 
 def eigenpairs(J, mass=None):
     """All finite eigenvalues and right eigenvectors of ``J v = lambda M v`` (dense; for locating)."""
+    import scipy.linalg as sla
+
     J = np.asarray(J.toarray() if sp.issparse(J) else J, float)
     n = J.shape[0]
     m = as_mass(mass, n)

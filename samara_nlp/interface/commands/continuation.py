@@ -6,7 +6,7 @@ import json
 import sys
 
 
-from ..tables import table, write_frame
+from ..tables import table, write_columns, write_frame
 
 
 def _units(case, name, text, flag="--to"):
@@ -28,33 +28,65 @@ def _units_of(case):
 def points_table(branch, name, unit, outputs, units=None):
     """A branch's points as written (``samara continue --out``): the parameter's value in
     its SI unit (``mass_kg``), the outputs, the spin-torque slope and stability, the
-    special-point label and the step; the naming rule of :mod:`samara_nlp.core.names`."""
-    import pandas as pd
+    special-point label and the step; the naming rule of :mod:`samara_nlp.core.names`.
+    A dict of columns (name -> array), in order; no pandas (``_frame`` makes one for Parquet)."""
+    import numpy as np
 
     from ...core.names import column
 
-    pts = branch.points
-    out = pd.DataFrame({"branch": 0, "parameter": name}, index=pts.index)
-    out[column(name, unit)] = pts[name] if name in pts else pd.Series(dtype=float)
+    have = set(branch.columns())
+    n = len(branch)
+    out = {"branch": np.zeros(n, int), "parameter": np.array([name] * n, dtype=object)}
+    out[column(name, unit)] = branch.column(name) if name in have else np.full(n, np.nan)
     for o in outputs:
-        if o in pts:
-            out[o] = pts[o]
-    if "spin_torque_slope" in pts:
-        out["spin_torque_slope_n_m_s"] = pts["spin_torque_slope"]
+        if o in have:
+            out[o] = branch.column(o)
+    if "spin_torque_slope" in have:
+        out["spin_torque_slope_n_m_s"] = branch.column("spin_torque_slope")
     for c in ("stable", "n_unstable"):
-        if c in pts:
-            out[c] = pts[c]
-    out["label"] = pts["label"] if "label" in pts else ""
-    out["step"] = pts["step"] if "step" in pts else 0
-    if "corrector_iterations" in pts:
-        out["corrector_iterations"] = pts["corrector_iterations"]
-    return out.reset_index(drop=True)
+        if c in have:
+            out[c] = branch.column(c)
+    out["label"] = branch.column("label") if "label" in have else np.array([""] * n, dtype=object)
+    out["step"] = branch.column("step") if "step" in have else np.zeros(n, int)
+    if "corrector_iterations" in have:
+        out["corrector_iterations"] = branch.column("corrector_iterations")
+    for c in ("step", "corrector_iterations", "n_unstable"):     # whole numbers, as pandas wrote them
+        if c in out and out[c].dtype != object and np.all(np.isfinite(out[c].astype(float))):
+            out[c] = out[c].astype(int)
+    return out
+
+
+def _records(cols):
+    """The rows of a dict of columns as JSON-ready dicts (NaN as null, as pandas' to_json)."""
+    import math
+
+    names = list(cols)
+    n = len(next(iter(cols.values()))) if cols else 0
+    recs = []
+    for k in range(n):
+        rec = {}
+        for c in names:
+            v = cols[c][k]
+            v = v.item() if hasattr(v, "item") else v
+            rec[c] = None if isinstance(v, float) and math.isnan(v) else v
+        recs.append(rec)
+    return recs
+
+
+def _frame(cols):
+    import pandas as pd
+
+    df = pd.DataFrame({c: list(v) for c, v in cols.items()})
+    for c in ("stable",):
+        if c in df and df[c].map(lambda v: isinstance(v, bool)).all():
+            df[c] = df[c].astype(bool)
+    return df
 
 
 def branch_json(branch, name, unit, table, x_names=None):
     import numpy as np
 
-    recs = json.loads(table.to_json(orient="records"))
+    recs = _records(table)
     xs = np.asarray(branch.x, float)
     if x_names and xs.ndim == 2 and xs.shape[1] == len(x_names):
         for rec, x in zip(recs, xs):
@@ -140,7 +172,7 @@ def cmd_continue(args):
         return 130
     pts = points_table(branch, args.param, unit, outputs)
     if args.out:
-        _write(pts, args.out)     # interrupts are deferred: the file is whole or absent
+        write_columns(pts, args.out, _records, _frame)     # interrupts are deferred: the file is whole or absent
     if args.json:
         print(json.dumps(_jsonable({"schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name,
                                     "tolerance": branch.meta.get("tolerance"), "x_units": _x_units(case, system),
@@ -152,27 +184,29 @@ def cmd_continue(args):
         pcol = column(args.param, unit)
         show = [c for c in [pcol] + (args.outputs or [
             "sink_rate_m_s", "spin_rate_hz", "cone_angle_deg"] + list(case.spec.shown_outputs))
-            + ["stable", "label"] if c in pts.columns]
-        sub = pts[show].iloc[:: max(1, len(pts) // 25)].copy()
+            + ["stable", "label"] if c in pts]
+        npts = len(branch)
+        every = max(1, npts // 25)
         shown, factor = _user_unit(args.to, unit)          # the parameter in the unit the user wrote
         head = list(show)
+        scale = {pcol: factor} if shown != unit else {}
         if shown != unit:
-            sub[pcol] = sub[pcol] * factor
             head[0] = f"{args.param} [{shown}]"
+        rows = [[pts[c][k] * scale[c] if c in scale else pts[c][k] for c in show] for k in range(0, npts, every)]
         print(f"{case.model}: {case.name}, continuation in {args.param} to {args.to} "
-              f"({len(pts)} points; {branch.stop_reason})")
-        print(table(head, sub.itertuples(index=False, name=None)))
+              f"({npts} points; {branch.stop_reason})")
+        print(table(head, rows))
         for sp in branch.special_points:
             print(f"{sp.kind} at {args.param} = {sp.p * factor:.10g} {shown}".rstrip()
                   + ("" if sp.located else " (not located)"))
         if args.out:
             print(f"points written to {args.out}")
     if branch.stop_reason == "interrupted" or interrupt.interrupted():
-        kept = f"; the {len(pts)} points traced are in {args.out}" if args.out else ""
+        kept = f"; the {len(branch)} points traced are in {args.out}" if args.out else ""
         print(f"samara continue: interrupted{kept}", file=sys.stderr)
         return 130
     if not branch.meta.get("complete", True):      # short of --to with no fold or bound: exit 3, say why
-        kept = f"; the {len(pts)} points traced are in {args.out}" if args.out else ""
+        kept = f"; the {len(branch)} points traced are in {args.out}" if args.out else ""
         print(f"samara continue: incomplete: {branch.meta['incomplete_reason']} (more --max-steps, or a larger "
               f"--ds-max if the corrector converged easily){kept}", file=sys.stderr)
         return 3
@@ -214,7 +248,19 @@ def _step_options(args):
 
 
 def _user_unit(text, si_unit):
-    """(unit, factor from SI) of the value the user wrote (``"0.45 g"`` -> ("g", 1000))."""
+    """(unit, factor from SI) of the value the user wrote (``"0.45 g"`` -> ("g", 1000)); from the
+    unit table pint wrote (``core/unit_table.json``) when it has both units, else from pint."""
+    from ...core import units as U
+
+    try:
+        _, written = U._split(str(text))
+        a, b = U._table().get(written), U._table().get(si_unit)
+        if not written or not si_unit:
+            return si_unit, 1.0
+        if a is not None and b is not None and a["root"] == b["root"]:
+            return a["abbrev"], b["factor"] / a["factor"]
+    except Exception:       # left to pint
+        pass
     from ...core.units import Quantity, parse_quantity
 
     try:
