@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.stats import qmc
 
 OPTIMISE_LIMIT = 2000  # random-cd costs ~1 s per 1000 samples
 
@@ -19,6 +18,8 @@ def latin_hypercube(params, n: int, seed=None, *, optimise: bool = False) -> pd.
     1/sqrt(n) that bias a sampled spread by several per cent; optimised, they
     are about 100 times smaller.
     """
+    from scipy.stats import qmc     # 0.5 s of imports: only a sampled study needs it, not a grid sweep
+
     if int(n) < 1:
         raise ValueError("need at least one sample")
     if isinstance(params, dict):
