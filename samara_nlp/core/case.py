@@ -118,10 +118,16 @@ class Case:
         _check_complete(new, origin)
         return new
 
+    TABLE_COLUMNS = ("name", "value", "unit", "si_value", "si_unit", "provenance")
+
     def table(self):
         """name, value as written, SI value and unit, provenance (a DataFrame)."""
         import pandas as pd
 
+        return pd.DataFrame(self.rows(), columns=list(self.TABLE_COLUMNS))
+
+    def rows(self) -> list[dict]:
+        """The rows of :meth:`table` as dicts (no pandas: ``samara show`` prints them)."""
         rows = []
         for section, items in (("parameter", self.parameters), ("initial guess", self.initial_guess)):
             for p in items.values():
@@ -134,7 +140,7 @@ class Case:
                     "si_unit": p.unit or "-",
                     "provenance": f"{p.kind}: {p.provenance}",
                 })
-        return pd.DataFrame(rows, columns=["name", "value", "unit", "si_value", "si_unit", "provenance"])
+        return rows
 
     def structure(self) -> tuple:
         """The hashable part of the case that decides the graph's shape."""

@@ -9,16 +9,17 @@ from ..tables import table
 
 def run(args):
     case = load_from_args(args)
-    df = case.table()
+    rows = case.rows()          # not case.table(): pandas is a third of this command's time
     if args.json:
         from ...core.names import SCHEMA_VERSION
         print(json.dumps(jsonable({"schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name,
-                                    "options": case.options, "parameters": df.to_dict(orient="records")}), indent=2))
+                                    "options": case.options, "parameters": rows}), indent=2))
         return EXIT_OK
     print(f"{case.model}: {case.name}  ({case.title})")
     print("options: " + ", ".join(f"{k}={v}" for k, v in case.options.items()))
     print()
-    print(table(list(df.columns), df.itertuples(index=False, name=None)))
+    cols = list(case.TABLE_COLUMNS)
+    print(table(cols, [[r[c] for c in cols] for r in rows]))
     return EXIT_OK
 
 
