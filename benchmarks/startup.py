@@ -58,6 +58,7 @@ ROWS = {
     "uncertainty seed 001 printed, 8 samples": (["uncertainty", SEED, "--samples", "8", "--range",
                                                  "mass=0.33 g:0.37 g"], FLOOR + ", scipy.stats"),
     "fit seed 001 printed to 3 drops": (["fit", SEED, "--data", "{tmp}/drops.csv", "--free", "lift_slope_2d"], FLOOR),
+    "solve samara controls A41": (["solve", "cases/samara_controls/A41.yaml"], FLOOR),
     "simulate samara drop, 1 s": (["simulate", "cases/samara_drop/acer_palmatum.yaml", "--t-end", "1 s", "--out",
                                    "{tmp}/sim.parquet"], FLOOR),
     "coefficients spinning airplane, one point": (["coefficients", "cases/spinning_airplane/model_a_tail3.yaml",
