@@ -108,3 +108,24 @@ def test_broken_pipe_in_process_keeps_the_code(monkeypatch, capsys):
     monkeypatch.setattr(sys, "stdout", Closed())
     code = cli_mod.main(["solve", str(CASES / "seed001" / "acer_palmatum.yaml"), "--method", "newton", "--json"])
     assert code == 3
+
+
+def test_commands_import_only_what_they_need(tmp_path):
+    """Issue 30: `samara continue` of the README example (CSV out) imports neither pandas, pint nor
+    scipy.stats; `samara show` no pandas; a grid sweep no scipy.stats."""
+    seed = str(CASES / "seed001" / "acer_palmatum_printed.yaml")
+    cases = [
+        (["continue", seed, "--param", "mass", "--to", "0.45 g", "--out", str(tmp_path / "mass.csv")],
+         ("pandas", "pint", "scipy.stats")),
+        (["show", seed], ("pandas", "pint", "scipy.stats")),
+        (["sweep", seed, "--grid", "mass=0.3 g:0.35 g:2", "--out", str(tmp_path / "s.parquet")], ("scipy.stats",)),
+    ]
+    for argv, banned in cases:
+        code = ("import sys, io, contextlib; from samara_nlp.interface.cli import main\n"
+                f"with contextlib.redirect_stdout(io.StringIO()): rc = main({argv!r})\n"
+                f"print(rc, ' '.join(m for m in {banned!r} if m in sys.modules))")
+        res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=300,
+                             env=dict(os.environ, PYTHONWARNINGS="ignore", PYTHONPATH=str(ROOT)))
+        assert res.returncode == 0, res.stderr
+        assert res.stdout.split("\n")[-2].strip() == "0", (argv[0], res.stdout)       # exit 0, nothing imported
+    assert (tmp_path / "mass.csv").stat().st_size > 1000
