@@ -59,3 +59,30 @@ def write_frame(df, out, **meta):
 
     write_table(df, out, **meta)
     return out
+
+
+def write_columns(cols, out, records, frame, **meta):
+    """Write a dict of columns (name -> array) whole or not at all, with its metadata (as
+    :func:`write_frame`): CSV with the csv module (no pandas: floats as Python writes them, NaN empty,
+    as pandas writes them) and its sidecar JSON, Parquet through ``frame(cols)`` (a DataFrame).
+    ``records(cols)`` gives the rows as dicts."""
+    import csv
+    import math
+    from pathlib import Path
+    from types import SimpleNamespace
+
+    from ..core.serialize import sidecar_path
+    from .outputs import atomic_path, table_meta, write_json
+
+    if Path(out).suffix.lower() == ".parquet":
+        return write_frame(frame(cols), out, **meta)
+    with atomic_path(Path(out)) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            w = csv.writer(fh, lineterminator="\n")
+            w.writerow(list(cols))
+            for rec in records(cols):
+                w.writerow(["" if v is None or (isinstance(v, float) and math.isnan(v)) else v
+                            for v in rec.values()])
+    write_json(sidecar_path(Path(out)), table_meta(SimpleNamespace(columns=list(cols)), case=meta.get("case"),
+                                                   display_units=meta.get("display_units")))
+    return out

@@ -6,7 +6,7 @@ import json
 import sys
 
 
-from ..tables import table, write_frame
+from ..tables import table, write_columns, write_frame
 
 
 def _units(case, name, text, flag="--to"):
@@ -28,33 +28,65 @@ def _units_of(case):
 def points_table(branch, name, unit, outputs, units=None):
     """A branch's points as written (``samara continue --out``): the parameter's value in
     its SI unit (``mass_kg``), the outputs, the spin-torque slope and stability, the
-    special-point label and the step; the naming rule of :mod:`samara_nlp.core.names`."""
-    import pandas as pd
+    special-point label and the step; the naming rule of :mod:`samara_nlp.core.names`.
+    A dict of columns (name -> array), in order; no pandas (``_frame`` makes one for Parquet)."""
+    import numpy as np
 
     from ...core.names import column
 
-    pts = branch.points
-    out = pd.DataFrame({"branch": 0, "parameter": name}, index=pts.index)
-    out[column(name, unit)] = pts[name] if name in pts else pd.Series(dtype=float)
+    have = set(branch.columns())
+    n = len(branch)
+    out = {"branch": np.zeros(n, int), "parameter": np.array([name] * n, dtype=object)}
+    out[column(name, unit)] = branch.column(name) if name in have else np.full(n, np.nan)
     for o in outputs:
-        if o in pts:
-            out[o] = pts[o]
-    if "spin_torque_slope" in pts:
-        out["spin_torque_slope_n_m_s"] = pts["spin_torque_slope"]
+        if o in have:
+            out[o] = branch.column(o)
+    if "spin_torque_slope" in have:
+        out["spin_torque_slope_n_m_s"] = branch.column("spin_torque_slope")
     for c in ("stable", "n_unstable"):
-        if c in pts:
-            out[c] = pts[c]
-    out["label"] = pts["label"] if "label" in pts else ""
-    out["step"] = pts["step"] if "step" in pts else 0
-    if "corrector_iterations" in pts:
-        out["corrector_iterations"] = pts["corrector_iterations"]
-    return out.reset_index(drop=True)
+        if c in have:
+            out[c] = branch.column(c)
+    out["label"] = branch.column("label") if "label" in have else np.array([""] * n, dtype=object)
+    out["step"] = branch.column("step") if "step" in have else np.zeros(n, int)
+    if "corrector_iterations" in have:
+        out["corrector_iterations"] = branch.column("corrector_iterations")
+    for c in ("step", "corrector_iterations", "n_unstable"):     # whole numbers, as pandas wrote them
+        if c in out and out[c].dtype != object and np.all(np.isfinite(out[c].astype(float))):
+            out[c] = out[c].astype(int)
+    return out
+
+
+def _records(cols):
+    """The rows of a dict of columns as JSON-ready dicts (NaN as null, as pandas' to_json)."""
+    import math
+
+    names = list(cols)
+    n = len(next(iter(cols.values()))) if cols else 0
+    recs = []
+    for k in range(n):
+        rec = {}
+        for c in names:
+            v = cols[c][k]
+            v = v.item() if hasattr(v, "item") else v
+            rec[c] = None if isinstance(v, float) and math.isnan(v) else v
+        recs.append(rec)
+    return recs
+
+
+def _frame(cols):
+    import pandas as pd
+
+    df = pd.DataFrame({c: list(v) for c, v in cols.items()})
+    for c in ("stable",):
+        if c in df and df[c].map(lambda v: isinstance(v, bool)).all():
+            df[c] = df[c].astype(bool)
+    return df
 
 
 def branch_json(branch, name, unit, table, x_names=None):
     import numpy as np
 
-    recs = json.loads(table.to_json(orient="records"))
+    recs = _records(table)
     xs = np.asarray(branch.x, float)
     if x_names and xs.ndim == 2 and xs.shape[1] == len(x_names):
         for rec, x in zip(recs, xs):
@@ -96,6 +128,7 @@ def cmd_continue(args):
     from ..outputs import TABLE_SUFFIXES, check_writable
 
     max_steps = whole_number(args.max_steps, "--max-steps", 1, MAX_STEPS)
+    ds, ds_max, direction = _step_options(args)
     if args.out:
         check_writable(args.out, "--out", TABLE_SUFFIXES)
     case = load_from_args(args)
@@ -128,7 +161,8 @@ def cmd_continue(args):
     meta = dict(case=case, display_units={_column(args.param, unit): shown_unit} if shown_unit != unit else None)
     try:
         branch, _ = continue_parameter(system, args.param, to, frm=frm, start=start, max_steps=max_steps,
-                                       outputs=args.outputs, progress=args.progress)
+                                       ds=ds, ds_max=ds_max, direction=direction, outputs=args.outputs,
+                                       progress=args.progress)
     except RuntimeError as exc:          # no equilibrium at the start: nothing to continue from
         print(f"samara: {exc}", file=sys.stderr)
         return 3
@@ -142,7 +176,7 @@ def cmd_continue(args):
         return 130
     pts = points_table(branch, args.param, unit, outputs)
     if args.out:
-        _write(pts, args.out, **meta)     # interrupts are deferred: the file is whole or absent
+        write_columns(pts, args.out, _records, _frame, **meta)   # interrupts are deferred: the file is whole or absent
     if args.json:
         print(json.dumps(_jsonable({"schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name,
                                     "tolerance": branch.meta.get("tolerance"), "x_units": _x_units(case, system),
@@ -154,30 +188,83 @@ def cmd_continue(args):
         pcol = column(args.param, unit)
         show = [c for c in [pcol] + (args.outputs or [
             "sink_rate_m_s", "spin_rate_hz", "cone_angle_deg"] + list(case.spec.shown_outputs))
-            + ["stable", "label"] if c in pts.columns]
-        sub = pts[show].iloc[:: max(1, len(pts) // 25)].copy()
+            + ["stable", "label"] if c in pts]
+        npts = len(branch)
+        every = max(1, npts // 25)
         shown, factor = _user_unit(args.to, unit)          # the parameter in the unit the user wrote
         head = list(show)
+        scale = {pcol: factor} if shown != unit else {}
         if shown != unit:
-            sub[pcol] = sub[pcol] * factor
             head[0] = f"{args.param} [{shown}]"
+        rows = [[pts[c][k] * scale[c] if c in scale else pts[c][k] for c in show] for k in range(0, npts, every)]
         print(f"{case.model}: {case.name}, continuation in {args.param} to {args.to} "
-              f"({len(pts)} points; {branch.stop_reason})")
-        print(table(head, sub.itertuples(index=False, name=None)))
+              f"({npts} points; {branch.stop_reason})")
+        print(table(head, rows))
         for sp in branch.special_points:
             print(f"{sp.kind} at {args.param} = {sp.p * factor:.10g} {shown}".rstrip()
                   + ("" if sp.located else " (not located)"))
         if args.out:
             print(f"points written to {args.out}")
     if branch.stop_reason == "interrupted" or interrupt.interrupted():
-        kept = f"; the {len(pts)} points traced are in {args.out}" if args.out else ""
+        kept = f"; the {len(branch)} points traced are in {args.out}" if args.out else ""
         print(f"samara continue: interrupted{kept}", file=sys.stderr)
         return 130
+    if not branch.meta.get("complete", True):      # short of --to with no fold or bound: exit 3, say why
+        kept = f"; the {len(branch)} points traced are in {args.out}" if args.out else ""
+        print(f"samara continue: incomplete: {branch.meta['incomplete_reason']} (more --max-steps, or a larger "
+              f"--ds-max if the corrector converged easily){kept}", file=sys.stderr)
+        return 3
     return 0
 
 
+def _step_options(args):
+    """(ds, ds_max, direction) from --ds, --ds-max, --direction, each checked (bad: one line, exit 2)."""
+    import math
+
+    from ...core.errors import CaseError
+
+    def length(text, flag):
+        if text is None:
+            return None
+        try:
+            v = float(text)
+        except ValueError:
+            v = float("nan")
+        if not (math.isfinite(v) and 1e-9 <= v <= 1.0):
+            raise CaseError(flag, str(text), "a step length 1e-9 <= ds <= 1, in units of the way from the start "
+                            "to --to (0.1: a tenth of it)")
+        return v
+
+    ds, ds_max = length(args.ds, "--ds"), length(args.ds_max, "--ds-max")
+    if ds is not None and ds > (0.1 if ds_max is None else ds_max):
+        raise CaseError("--ds", str(args.ds), f"a first step no longer than --ds-max "
+                        f"({'0.1, its default' if ds_max is None else args.ds_max})")
+    if ds_max is not None and ds is None and ds_max < 0.02:
+        ds = ds_max                                     # the default first step would exceed it
+    direction = None
+    if args.direction is not None:
+        words = {"up": 1, "+1": 1, "1": 1, "down": -1, "-1": -1}
+        direction = words.get(str(args.direction).strip().lower())
+        if direction is None:
+            raise CaseError("--direction", str(args.direction), "up (the parameter increasing at the start) or "
+                            "down (decreasing); +1 and -1 also work")
+    return ds, ds_max, direction
+
+
 def _user_unit(text, si_unit):
-    """(unit, factor from SI) of the value the user wrote (``"0.45 g"`` -> ("g", 1000))."""
+    """(unit, factor from SI) of the value the user wrote (``"0.45 g"`` -> ("g", 1000)); from the
+    unit table pint wrote (``core/unit_table.json``) when it has both units, else from pint."""
+    from ...core import units as U
+
+    try:
+        _, written = U._split(str(text))
+        a, b = U._table().get(written), U._table().get(si_unit)
+        if not written or not si_unit:
+            return si_unit, 1.0
+        if a is not None and b is not None and a["root"] == b["root"]:
+            return a["abbrev"], b["factor"] / a["factor"]
+    except Exception:       # left to pint
+        pass
     from ..common import user_unit
 
     return user_unit(text, si_unit)
@@ -367,9 +454,15 @@ def register(sub):
     p.add_argument("--root", type=int, metavar="K", help="start from the K-th equilibrium `samara roots` lists "
                    "(default: the ordinary solve)")
     p.add_argument("--outputs", nargs="+", help="outputs to record (default all)")
-    p.add_argument("--max-steps", default="400", help="most continuation steps (default 400)")
+    p.add_argument("--max-steps", default="400", help="most continuation steps (default 400); a trace that "
+                   "runs out of them short of --to, with no fold on the way, exits 3")
+    p.add_argument("--ds", help="first step length, in units of the way from the start to --to (default 0.02)")
+    p.add_argument("--ds-max", help="longest step, in the same units (default 0.1); the step adapts below it to "
+                   "the corrector's convergence and the branch's curvature")
+    p.add_argument("--direction", metavar="up|down", help="the way the parameter moves at the start (default: "
+                   "toward --to); away from --to, the range extends as far on that side of the start")
     p.add_argument("--json", action="store_true", help="print the branch as JSON")
-    p.add_argument("--out", help="points table (.parquet or .csv); written also when interrupted")
+    p.add_argument("--out", help="points table (.parquet or .csv); written also when interrupted or incomplete")
     p.set_defaults(func=cmd_continue)
 
     p = sub.add_parser("roots", help="all distinct equilibria deflation finds for one case")
