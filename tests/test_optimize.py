@@ -277,3 +277,20 @@ def test_fold_guard_gradient_matches_finite_differences():
             x = follow(s, sol.x_vec, pr.p(d), pr.p(zt * pr.ds), tol=1e-11).solution.x_vec
             vals.append(pr.sigma(x, zt)[0])
         assert grad[j] == pytest.approx((vals[0] - vals[1]) / (2 * h), rel=1e-5)
+
+
+def test_cli_history_and_out(tmp_path):
+    """samara optimize --history writes every IPOPT iterate (design, objective, violations), --out the JSON."""
+    from samara_nlp.interface.cli import main
+
+    h, o = tmp_path / "h.parquet", tmp_path / "o.json"
+    code = main(["optimize", str(CASES / "seed001" / "acer_palmatum_printed.yaml"), "--design", "span=30 mm:45 mm",
+                 "--minimize", "sink_rate_m_s", "--history", str(h), "--out", str(o), "--no-progress"])
+    assert code == 0
+    hist = pd.read_parquet(h)
+    assert {"run", "formulation", "iteration", "objective", "constraint_violation", "equilibrium_residual",
+            "span"} <= set(hist.columns)
+    doc = json.loads(o.read_text())
+    assert doc["on_start_branch"] is True
+    last = hist[hist["run"] == hist["run"].max()].iloc[-1]
+    assert last["span"] == pytest.approx(doc["design"]["span"], rel=1e-6) or doc["design"]["span"] in set(hist["span"])

@@ -62,7 +62,7 @@ from .. import build
 from ..solve import solve
 from ..solve import case_tolerance
 from ..solve.follow import follow
-from .reduced import ReducedFunction
+from .reduced import IterationRecorder, ReducedFunction
 from .sampling import latin_hypercube
 from .sweep import parameter_columns, sweep
 from .sweep.grid import parse_range
@@ -305,6 +305,7 @@ class OptimizationResult:
     best_sample: dict | None = None        # the best feasible start design on the start's branch
     branch: str = "start"
     fold_guard: dict | None = None         # sigma_min of the scaled dr/dx at the start and the optimum, its floor
+    history: object = None                 # every IPOPT iterate of every run (DataFrame: run, iteration, ...)
 
     def to_dict(self) -> dict:
         """The JSON contract of ``samara optimize --json`` (keep field names stable)."""
@@ -401,6 +402,26 @@ class _Problem:
         self.reduced_evaluations = 0
         self.tol = case_tolerance(system)
         self.sigma_floor = None     # the reduced space's fold margin (a floor on the scaled sigma_min)
+        self.history, self.run_id, self._recorders, self._iteration = [], 0, [], 0
+
+    def _record(self, formulation, zd, f, g, eq=0.0):
+        """One IPOPT iterate of run ``run_id`` in SI: design, objective, constraints, worst violation."""
+        d = np.asarray(zd, float) * self.ds
+        c = np.asarray(g, float) * self.cs if len(self.constraints) else np.zeros(0)
+        viol = 0.0
+        for con, v in zip(self.constraints, c):
+            if con.op in (">=", "=="):
+                viol = max(viol, (con.bound - v) / max(abs(con.bound), 1e-300))
+            if con.op in ("<=", "=="):
+                viol = max(viol, (v - con.bound) / max(abs(con.bound), 1e-300))
+        row = {"run": self.run_id, "formulation": formulation, "iteration": len([h for h in self.history
+                                                                                  if h["run"] == self.run_id]),
+               "objective": float(f) * self.fs * self.sign, "constraint_violation": float(max(viol, 0.0)),
+               # the scaled equilibrium residual at the iterate (the reduced space solves it at every one)
+               "equilibrium_residual": float(eq)}
+        row.update({n: float(v) for n, v in zip(self.dnames, d)})
+        row.update({con.name: float(v) for con, v in zip(self.constraints, c)})
+        self.history.append(row)
 
     def p(self, d):
         p = self.p_base.copy()
@@ -417,7 +438,12 @@ class _Problem:
         if self._full is None:
             nlp = {"x": ca.vertcat(zx, zd), "f": self.sign * fexpr / self.fs,
                    "g": ca.vertcat(r, cexpr / ca.DM(self.cs))}
-            self._full = ca.nlpsol("design_full", "ipopt", nlp, dict(IPOPT_OPTIONS, **{"ipopt.max_iter": 1000}))
+            rec = IterationRecorder("design_full_iterates", self.nx + self.nd, self.nx + len(self.constraints), 0,
+                                    lambda w, f, g: self._record("full-space", w[self.nx:], f, g[self.nx:],
+                                                                 float(np.max(np.abs(g[:self.nx])))))
+            self._recorders.append(rec)
+            self._full = ca.nlpsol("design_full", "ipopt", nlp, dict(IPOPT_OPTIONS, **{"ipopt.max_iter": 1000,
+                                                                                    "iteration_callback": rec}))
         solver, nx = self._full, self.nx
         lbw = np.concatenate([self.lbz, self.lo / self.ds])
         ubw = np.concatenate([self.ubz, self.hi / self.ds])
@@ -469,6 +495,10 @@ class _Problem:
         opts = dict(IPOPT_OPTIONS)
         opts.update({"ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": 300,
                      "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-9, "ipopt.acceptable_tol": 1e-6})
+        rec = IterationRecorder("design_reduced_iterates", self.nd, nc, 0,
+                                lambda z, fv, g: self._record("reduced-space", z, fv, g[:len(self.constraints)]))
+        self._recorders.append(rec)
+        opts["iteration_callback"] = rec
         solver = ca.nlpsol("design_reduced", "ipopt",
                            {"x": Z, "f": self.sign * f / self.fs, "g": c / ca.DM(cs)}, opts)
         t0 = time.perf_counter()
@@ -763,7 +793,9 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
             try:
                 if runs and _interrupt.requested():
                     raise KeyboardInterrupt
+                prob.run_id += 1
                 o = prob.full(x0, d0) if kind == "full" else prob.reduced(x0, d0)
+                o["run"] = prob.run_id
             except KeyboardInterrupt:
                 if not runs:
                     raise
@@ -858,6 +890,7 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
         else None, stability={"criterion": sol.stability_criterion, "stable": sol.stable, "n_unstable": sol.n_unstable,
                               "value": sol.stability_value} if sol.converged else None,
         fold_distance=folds, best_sample=best_sample, branch=branch,
+        history=pd.DataFrame(prob.history),
         fold_guard={"sigma_start": sigma_start, "sigma_min": prob.sigma(sol.x_vec, best["d"] / prob.ds)[0]
                     if sol.converged and sigma_start is not None else None, "floor": prob.sigma_floor},
         design_units={n: case.spec.parameter(n).unit if case.spec.parameter(n) else "" for n in dnames},

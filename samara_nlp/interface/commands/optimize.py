@@ -44,6 +44,10 @@ def register(subparsers):
                    help="full: one NLP in design and unknowns; reduced: IPOPT over the design with the equilibrium "
                    "solved at each evaluation; auto (default): full, then reduced if that fails the re-check")
     p.add_argument("--json", action="store_true", help="print the result as JSON (a stable contract)")
+    p.add_argument("--out", metavar="F.json", help="also write the result's JSON to F.json")
+    p.add_argument("--history", metavar="F.parquet",
+                   help="write every IPOPT iterate of every run (run, formulation, iteration, objective, worst "
+                   "relative constraint violation, the design in SI and each constraint's value) to F (.parquet/.csv)")
     p.set_defaults(func=run)
 
 
@@ -77,6 +81,12 @@ def run(args) -> int:
         if not 0 < fold_margin < 1:
             raise CaseError("--fold-margin", str(args.fold_margin), "a fraction of the box between 0 and 1")
     seed = _whole(args.seed, "--seed")
+    from ..outputs import TABLE_SUFFIXES, check_writable
+
+    if args.out:
+        check_writable(args.out, "--out", (".json",))
+    if args.history:
+        check_writable(args.history, "--history", TABLE_SUFFIXES)
     case = load_from_args(args)
     box = {}
     for text in args.design:
@@ -95,9 +105,22 @@ def run(args) -> int:
     code = 130 if res.interrupted else (0 if res.converged else 3)
     if res.interrupted:
         print(f"samara optimize: {res.message.split(':')[0]}; the best of those is reported", file=sys.stderr)
+    written = []
+    if args.history and res.history is not None:
+        from ..outputs import write_table
+
+        write_table(res.history, args.history, case=case)
+        written.append(f"{len(res.history)} iterates written to {args.history}")
+    if args.out:
+        from ..outputs import write_json
+
+        write_json(args.out, res.to_dict())
+        written.append(f"result written to {args.out}")
     if args.json:
         print(json.dumps(res.to_dict(), indent=2))
         return code
+    for w in written:
+        print(w)
     unit = output_unit(res.objective_name)
     print(f"{case.model}: {case.name}  {'minimise' if sense == 'min' else 'maximise'} {res.objective_name} "
           f"over {', '.join(box)}")
