@@ -27,7 +27,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from samara_nlp import build, load_case, solve  # noqa: E402
 from samara_nlp.continuation.systems import continue_parameter  # noqa: E402
 from samara_nlp.simulate import simulate  # noqa: E402
-from samara_nlp.solve.newton import spectrum  # noqa: E402
+from samara_nlp.solve.stability import spectrum  # noqa: E402
 
 NAMES = ["A41", "B41", "C41", "D41"]
 PLANFORMS = ["samara_flex", "rectangular"]

@@ -16,6 +16,8 @@ negative means a faster spin meets a retarding torque (stable).
 """
 from __future__ import annotations
 
+from ..numerics.errors import NoEquilibriumError
+
 import math
 
 import casadi as ca
@@ -197,7 +199,7 @@ def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_ma
     if start is None:
         sol = solve(sysp, progress=nested(progress, "continue", 0, 100, "start solve:"))
         if not sol.converged:
-            raise RuntimeError(f"no equilibrium at {name} = {p0:g} to start from: {sol.message}")
+            raise NoEquilibriumError(f"no equilibrium at {name} = {p0:g} to start from: {sol.message}")
         start = sol.x_vec
     else:
         sol = None
@@ -291,7 +293,7 @@ def spin_curve(system, lo, hi, *, start=None, ds=None, max_steps=400, tol=None, 
     h0 = held.replace(p0=np.concatenate([system.p0, [w0]]), x0=x_start[keep])
     sol = solve(h0)
     if not sol.converged:
-        raise RuntimeError(f"the held problem does not converge at {name} = {w0:g}: {sol.message}")
+        raise NoEquilibriumError(f"the held problem does not converge at {name} = {w0:g}: {sol.message}")
     tol = check_tolerance(tol or 1e-10, "tol")
     F, Y = parameter_function(h0, name)
     key = h0.y_names.index(f"residual.{spec[1]}")

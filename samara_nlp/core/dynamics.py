@@ -30,6 +30,8 @@ already ends in its unit suffix is used as it is.
 """
 from __future__ import annotations
 
+from ..numerics.errors import NoEquilibriumError
+
 from functools import cached_property
 
 import casadi as ca
@@ -279,7 +281,7 @@ class DynamicSystem(NamedParameters):
                 return z
         gv = np.asarray(fun(xd, z, p)[0], float).reshape(-1)
         worst = int(np.argmax(np.abs(np.nan_to_num(gv, nan=np.inf))))
-        raise RuntimeError(f"{self.name}: no consistent algebraic state at the initial state: "
+        raise NoEquilibriumError(f"{self.name}: no consistent algebraic state at the initial state: "
                            f"{self.g_names[worst]} = {gv[worst]:.3g} after {max_iter} Newton steps")
 
     def integrator(self, *, method="auto", jacobian="exact", rtol=1e-8, atol=1e-8, points=10,

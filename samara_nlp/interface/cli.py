@@ -13,7 +13,7 @@ import argparse
 import re
 import sys
 
-from .common import EXIT_INPUT, EXIT_INTERRUPTED, InputError
+from .common import EXIT_INPUT, EXIT_INTERRUPTED, InputError, exit_code
 
 EPILOG = """examples:
   samara solve cases/seed001/acer_palmatum_printed.yaml
@@ -132,7 +132,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     from contextlib import redirect_stdout
 
-    from ..core.case import CaseError
+    from ..numerics.errors import SamaraError
     from ..numerics.interrupt import deferred_interrupt
     from ..numerics import single_threaded_blas
     from .progress import Bar
@@ -153,14 +153,10 @@ def main(argv=None) -> int:
             deferred_interrupt():
         try:
             code = args.func(args)
-        except CaseError as exc:
+        except (SamaraError, InputError) as exc:     # the exit code by the error's class: EXIT_CODES
             bar.close()
-            print(f"samara: error: {exc}", file=sys.stderr)
-            code = EXIT_INPUT
-        except InputError as exc:
-            bar.close()
-            print(f"samara: error: {exc}", file=sys.stderr)
-            code = EXIT_INPUT
+            code = exit_code(exc)
+            print(f"samara: {'error: ' if code == EXIT_INPUT else ''}{exc}", file=sys.stderr)
         except KeyboardInterrupt:
             bar.close()
             print("samara: interrupted", file=sys.stderr)

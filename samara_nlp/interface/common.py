@@ -13,6 +13,19 @@ class InputError(Exception):
     """Bad command-line input that is not a case-file problem."""
 
 
+def exit_code(exc) -> int:
+    """The exit code of an error that reached the command line, by its class (the one table):
+    bad input (:class:`~samara_nlp.core.errors.CaseError`, :class:`InputError`) 2; a computation
+    that reached no answer (:class:`~samara_nlp.numerics.errors.NotConvergedError` and its kinds:
+    no equilibrium, solver, path, integration, compile) 3."""
+    from ..numerics.errors import NotConvergedError
+
+    for cls, code in ((CaseError, EXIT_INPUT), (InputError, EXIT_INPUT), (NotConvergedError, EXIT_NOT_CONVERGED)):
+        if isinstance(exc, cls):
+            return code
+    return EXIT_INPUT
+
+
 def plain_text(rest: str) -> str:
     """A docstring's reST as the plain text ``--help`` shows: ``literal`` and :role:`target` lose their marks."""
     import re

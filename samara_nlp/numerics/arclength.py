@@ -35,6 +35,8 @@ Newton homotopy uses it as it is.
 """
 from __future__ import annotations
 
+from .errors import NotConvergedError
+
 import math
 from collections import OrderedDict
 from dataclasses import dataclass, fields, replace
@@ -49,7 +51,7 @@ from .linalg import DENSE_LIMIT, DenseLU, SparseFactory, lu as factor
 from .newton import NewtonOptions, newton
 
 
-class PathError(RuntimeError):
+class PathError(NotConvergedError):
     """A path-following, location or deflation step could not be carried out."""
 
 

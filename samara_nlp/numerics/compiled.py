@@ -20,6 +20,8 @@ disables the cache.
 """
 from __future__ import annotations
 
+from .errors import NotConvergedError
+
 import hashlib
 import logging
 import os
@@ -40,7 +42,7 @@ MAX_INSTRUCTIONS = 600_000
 CHECK_RTOL = 1e-12
 
 
-class CompileError(RuntimeError):
+class CompileError(NotConvergedError):
     """Compiling was not possible (no compiler, too large, or the compiled values differ)."""
 
 

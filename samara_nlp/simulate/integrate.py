@@ -8,6 +8,8 @@ computed so far (the table's ``attrs`` say how it ended).
 """
 from __future__ import annotations
 
+from ..numerics.errors import NotConvergedError
+
 import logging
 import math
 import time
@@ -21,7 +23,7 @@ log = logging.getLogger(__name__)
 CHUNKS = 10      # a run is integrated in this many chunks: progress, interrupts and failures are per chunk
 
 
-class SimulationError(RuntimeError):
+class SimulationError(NotConvergedError):
     """A simulation could not start (an inconsistent initial state, bad arguments)."""
 
 

@@ -11,13 +11,15 @@ function, so all of them reach the meshes the sparse Jacobian reaches.
 """
 from __future__ import annotations
 
+from ..numerics.errors import NotConvergedError
+
 import numpy as np
 
 from ..numerics.bridge import csc, dense
 from ..numerics.linalg import lu as factor
 
 
-class SingularJacobianError(RuntimeError):
+class SingularJacobianError(NotConvergedError):
     """dr/dx is singular at the solution (a fold or a branch point)."""
 
 

@@ -180,19 +180,3 @@ def attach_stability(sol, system, lu=None):
     return sol
 
 
-def spectrum(system, x, p=None):
-    """(eigenvalues sorted by decreasing real part, stable, n_unstable) of an equilibrium of a
-    system with dynamics: ``J v = lambda M v`` with the exact J and the dynamics' mass matrix."""
-    from ..numerics.bridge import csc
-    from ..numerics.spectrum import EIG_DENSE_MAX, eigenvalues, stability
-
-    p = system.p0 if p is None else np.asarray(p, float)
-    J = system.jacobian(x, p)
-    J = csc(J) if system.nx > EIG_DENSE_MAX else np.asarray(J.full(), float)
-    try:
-        ev = eigenvalues(J, system.dynamics.mass)
-    except ValueError:            # singular algebraic block: no finite spectrum to report
-        return None, None, None
-    ev = ev[np.argsort(-ev.real, kind="stable")]
-    st, nu = stability(ev)
-    return ev, st, nu

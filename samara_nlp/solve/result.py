@@ -3,10 +3,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..numerics.errors import NotConvergedError
+
 import numpy as np
 
 
-class SolverError(RuntimeError):
+class SolverError(NotConvergedError):
     """A solve did not converge; carries the :class:`Solution` that failed."""
 
     def __init__(self, solution: "Solution"):

@@ -55,8 +55,6 @@ def criterion(system) -> str:
 def assess(system, x, p=None, *, lu=None) -> Stability:
     """The stability of the converged equilibrium ``(x, p)`` of ``system``; ``lu``: a factorisation of
     dr/dx at ``x`` already at hand (the spin slope then costs one solve)."""
-    from .newton import spectrum
-
     p = system.p0 if p is None else np.asarray(p, float)
     kind = criterion(system)
     if kind == EIGENVALUES:
@@ -70,6 +68,24 @@ def assess(system, x, p=None, *, lu=None) -> Stability:
             return Stability(kind, None, None, None)
         return Stability(kind, bool(slope < 0.0), int(slope > 0.0), float(slope))
     return Stability(NONE, None, None, None)
+
+
+def spectrum(system, x, p=None):
+    """(eigenvalues sorted by decreasing real part, stable, n_unstable) of an equilibrium of a
+    system with dynamics: ``J v = lambda M v`` with the exact J and the dynamics' mass matrix."""
+    from ..numerics.bridge import csc
+    from ..numerics.spectrum import EIG_DENSE_MAX, eigenvalues, stability
+
+    p = system.p0 if p is None else np.asarray(p, float)
+    J = system.jacobian(x, p)
+    J = csc(J) if system.nx > EIG_DENSE_MAX else np.asarray(J.full(), float)
+    try:
+        ev = eigenvalues(J, system.dynamics.mass)
+    except ValueError:            # singular algebraic block: no finite spectrum to report
+        return None, None, None
+    ev = ev[np.argsort(-ev.real, kind="stable")]
+    st, nu = stability(ev)
+    return ev, st, nu
 
 
 def spin_slope(system, x, p, *, lu=None) -> float | None:
@@ -94,4 +110,4 @@ def spin_slope(system, x, p, *, lu=None) -> float | None:
     return float(getattr(spin, "sign", 1.0)) / float(z[i])
 
 
-__all__ = ["Stability", "assess", "criterion", "spin_slope", "EIGENVALUES", "SPIN_SLOPE", "NONE"]
+__all__ = ["Stability", "assess", "criterion", "spectrum", "spin_slope", "EIGENVALUES", "SPIN_SLOPE", "NONE"]

@@ -2,6 +2,8 @@
 equilibria at one point) and ``samara spin`` (torque against spin rate)."""
 from __future__ import annotations
 
+from ...numerics.errors import NoEquilibriumError
+
 import json
 import sys
 
@@ -163,7 +165,7 @@ def cmd_continue(args):
         branch, _ = continue_parameter(system, args.param, to, frm=frm, start=start, max_steps=max_steps,
                                        ds=ds, ds_max=ds_max, direction=direction, outputs=args.outputs,
                                        progress=args.progress)
-    except RuntimeError as exc:          # no equilibrium at the start: nothing to continue from
+    except NoEquilibriumError as exc:    # no equilibrium at the start: nothing to continue from
         print(f"samara: {exc}", file=sys.stderr)
         return 3
     except KeyboardInterrupt:            # during the start solve: nothing traced yet
