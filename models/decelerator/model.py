@@ -558,3 +558,139 @@ def template(Nc: int, Ns: int, cp_law: str = "tn3361", outer: str = "omega_compo
         info={"Nc": Nc, "Ns": Ns, "cp_law": cp_law, "outer": outer, "section": section, "weights": weights,
               "membrane": membrane, "rod": rod})
     return system
+
+
+# ----------------------------------------------------------------------------
+def _summary_function(st):
+    """The scalar outputs from the tip's and the rigid unknowns, the strips' resultant, the fabric nodes
+    summed per chord node, and the strain extremes (one SX Function per structure)."""
+    from .components import Params, centerbody_aero, tip_rod_aero
+    from .structure import Frame
+
+    t, g = ca.SX.sym("tip", 6), ca.SX.sym("g", 6)
+    wing_force, S = ca.SX.sym("wing_force", 3), ca.SX.sym("node_sums", 3 * st.Ns)
+    strains = ca.SX.sym("strains", 3)
+    p = ca.SX.sym("p", len(st.p_names))
+    P = Params(st, p)
+    fr = Frame(g, st.outer)
+    aero_on = P["homotopy.aero"]
+    yw, zw = P["wing.attachment_radius"], P["wing.attachment_height"]
+    tip = t[0:3]
+    F_ax, F_nm, _ = centerbody_aero(P, fr)
+    F_tip_aero = tip_rod_aero(P, fr, t)
+    w = fr.w
+    T_up = ca.dot(wing_force, fr.k_up)
+    outputs = {
+        "spin_rate_hz": fr.Om / (2 * np.pi), "spin_rate_rad_s": fr.Om, "sink_rate_m_s": fr.Vs,
+        "sink_rate_ft_s": fr.Vs / 0.3048,
+        "cone_angle_deg": ca.atan2(fr.wxy, w[2]) * 180 / np.pi,
+        "precession_radius_m": ca.sqrt(fr.dX ** 2 + fr.dY ** 2),
+        # [decelerator-FE]'s flap angle (believed): the wing's elevation from the root attachment to the tip
+        # mass c.g. above the centerbody's y1 axis, in centerbody axes
+        "tip_flap_angle_deg": ca.atan2(tip[2] - zw, tip[1] - yw) * 180 / np.pi,
+        "tip_twist_angle_deg": t[4] * 180 / np.pi,
+        "tip_rod_roll_deg": t[3] * 180 / np.pi,
+        "omega_x1_rad_s": w[0], "omega_y1_rad_s": w[1], "omega_z1_rad_s": w[2],
+        "roll_angle_deg": ca.atan2(w[0], w[1]) * 180 / np.pi,
+        "total_thrust_n": T_up + aero_on * ca.dot(F_ax + F_nm, fr.k_up), "wing_thrust_n": T_up,
+        "centerbody_drag_n": aero_on * ca.dot(F_ax + F_nm, fr.k_up), "inflow_m_s": P.induced_inflow(fr.Vs),
+        "total_weight_n": P.W_total,
+        "tip_radius_m": ca.sqrt(ca.dot(tip - fr.centre, tip - fr.centre) - ca.dot(tip - fr.centre, fr.k_up) ** 2),
+        "max_chordwise_strain": strains[0],
+        "min_chordwise_strain": strains[1],   # < 0: shortened (slack or wrinkled)
+        "max_spanwise_strain": strains[2],
+    }
+    # global balance: external forces (inertial axes) and the mass centre, for checks
+    F_aero = ca.mtimes(fr.R1, aero_on * (wing_force + F_ax + F_nm + F_tip_aero))
+    m_tot = P["centerbody.weight"] + P["tip_mass.weight"] + P.m_fab
+    cm = (P["tip_mass.weight"] * tip + sum((P.mf[k] * S[3 * k: 3 * k + 3] for k in range(st.Ns)),
+                                           ca.SX.zeros(3))) / m_tot
+    cm_I = ca.mtimes(fr.R1, cm)
+    outputs.update({"aero_force_X_n": F_aero[0], "aero_force_Y_n": F_aero[1], "aero_force_Z_n": F_aero[2],
+                    "mass_center_X_m": cm_I[0], "mass_center_Y_m": cm_I[1], "total_mass_kg": m_tot,
+                    "spin_axis_X_m": fr.dX, "spin_axis_Y_m": fr.dY})
+    assert list(outputs) == OUTPUTS
+    return ca.Function("summary", [t, g, wing_force, S, strains, p], [ca.vertcat(*outputs.values())])
+
+
+def _scales_function(st):
+    """Scales: positions by the span, angles by a radian, rates by their estimate; forces by the weight,
+    moments by weight x chord (tip) or x span (centerbody)."""
+    from .components import Params
+
+    p = ca.SX.sym("p", len(st.p_names))
+    P = Params(st, p)
+    s, c, rho, m2 = P["wing.span"], P["wing.chord"], P["air_density"], P["tip_mass.weight"]
+    W = P.W_total
+    Om_ref = ca.sqrt(W / (m2 * (P["wing.attachment_radius"] + s))) * 3
+    nf = st.nf
+    xsc = [s, s, s, 1, 1, 1] + [s] * (3 * nf) + [s, s, ca.sqrt(W / (rho * s * c))] + \
+        ([Om_ref] * 3 if st.outer == "omega_components" else [Om_ref, 0.3, 0.3])
+    rsc = [W] * 3 + [W * c] * 3 + [W] * (3 * nf) + [W] * 3 + [W * s] * 3
+    return ca.Function("scales", [p], [ca.vertcat(*xsc), ca.vertcat(*rsc)])
+
+
+def residual_names(st):
+    rnames = ["tip.force_X", "tip.force_Y", "tip.force_Z", "tip.moment_x2", "tip.moment_y2", "tip.moment_z2"]
+    for j in range(st.Nc):
+        for k in range(st.Ns):
+            rnames += [f"node[{j + 1},{k + 1}].force_{a}" for a in "XYZ"]
+    return rnames + ["centerbody.force_X", "centerbody.force_Y", "centerbody.force_Z",
+                     "centerbody.moment_x1", "centerbody.moment_y1", "centerbody.moment_z1"]
+
+
+def unknown_names(st):
+    xnames = ["tip.x1", "tip.y1", "tip.z1", "tip.flap", "tip.twist", "tip.yaw"]
+    for j in range(st.Nc):
+        for k in range(st.Ns):
+            xnames += [f"node[{j + 1},{k + 1}].{a}" for a in ("x1", "y1", "z1")]
+    return xnames + ["delta_X", "delta_Y", "sink_rate"] + (["omega_x1", "omega_y1", "omega_z1"]
+                                                          if st.outer == "omega_components"
+                                                          else ["spin_rate", "cone_angle", "roll_angle"])
+
+
+@lru_cache(maxsize=None)
+def assembled_template(Nc: int, Ns: int, cp_law: str = "tn3361", outer: str = "omega_components",
+                       section: str = "tn3361", weights: str = "tributary", membrane: str = "tension_field",
+                       rod: str = "linear_density") -> EquilibriumSystem:
+    """The decelerator's system assembled from its components' element kernels (:mod:`.components`):
+    residual and exact Jacobian as sums over elements (:func:`samara_nlp.core.assembly.assemble`)."""
+    from samara_nlp.core.assembly import assemble
+
+    from .components import element_groups, segment_strain_groups, strip_table_groups
+    from .structure import Structure
+
+    names = [q.name for q in PARAMETERS if not q.structural] + HOMOTOPY
+    st = Structure(Nc, Ns, cp_law, outer, section, weights, membrane, rod, tuple(names))
+    nf, nx = st.nf, st.nx
+    x = ca.MX.sym("q", nx)
+    p = ca.MX.sym("p", len(names))
+    r, J = assemble(x, p, element_groups(st), nx)
+
+    # outputs: the strips' table rows and resultants, the strain extremes, the node sums per chord node
+    rows = [(g, g.evaluate(x, p)) for g in strip_table_groups(st)]
+    order = np.argsort(np.concatenate([g.data[:, 0] for g, _ in rows]))
+    table = ca.horzcat(*[v for _, v in rows])[:, [int(i) for i in order]]
+    wing_force = ca.sum2(table[14:17, :])
+    prof = table[0:14, :].T
+
+    def strains(direction):
+        return ca.vertcat(*[ca.vec(g.evaluate(x, p)) for g in segment_strain_groups(st, direction)])
+    chord, span = strains("chord"), strains("span")
+    Nmat = ca.reshape(x[6:6 + 3 * nf], 3, nf)
+    sel = np.zeros((nf, Ns))
+    sel[np.arange(nf), np.arange(nf) % Ns] = 1.0
+    S = ca.vec(ca.mtimes(Nmat, ca.DM(sel)))
+    y = _summary_function(st)(x[0:6], x[nx - 6:nx], wing_force, S,
+                              ca.vertcat(ca.mmax(chord), ca.mmin(chord), ca.mmax(span)), p)
+    xsc, rsc = _scales_function(st)(p)
+    jk = np.array([[j + 1, k + 1] for j in range(Nc) for k in range(Ns)], float)
+    node_table = ca.horzcat(ca.DM(jk), Nmat.T)
+    node_columns = ["strip", "chord_node", "x1_m", "y1_m", "z1_m"]     # centerbody axes
+    return EquilibriumSystem(
+        st.name(), x, p, r, jacobian=J,
+        x_names=unknown_names(st), p_names=names, r_names=residual_names(st), y=y, y_names=OUTPUTS,
+        x_scale=xsc, r_scale=rsc, x0=np.zeros(nx), p0=np.zeros(len(names)),
+        profiles=prof, profile_columns=STRIP_COLUMNS, tables={"nodes": (node_table, node_columns)},
+        info={"Nc": Nc, "Ns": Ns, "cp_law": cp_law, "outer": outer, "section": section, "weights": weights,
+              "membrane": membrane, "rod": rod, "structure": st})

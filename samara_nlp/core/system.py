@@ -36,8 +36,10 @@ class _Graph:
 
     _DERIVED = ("jacobian", "jacobian_p", "outputs_jacobians", "newton_data", "fast_newton")
 
-    def __init__(self, name, x, p, r, y, prof, x_scale, r_scale, tables=None, block=None):
+    def __init__(self, name, x, p, r, y, prof, x_scale, r_scale, tables=None, block=None, jac=None):
         self.name = name
+        # dr/dx given by the model (assembled from element Jacobians, core/assembly.py), else formed here
+        self._jac = jac
         self.cse = False
         # a held system's Jacobian is a block of its parent's: (parent graph, full x, parent p, rows, columns,
         # the held unknowns in the order of the held system's extra parameters)
@@ -56,7 +58,9 @@ class _Graph:
     @cached_property
     def _dr_dx(self):
         """The symbolic Jacobian, formed once and shared by ``jacobian`` and ``newton_data``."""
-        if self._block is not None and isinstance(self.x_sym, ca.SX):    # no second differentiation
+        if self._jac is not None:
+            return self._jac
+        if self._block is not None:          # no second differentiation: the parent's, called and sliced
             parent, xf, pb, rows, cols, _ = self._block
             return parent.jacobian(xf, pb)[rows, cols]
         return ca.jacobian(self.r_expr, self.x_sym)
@@ -209,12 +213,15 @@ class EquilibriumSystem(NamedParameters):
     of ``p`` (a typical magnitude of each unknown and each equation).
     ``profiles`` is an optional matrix expression (one row per station, one
     column per ``profile_columns`` name) for spanwise or per-strip tables.
+    ``jacobian`` is an optional expression of dr/dx (a model that assembles it
+    from element Jacobians, :mod:`samara_nlp.core.assembly`); by default it is
+    formed from ``r``.
     """
 
     def __init__(self, name, x, p, r, *, x_names, p_names, r_names, x0, p0,
                  y=None, y_names=(), x_scale=None, r_scale=None, x_lb=None, x_ub=None,
                  profiles=None, profile_columns=(), tables=None, case=None, info=None, hints=None,
-                 dynamics=None, _graph=None):
+                 dynamics=None, jacobian=None, _graph=None):
         x_names, p_names, r_names, y_names = map(list, (x_names, p_names, r_names, y_names))
         if _graph is None:
             sym = type(x)
@@ -229,7 +236,10 @@ class EquilibriumSystem(NamedParameters):
             _check_sizes(x, p, r, y, x_names, p_names, r_names, y_names)
             if r.numel() != x.numel():
                 raise ValueError(f"{name}: {r.numel()} residuals for {x.numel()} unknowns; the system must be square")
-            _graph = _Graph(name, x, p, r, y, profiles, x_scale, r_scale, tables)
+            if jacobian is not None and jacobian.shape != (r.numel(), x.numel()):
+                raise ValueError(f"{name}: a Jacobian of shape {jacobian.shape} for {r.numel()} residuals and "
+                                 f"{x.numel()} unknowns")
+            _graph = _Graph(name, x, p, r, y, profiles, x_scale, r_scale, tables, jac=jacobian)
         self._graph = _graph
         self.name = name
         self.x_names, self.p_names, self.r_names, self.y_names = x_names, p_names, r_names, y_names
