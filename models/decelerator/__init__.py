@@ -1,13 +1,33 @@
 """Samara-wing decelerator of [decelerator-FE] (seed 000): finite-element
 fabric wing, centerbody and tip mass in steady lunar descent.
 
-See :mod:`.model` for the equations and :mod:`.start` for the initial
-estimate and the homotopy that reaches the solution from it.
+See :mod:`.model` for the equations and the system, :mod:`.components` for
+the element kernels it is assembled from (on the frozen
+:class:`.structure.Structure`), :mod:`.start` for the initial estimate and
+the homotopy that reaches the solution from it, :mod:`.plots` for the figures.
 """
+import numpy as np
+
 from samara_nlp.core import ModelSpec
 
-from .model import OPTIONS, OUTPUTS, PARAMETERS, STRIP_COLUMNS, UNKNOWNS, template
-from .start import build, plot
+from .model import HOMOTOPY, OPTIONS, OUTPUTS, PARAMETERS, STRIP_COLUMNS, UNKNOWNS, template
+from .plots import plot
+from .start import _structure, estimate, hints, to_outer
+
+
+def build(case):
+    """The case's system (its structure's graph, built once) with the case's parameters and the seed-style
+    estimate as its start."""
+    Nc, Ns, cp = _structure(case)
+    o = case.options
+    outer = o["outer_unknowns"]
+    t = template(Nc, Ns, cp, outer, o["section.table"], o["fabric.weights"], o["fabric.membrane"],
+                 o["tip_mass.inertia"])
+    values = {n: case.get(n, 0.0) for n in t.p_names if n not in HOMOTOPY}
+    values.update({n: 1.0 for n in HOMOTOPY})
+    p0 = np.array([values[n] for n in t.p_names])
+    return t.replace(p0=p0, x0=to_outer(estimate(case), outer), case=case, hints=hints(outer))
+
 
 # `samara validate --score`: the seed's own formulation at its mesh (its equal weights, tension-only cords, no
 # hem), and this model's default at the mesh the mesh study calls converged (docs/decelerator.md)

@@ -30,7 +30,8 @@ import numpy as np
 
 from samara_nlp.aero import interpolant, reversed_section, windmill_brake_inflow
 from samara_nlp.core.assembly import ElementGroup
-from samara_nlp.mechanics import cord_force, rot_x, rot_y, rot_z, steady_euler_residual, triangle_forces_function
+from samara_nlp.mechanics import (cord_force, rod_inertia, rot_x, rot_y, rot_z, steady_euler_residual,
+                                  triangle_forces_function)
 
 from .. import DATA
 from .structure import NODE, POINT_DOFS, ROOT, TIP, Frame, Structure
@@ -377,10 +378,9 @@ def strip_table_groups(st):
 # -- the bodies ----------------------------------------------------------------------
 def tip_rod_inertia(st, P):
     """(m2, I2 in tip axes): a rod along the tip chord (``tip_mass.inertia``)."""
-    m2, c, a_rod = P["tip_mass.weight"], P["wing.chord"], P["tip_mass.rod_radius"]
+    m2 = P["tip_mass.weight"]
     k2 = (1.0 / 12.0) if st.rod == "uniform_rod" else rod_variance(P["tip_mass.cg_chord_fraction"])
-    I_tr = m2 * (k2 * c ** 2 + a_rod ** 2 / 4)
-    return m2, ca.diag(ca.vertcat(m2 * a_rod ** 2 / 2, I_tr, I_tr))
+    return m2, rod_inertia(m2, P["wing.chord"], P["tip_mass.rod_radius"], k2)
 
 
 def tip_rod_aero(P, fr, t):

@@ -95,16 +95,13 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from samara_nlp.aero import interpolant, reversed_section, windmill_brake_inflow
-from samara_nlp.mechanics import (centripetal_acceleration, cord_force, rot_x, rot_y, rot_z, steady_euler_residual,
-                                  triangle_forces_function)
 from samara_nlp.core import EquilibriumSystem, OptionSpec, ParamSpec, UnknownSpec
+from samara_nlp.core.assembly import assemble
 
-from .. import DATA
+from .components import (Params, centerbody_aero, element_groups, normal_load_shares, rod_variance,
+                         segment_strain_groups, strip_table_groups, tip_rod_aero)
+from .structure import Frame, Structure, chord_weights
 
-SECTION_TABLES = {"tn3361": DATA / "naca0012_tn3361.csv", "sheldahl_klimas": DATA / "naca0012_sheldahl_klimas.csv"}
-CP_TABLE = DATA / "cp_naca0012_tn3361.csv"
-CENTERBODY_TABLE = DATA / "centerbody_flat_cylinder.csv"
 HOMOTOPY = ["homotopy.stiffness", "homotopy.aero", "homotopy.tension_only"]
 
 PARAMETERS = [
@@ -203,370 +200,9 @@ STRIP_COLUMNS = ["strip", "span_position_m", "midchord_ordinate_m", "twist_deg",
 
 
 # ----------------------------------------------------------------------------
-def cp_khan_nahon(alpha):
-    """Flat-plate c.p. from the leading edge, x_cp/c = 0.5 - 0.175 (1 - 2|alpha|/pi):
-    W. Khan & M. Nahon, "Real-time modeling of agile fixed-wing UAV aerodynamics",
-    ICUAS 2015 (0.325 c at 0 deg, mid-chord at 90 deg, 0.675 c at 180 deg)."""
-    a = ca.sqrt(alpha * alpha + 1e-8)
-    return 0.5 - 0.175 * (1 - 2 * a / ca.pi)
-
-
-def _cp_tn3361():
-    f = interpolant(str(CP_TABLE), "alpha_deg", "x_cp", np.pi / 180)
-    lo, hi = np.radians(15.0), np.radians(165.0)
-
-    def law(alpha):
-        a = ca.sqrt(alpha * alpha + 1e-8)
-        return f(ca.fmin(ca.fmax(a, lo), hi))
-    return law
-
-
-def _unit(v):
-    return v / ca.sqrt(ca.dot(v, v))
-
-
-def _smooth_max(a, b, width):
-    return 0.5 * (a + b + ca.sqrt((a - b) ** 2 + width ** 2))
-
-
-# ----------------------------------------------------------------------------
-def chord_weights(Ns: int, rule: str) -> np.ndarray:
-    """Share of a chord line's stiffness, mass and load carried by each of its ``Ns`` nodes (sums to 1).
-
-    ``tributary``: the trapezoidal (consistent) weights of nodes spaced c/(Ns-1): half a spacing at the
-    edges, one inside; ``seed``: [decelerator-FE]'s equal weights 1/Ns (its hemmed edges)."""
-    if rule == "seed":
-        return np.full(Ns, 1.0 / Ns)
-    w = np.full(Ns, 1.0 / (Ns - 1))
-    w[0] = w[-1] = 0.5 / (Ns - 1)
-    return w
-
-
-def normal_load_shares(weights, xi, xcp):
-    """Shares a_k of a chord line's normal load at its nodes (chord fractions ``xi``): a linear pressure
-    over the chord lumped by the ``weights``, sum a_k = 1 and its resultant at the c.p., sum a_k xi_k = xcp
-    ([decelerator-FE] "Force and Moment Evaluations"; with the seed's equal weights its own rule)."""
-    w = np.asarray(weights, float)
-    xi = np.asarray(xi, float)
-    xbar = float(w @ xi)
-    m2 = float(w @ (xi - xbar) ** 2)
-    return [w[k] * (1 + (xcp - xbar) * (xi[k] - xbar) / m2) for k in range(len(w))]
-
-
-def rod_variance(xcg):
-    """Axial second moment about its c.g., over m c^2, of the tip rod (``tip_mass.inertia: linear_density``).
-
-    The rod spans the tip chord with a linear density placing its c.g. at ``xcg`` c from the leading
-    edge (1/3 <= xcg <= 2/3): variance xcg - 1/6 - xcg^2. Nearer an end than c/3, the density is a
-    triangle from that end over a length 3 xcg c (or 3 (1 - xcg) c): variance xcg^2/2 (or (1 - xcg)^2/2).
-    Continuous with its slope at 1/3 and 2/3; 1/12 (the uniform rod) at mid-chord."""
-    mid = xcg - 1.0 / 6.0 - xcg * xcg
-    lo = 0.5 * xcg * xcg
-    hi = 0.5 * (1 - xcg) * (1 - xcg)
-    return ca.if_else(xcg < 1.0 / 3.0, lo, ca.if_else(xcg > 2.0 / 3.0, hi, mid))
-
-
-@lru_cache(maxsize=None)
-def template(Nc: int, Ns: int, cp_law: str = "tn3361", outer: str = "omega_components",
-             section: str = "tn3361", weights: str = "tributary", membrane: str = "tension_field",
-             rod: str = "linear_density") -> EquilibriumSystem:
-    names = [p.name for p in PARAMETERS if not p.structural] + HOMOTOPY
-    p = ca.SX.sym("p", len(names))
-    P = {n: p[i] for i, n in enumerate(names)}
-    nf = Nc * Ns
-    nx = 3 * nf + 12
-    x = ca.SX.sym("q", nx)
-
-    m1, m2 = P["centerbody.weight"], P["tip_mass.weight"]
-    c, s = P["wing.chord"], P["wing.span"]
-    yw, zw = P["wing.attachment_radius"], P["wing.attachment_height"]
-    g, rho = P["gravity"], P["air_density"]
-    Ef = P["fabric.modulus"] * P["homotopy.stiffness"]
-    width, blend, aero_on = P["fabric.slack_strain_width"], P["homotopy.tension_only"], P["homotopy.aero"]
-    xi = [k / (Ns - 1) for k in range(Ns)]
-    wk = chord_weights(Ns, weights)
-    # the hems: explicit edge strips of extra fabric (not with the seed's rule, which stands for them)
-    hem = 0 if weights == "seed" else P["fabric.hem_width"]
-    edge = [1.0 if k in (0, Ns - 1) else 0.0 for k in range(Ns)]
-    mf = [P["fabric.areal_mass"] * (s / Nc) * (c * wk[k] + hem * edge[k]) for k in range(Ns)]
-
-    # unknowns (seed order)
-    tip = x[0:3]
-    flap, twist, yaw = x[3], x[4], x[5]
-    nodes = [[x[6 + 3 * (j * Ns + k): 9 + 3 * (j * Ns + k)] for k in range(Ns)] for j in range(Nc)]
-    dX, dY, Vs = x[3 * nf + 6], x[3 * nf + 7], x[3 * nf + 8]
-    if outer == "omega_components":
-        # attitude of the centerbody from its angular velocity (eqs. 10-12)
-        w = x[3 * nf + 9: 3 * nf + 12]
-        Om = ca.sqrt(ca.dot(w, w))
-        wxy = ca.sqrt(w[0] ** 2 + w[1] ** 2)
-        sth, cth = wxy / Om, w[2] / Om
-        sph, cph = w[0] / wxy, w[1] / wxy
-    else:
-        # the same rotation written with spin rate, cone angle theta1 and roll angle phi1 (eqs. 10-12 solved)
-        Om, th1, ph1 = x[3 * nf + 9], x[3 * nf + 10], x[3 * nf + 11]
-        sth, cth, sph, cph = ca.sin(th1), ca.cos(th1), ca.sin(ph1), ca.cos(ph1)
-        w = Om * ca.vertcat(sth * sph, sth * cph, cth)
-        wxy = Om * sth
-    k_up = w / Om                                           # the vertical in body axes
-    Rz = ca.vertcat(ca.horzcat(cph, -sph, 0), ca.horzcat(sph, cph, 0), ca.horzcat(0, 0, 1))
-    Rx = ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, cth, -sth), ca.horzcat(0, sth, cth))
-    R1 = ca.mtimes(Rx, Rz)                                  # body -> inertial (psi1 = 0)
-    centre = ca.mtimes(R1.T, ca.vertcat(dX, dY, 0))         # a point of the rotation axis, body axes
-
-    def velocity(pt):
-        return Om * ca.cross(k_up, pt - centre) - Vs * k_up
-
-    def accel(pt):
-        return centripetal_acceleration(pt, centre, k_up, Om)
-
-    # attachments
-    root = [ca.vertcat(-c / 2 + xi[k] * c, yw, zw) for k in range(Ns)]
-    R2 = ca.mtimes(ca.mtimes(rot_x(flap), rot_y(twist)), rot_z(yaw))    # tip axes -> body axes; +twist = LE up
-    xcg = P["tip_mass.cg_chord_fraction"]
-    a_rod = P["tip_mass.rod_radius"]
-    tip_local = [ca.vertcat((xi[k] - xcg) * c, -a_rod, 0) for k in range(Ns)]
-    tip_att = [tip + ca.mtimes(R2, tip_local[k]) for k in range(Ns)]
-
-    # the fabric grid: row 0 the root attachments, rows 1..Nc the chord lines (at the strip mid-spans),
-    # row Nc + 1 the tip attachments; reference positions (span, chord) in the flat wing
-    grid = [root] + nodes + [tip_att]
-    span_ref = [0 * s] + [(j + 0.5) * s / Nc for j in range(Nc)] + [s]
-    F_grid = [[ca.SX.zeros(3) for _ in range(Ns)] for _ in range(Nc + 2)]
-
-    def add(r, k, f):
-        F_grid[r][k] = F_grid[r][k] + f
-
-    eta = P["fabric.compressive_stiffness_ratio"]
-
-    def cord(r0, k0, r1, k1, L0, stiffness):
-        f, T, L = cord_force(grid[r0][k0], grid[r1][k1], L0, stiffness, width, blend, eta)
-        add(r0, k0, f)
-        add(r1, k1, -f)
-
-    if membrane == "cord_net":
-        # spanwise cords carry the chord's stiffness E_f c by the weights; chordwise cords E_f per strip
-        kc = Ef * (s / Nc) / (c / (Ns - 1))
-        for k in range(Ns):
-            for r in range(Nc + 1):
-                L0 = span_ref[r + 1] - span_ref[r]
-                cord(r, k, r + 1, k, L0, Ef * (c * wk[k] + hem * edge[k]) / L0)
-        for j in range(1, Nc + 1):
-            for k in range(Ns - 1):
-                cord(j, k, j, k + 1, c / (Ns - 1), kc)
-    else:
-        # constant-strain triangles, both diagonals of every cell (four triangles of half thickness:
-        # no diagonal bias); the hems as edge cords
-        tri = triangle_forces_function(membrane)
-        q = ca.vertcat(0.5 * Ef, P["fabric.poisson_ratio"], width, eta, blend,
-                       P["fabric.shear_modulus_ratio"] if membrane == "woven" else 0)
-        cx = [xi[k] * c for k in range(Ns)]
-        for r in range(Nc + 1):
-            for k in range(Ns - 1):
-                cell = [(r, k), (r + 1, k), (r + 1, k + 1), (r, k + 1)]          # counter-clockwise in (span, chord)
-                for t in ((0, 1, 2), (0, 2, 3), (0, 1, 3), (1, 2, 3)):
-                    corners = [cell[i] for i in t]
-                    xs = ca.vertcat(*[grid[a][b] for a, b in corners])
-                    Xs = ca.vertcat(*[ca.vertcat(span_ref[a], cx[b]) for a, b in corners])
-                    f = tri(xs, Xs, q)
-                    for i, (a, b) in enumerate(corners):
-                        add(a, b, f[3 * i: 3 * i + 3])
-        for k in (0, Ns - 1):
-            for r in range(Nc + 1):
-                L0 = span_ref[r + 1] - span_ref[r]
-                cord(r, k, r + 1, k, L0, Ef * hem / L0)
-
-    # forces
-    F_node = [[-mf[k] * g * k_up + F_grid[j + 1][k] for k in range(Ns)] for j in range(Nc)]
-    F_cb = -m1 * g * k_up
-    M_cb = ca.SX.zeros(3)
-    F_tip = -m2 * g * k_up
-    M_tip = ca.SX.zeros(3)                                  # tip axes
-    for k in range(Ns):
-        F_cb = F_cb + F_grid[0][k]
-        M_cb = M_cb + ca.cross(root[k], F_grid[0][k])
-        F_tip = F_tip + F_grid[Nc + 1][k]
-        M_tip = M_tip + ca.cross(tip_local[k], ca.mtimes(R2.T, F_grid[Nc + 1][k]))
-    # geometric strains of the chordwise and spanwise segments (outputs)
-    chord_strain = [ca.norm_2(grid[j][k + 1] - grid[j][k]) / (c / (Ns - 1)) - 1
-                    for j in range(1, Nc + 1) for k in range(Ns - 1)]
-    span_strain = [ca.norm_2(grid[r + 1][k] - grid[r][k]) / (span_ref[r + 1] - span_ref[r]) - 1
-                   for r in range(Nc + 1) for k in range(Ns)]
-
-    # inflow
-    m_fab = sum(mf) * Nc
-    W_total = (m1 + m2 + m_fab) * g
-    wi = windmill_brake_inflow(Vs, P["inflow.thrust_fraction"] * W_total, rho, yw + s)
-    R_cb = ca.sqrt(yw ** 2 + zw ** 2)
-    n_cb, lim = P["inflow.interference_exponent"], P["inflow.interference_limit"]
-    cl_f, cd_f = reversed_section(str(SECTION_TABLES[section]))
-    cp_f = cp_khan_nahon if cp_law == "khan_nahon" else _cp_tn3361()
-
-    strip_rows = []
-    wing_force = ca.SX.zeros(3)
-    for j in range(Nc):
-        le, te = nodes[j][0], nodes[j][Ns - 1]
-        e_c = _unit(te - le)
-        prev = root if j == 0 else nodes[j - 1]
-        nxt = tip_att if j == Nc - 1 else nodes[j + 1]
-        # spanwise direction from the neighbouring chord lines' edge nodes (keeps the Jacobian local)
-        e_s = (nxt[0] + nxt[Ns - 1]) - (prev[0] + prev[Ns - 1])
-        n_vec = _unit(ca.cross(e_c, e_s))
-        e_3 = ca.cross(e_c, n_vec)
-        mid = 0.5 * (le + te)
-        r_mid = ca.sqrt(ca.dot(mid, mid))
-        w_cb = Vs * (R_cb / _smooth_max(r_mid, lim * R_cb, 0.01 * R_cb)) ** n_cb
-        u = (w_cb - wi) * k_up - velocity(mid)
-        u_p = u - ca.dot(u, e_3) * e_3
-        V2 = ca.dot(u_p, u_p)
-        alpha = ca.atan2(ca.dot(u_p, n_vec), ca.dot(u_p, e_c))
-        cl, cd = cl_f(alpha), cd_f(alpha)
-        qc = 0.5 * rho * V2 * c
-        lift, drag = qc * cl, qc * cd                        # per unit span
-        e_D = u_p / ca.sqrt(V2)
-        e_L = ca.cross(e_3, e_D)
-        Fs = aero_on * (s / Nc) * (lift * e_L + drag * e_D)
-        wing_force = wing_force + Fs
-        Fn, Fc = ca.dot(Fs, n_vec), ca.dot(Fs, e_c)
-        xcp = cp_f(alpha)
-        # the normal load as a linear pressure over the chord, lumped by the weights, its resultant at the
-        # c.p.; the in-plane load uniform
-        shares = normal_load_shares(wk, xi, xcp)
-        for k in range(Ns):
-            F_node[j][k] = F_node[j][k] + (Fn * shares[k]) * n_vec + (wk[k] * Fc) * e_c
-        # per-strip table (Figs. 5-7): section velocity components in the section plane
-        vs_p = velocity(mid)
-        vs_p = vs_p - ca.dot(vs_p, e_3) * e_3
-        horiz = ca.cross(k_up, e_3)
-        horiz = horiz / ca.sqrt(ca.dot(horiz, horiz))
-        vert = ca.cross(e_3, horiz)
-        tau = ca.atan2(-ca.dot(e_c, vert), ca.dot(e_c, horiz))     # chord inclination tau, LE up positive
-        n_flat = _unit(ca.cross(ca.vertcat(1, 0, 0), e_s))         # normal of the untwisted section
-        twist_rel = ca.atan2(-ca.dot(e_c, n_flat), e_c[0])         # relative to the root chord, LE up
-        strip_rows.append(ca.horzcat(j + 1, mid[1] - yw, mid[2] - zw, twist_rel * 180 / np.pi, tau * 180 / np.pi,
-                                     -ca.dot(vs_p, vert), -ca.dot(vs_p, horiz), alpha * 180 / np.pi, cl, cd, xcp,
-                                     aero_on * lift, aero_on * drag, w_cb))
-
-    # tip rod: cross-flow drag on its projected area 2 a c (beyond the seed, which gives the rod no load)
-    u_tip = (-wi) * k_up - velocity(tip)
-    rod_axis = ca.mtimes(R2, ca.vertcat(1, 0, 0))
-    u_tip_perp = u_tip - ca.dot(u_tip, rod_axis) * rod_axis
-    F_tip_aero = 0.5 * rho * P["tip_mass.crossflow_drag_coefficient"] * 2 * a_rod * c * \
-        ca.sqrt(ca.dot(u_tip_perp, u_tip_perp) + 1e-12) * u_tip_perp
-    F_tip = F_tip + aero_on * F_tip_aero
-
-    # centerbody aerodynamics
-    d_cb, L_cb = P["centerbody.diameter"], P["centerbody.length"]
-    Ab = np.pi * d_cb ** 2 / 4
-    u_cb = -velocity(ca.SX.zeros(3))                       # relative wind at the c.g. (the body is bluff: no w_i)
-    ez = ca.vertcat(0, 0, 1)
-    u_ax = ca.dot(u_cb, ez)
-    u_perp = u_cb - u_ax * ez
-    up_n = ca.sqrt(ca.dot(u_perp, u_perp) + 1e-12)
-    a_cb = ca.atan2(up_n, u_ax)
-    fA = interpolant(str(CENTERBODY_TABLE), "alpha_deg", "axial_shape", np.pi / 180)
-    fN = interpolant(str(CENTERBODY_TABLE), "alpha_deg", "normal_shape", np.pi / 180)
-    q_cb = 0.5 * rho * ca.dot(u_cb, u_cb) * Ab
-    CN90 = P["centerbody.crossflow_factor"] * P["centerbody.crossflow_drag_coefficient"] * 4 / np.pi * L_cb / d_cb
-    F_ax = q_cb * P["centerbody.axial_force_coefficient"] * fA(a_cb) * ez
-    F_nm = q_cb * CN90 * fN(a_cb) * u_perp / up_n
-    arm = (L_cb / 2 - P["centerbody.cg_height"]) * ez        # normal force at mid-length
-    F_cb = F_cb + aero_on * (F_ax + F_nm)
-    M_cb = M_cb + aero_on * ca.cross(arm, F_nm)
-
-    # residuals G (eq. 13)
-    # the centerbody's transverse inertia: Table 1's pitch inertia, with the error the case allows for
-    Ip = P["centerbody.pitch_inertia"] * (1 + P["centerbody.pitch_inertia_error"])
-    I1 = ca.diag(ca.vertcat(Ip, Ip, P["centerbody.roll_inertia"]))
-    k2 = (1.0 / 12.0) if rod == "uniform_rod" else rod_variance(xcg)
-    I_tr = m2 * (k2 * c ** 2 + a_rod ** 2 / 4)
-    I2 = ca.diag(ca.vertcat(m2 * a_rod ** 2 / 2, I_tr, I_tr))
-    w2 = ca.mtimes(R2.T, w)
-    res, rnames = [], []
-
-    def force_res(F, m, pt, label):
-        Gb = F - m * accel(pt)
-        GI = ca.mtimes(R1, Gb)
-        res.extend([GI[0], GI[1], GI[2]])
-        rnames.extend([f"{label}.force_X", f"{label}.force_Y", f"{label}.force_Z"])
-
-    force_res(F_tip, m2, tip, "tip")
-    Mt = steady_euler_residual(I2, w2, M_tip)
-    res.extend([Mt[0], Mt[1], Mt[2]])
-    rnames.extend(["tip.moment_x2", "tip.moment_y2", "tip.moment_z2"])
-    for j in range(Nc):
-        for k in range(Ns):
-            force_res(F_node[j][k], mf[k], nodes[j][k], f"node[{j + 1},{k + 1}]")
-    force_res(F_cb, m1, ca.SX.zeros(3), "centerbody")
-    Mc = steady_euler_residual(I1, w, M_cb)
-    res.extend([Mc[0], Mc[1], Mc[2]])
-    rnames.extend(["centerbody.moment_x1", "centerbody.moment_y1", "centerbody.moment_z1"])
-
-    xnames = ["tip.x1", "tip.y1", "tip.z1", "tip.flap", "tip.twist", "tip.yaw"]
-    for j in range(Nc):
-        for k in range(Ns):
-            xnames += [f"node[{j + 1},{k + 1}].{a}" for a in ("x1", "y1", "z1")]
-    xnames += ["delta_X", "delta_Y", "sink_rate"] + (["omega_x1", "omega_y1", "omega_z1"]
-                                                    if outer == "omega_components"
-                                                    else ["spin_rate", "cone_angle", "roll_angle"])
-
-    # scales: positions by the span, angles by a radian, rates by their estimate
-    W = W_total
-    Om_ref = ca.sqrt(W / (m2 * (yw + s))) * 3
-    xsc = [s, s, s, 1, 1, 1] + [s] * (3 * nf) + [s, s, ca.sqrt(W / (rho * s * c))] + \
-        ([Om_ref] * 3 if outer == "omega_components" else [Om_ref, 0.3, 0.3])
-    F_ref = W
-    rsc = [F_ref] * 3 + [F_ref * c] * 3 + [F_ref] * (3 * nf) + [F_ref] * 3 + [F_ref * s] * 3
-
-    T_up = ca.dot(wing_force, k_up)
-    outputs = {
-        "spin_rate_hz": Om / (2 * np.pi), "spin_rate_rad_s": Om, "sink_rate_m_s": Vs, "sink_rate_ft_s": Vs / 0.3048,
-        "cone_angle_deg": ca.atan2(wxy, w[2]) * 180 / np.pi,
-        "precession_radius_m": ca.sqrt(dX ** 2 + dY ** 2),
-        # [decelerator-FE]'s flap angle (believed): the wing's elevation from the root attachment to the tip
-        # mass c.g. above the centerbody's y1 axis, in centerbody axes
-        "tip_flap_angle_deg": ca.atan2(tip[2] - zw, tip[1] - yw) * 180 / np.pi,
-        "tip_twist_angle_deg": twist * 180 / np.pi,
-        "tip_rod_roll_deg": flap * 180 / np.pi,
-        "omega_x1_rad_s": w[0], "omega_y1_rad_s": w[1], "omega_z1_rad_s": w[2],
-        "roll_angle_deg": ca.atan2(w[0], w[1]) * 180 / np.pi,
-        "total_thrust_n": T_up + aero_on * ca.dot(F_ax + F_nm, k_up), "wing_thrust_n": T_up,
-        "centerbody_drag_n": aero_on * ca.dot(F_ax + F_nm, k_up), "inflow_m_s": wi, "total_weight_n": W_total,
-        "tip_radius_m": ca.sqrt(ca.dot(tip - centre, tip - centre) - ca.dot(tip - centre, k_up) ** 2),
-        "max_chordwise_strain": ca.mmax(ca.vertcat(*chord_strain)),
-        "min_chordwise_strain": ca.mmin(ca.vertcat(*chord_strain)),   # < 0: shortened (slack or wrinkled)
-        "max_spanwise_strain": ca.mmax(ca.vertcat(*span_strain)),
-    }
-    # global balance: external forces (inertial axes) and the mass centre, for checks
-    F_aero = ca.mtimes(R1, aero_on * (wing_force + F_ax + F_nm + F_tip_aero))
-    m_tot = m1 + m2 + m_fab
-    cm = (m2 * tip + sum((mf[k] * nodes[j][k] for j in range(Nc) for k in range(Ns)), ca.SX.zeros(3))) / m_tot
-    cm_I = ca.mtimes(R1, cm)
-    outputs.update({"aero_force_X_n": F_aero[0], "aero_force_Y_n": F_aero[1], "aero_force_Z_n": F_aero[2],
-                    "mass_center_X_m": cm_I[0], "mass_center_Y_m": cm_I[1], "total_mass_kg": m_tot,
-                    "spin_axis_X_m": dX, "spin_axis_Y_m": dY})
-    node_rows = [ca.horzcat(j + 1, k + 1, nodes[j][k].T) for j in range(Nc) for k in range(Ns)]
-    node_columns = ["strip", "chord_node", "x1_m", "y1_m", "z1_m"]     # centerbody axes
-    system = EquilibriumSystem(
-        f"decelerator[{Nc}x{Ns},{cp_law},{outer},{section},{weights},{membrane},{rod}]", x, p, ca.vertcat(*res),
-        x_names=xnames, p_names=names, r_names=rnames,
-        y=ca.vertcat(*outputs.values()), y_names=list(outputs),
-        x_scale=ca.vertcat(*xsc), r_scale=ca.vertcat(*rsc),
-        x0=np.zeros(nx), p0=np.zeros(len(names)),
-        profiles=ca.vertcat(*strip_rows), profile_columns=STRIP_COLUMNS,
-        tables={"nodes": (ca.vertcat(*node_rows), node_columns)},
-        info={"Nc": Nc, "Ns": Ns, "cp_law": cp_law, "outer": outer, "section": section, "weights": weights,
-              "membrane": membrane, "rod": rod})
-    return system
-
-
-# ----------------------------------------------------------------------------
 def _summary_function(st):
     """The scalar outputs from the tip's and the rigid unknowns, the strips' resultant, the fabric nodes
     summed per chord node, and the strain extremes (one SX Function per structure)."""
-    from .components import Params, centerbody_aero, tip_rod_aero
-    from .structure import Frame
-
     t, g = ca.SX.sym("tip", 6), ca.SX.sym("g", 6)
     wing_force, S = ca.SX.sym("wing_force", 3), ca.SX.sym("node_sums", 3 * st.Ns)
     strains = ca.SX.sym("strains", 3)
@@ -616,8 +252,6 @@ def _summary_function(st):
 def _scales_function(st):
     """Scales: positions by the span, angles by a radian, rates by their estimate; forces by the weight,
     moments by weight x chord (tip) or x span (centerbody)."""
-    from .components import Params
-
     p = ca.SX.sym("p", len(st.p_names))
     P = Params(st, p)
     s, c, rho, m2 = P["wing.span"], P["wing.chord"], P["air_density"], P["tip_mass.weight"]
@@ -650,16 +284,11 @@ def unknown_names(st):
 
 
 @lru_cache(maxsize=None)
-def assembled_template(Nc: int, Ns: int, cp_law: str = "tn3361", outer: str = "omega_components",
+def template(Nc: int, Ns: int, cp_law: str = "tn3361", outer: str = "omega_components",
                        section: str = "tn3361", weights: str = "tributary", membrane: str = "tension_field",
                        rod: str = "linear_density") -> EquilibriumSystem:
     """The decelerator's system assembled from its components' element kernels (:mod:`.components`):
     residual and exact Jacobian as sums over elements (:func:`samara_nlp.core.assembly.assemble`)."""
-    from samara_nlp.core.assembly import assemble
-
-    from .components import element_groups, segment_strain_groups, strip_table_groups
-    from .structure import Structure
-
     names = [q.name for q in PARAMETERS if not q.structural] + HOMOTOPY
     st = Structure(Nc, Ns, cp_law, outer, section, weights, membrane, rod, tuple(names))
     nf, nx = st.nf, st.nx

@@ -1,5 +1,5 @@
 """The initial estimate and the path to the first solution ([decelerator-FE]
-"Method of Solution"), and the figures of a solved decelerator.
+"Method of Solution").
 
 Estimate, as the seed does it: from estimated angular velocity, sink rate,
 flap and twist, place the tip mass, then the fabric nodes, stretched so
@@ -34,7 +34,6 @@ import numpy as np
 
 from samara_nlp.core import InnerProblem, Refinement, Scan, SolveHints, SpinBalance, Stage, StartStep
 
-from .model import HOMOTOPY, template
 
 ASSUMED_WING_CN = 1.5
 ASSUMED_INFLOW_ANGLE = np.radians(50.0)
@@ -66,18 +65,6 @@ def to_omega(x, outer):
         Om, th, ph = x[-3:]
         x[-3:] = Om * np.array([np.sin(th) * np.sin(ph), np.sin(th) * np.cos(ph), np.cos(th)])
     return x
-
-
-def build(case):
-    Nc, Ns, cp = _structure(case)
-    o = case.options
-    outer = o["outer_unknowns"]
-    t = template(Nc, Ns, cp, outer, o["section.table"], o["fabric.weights"], o["fabric.membrane"],
-                 o["tip_mass.inertia"])
-    values = {n: case.get(n, 0.0) for n in t.p_names if n not in HOMOTOPY}
-    values.update({n: 1.0 for n in HOMOTOPY})
-    p0 = np.array([values[n] for n in t.p_names])
-    return t.replace(p0=p0, x0=to_outer(estimate(case), outer), case=case, hints=hints(outer))
 
 
 def hints(outer, start=None):
@@ -246,64 +233,6 @@ def spin_scan(outer):
         options={"outer_unknowns": "spin_cone_roll"}, complete=False,
         to_variant=lambda x: to_outer(to_omega(x, outer), "spin_cone_roll"),
         from_variant=lambda x: to_outer(to_omega(x, "spin_cone_roll"), outer))
-
-
-def plot(case, system, sol, out):
-    """Figs. 5-7 of [decelerator-FE] (deformation, aerodynamic environment,
-    loading per strip) and a 3-D view of the deformed wing."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    df = system.profile_table(sol.x_vec, sol.p_vec)
-    nodes = system.table("nodes", sol.x_vec, sol.p_vec).to_numpy(float)
-    fig = plt.figure(figsize=(13, 8))
-    r = df["span_position_m"]
-    ax = fig.add_subplot(2, 3, 1)
-    ax.plot(r, df["midchord_ordinate_m"], "o-")
-    ax.set_ylabel("mid-chord ordinate [m]")
-    ax.set_title("Fig. 5: deformation")
-    ax2 = ax.twinx()
-    ax2.plot(r, df["twist_deg"], "s--", color="C1")
-    ax2.set_ylabel("twist [deg], LE up")
-    ax = fig.add_subplot(2, 3, 2)
-    ax.plot(r, df["V_N_m_s"], "o-", label="V_N")
-    ax.plot(r, df["V_T_m_s"], "s-", label="V_T")
-    ax.plot(r, df["w_cb_m_s"], "^-", label="w_CB")
-    ax.legend()
-    ax.set_title("Fig. 6: section velocities [m/s]")
-    ax2 = ax.twinx()
-    ax2.plot(r, df["alpha_deg"], "k--")
-    ax2.set_ylabel("alpha [deg]")
-    ax = fig.add_subplot(2, 3, 3)
-    ax.plot(r, df["cl"], "o-", label="C_l")
-    ax.plot(r, df["cd"], "s-", label="C_d")
-    ax.legend()
-    ax.set_title("Fig. 7: section coefficients")
-    ax = fig.add_subplot(2, 3, 4)
-    ax.plot(r, df["lift_per_span_n_m"], "o-", label="lift")
-    ax.plot(r, df["drag_per_span_n_m"], "s-", label="drag")
-    ax.legend()
-    ax.set_xlabel("span position from root [m]")
-    ax.set_ylabel("load per span [N/m]")
-    ax = fig.add_subplot(2, 3, (5, 6), projection="3d")
-    Nc, Ns = system.info["Nc"], system.info["Ns"]
-    X = nodes[:, 2].reshape(Nc, Ns)
-    Y = nodes[:, 3].reshape(Nc, Ns)
-    Z = nodes[:, 4].reshape(Nc, Ns)
-    ax.plot_wireframe(X, Y, Z, color="C0")
-    ax.set_xlabel("x1 [m]")
-    ax.set_ylabel("y1 [m]")
-    ax.set_zlabel("z1 [m]")
-    ax.set_title("deformed wing, centerbody axes")
-    o = sol.outputs
-    fig.suptitle(f"{case.name}: spin {o['spin_rate_hz']:.2f} Hz, sink {o['sink_rate_ft_s']:.1f} ft/s, "
-                 f"cone {o['cone_angle_deg']:.1f} deg")
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
 
 
 def interpolate_start(coarse, x_coarse, fine):

@@ -71,3 +71,11 @@ def held_roll_accelerations(I_x, I_y, I_z, yaw_rate, pitch, pitch_rate, roll, M_
     pitch_acc = R_y * cp / I_y - R_z * sp / I_z
     yaw_acc = (R_y * sp / I_y + R_z * cp / I_z) / ca.cos(pitch)
     return pitch_acc, yaw_acc
+
+
+def rod_inertia(mass, length, radius, axial_variance=1.0 / 12.0):
+    """Principal inertia ``diag(I_axis, I_t, I_t)`` of a solid circular rod along its x axis about its c.g.:
+    ``I_axis = m a^2 / 2``, ``I_t = m (k L^2 + a^2 / 4)`` with ``k L^2`` the axial variance of the mass about
+    the c.g. (``k = 1/12``: uniform density, the solid cylinder ``m (L^2/12 + a^2/4)``)."""
+    I_t = mass * (axial_variance * length ** 2 + radius ** 2 / 4)
+    return ca.diag(ca.vertcat(mass * radius ** 2 / 2, I_t, I_t))
