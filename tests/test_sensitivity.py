@@ -283,14 +283,13 @@ def test_cli_missing_case_and_not_converged(cli, tmp_path):
     assert d["converged"] is False and d["sensitivities"] == [] and d["worst_residuals"]
 
 
-# -- the decelerator (162 unknowns): consistency only, the model is still moving
+# -- the decelerator (162 unknowns): consistency of the two estimates
 @pytest.fixture(scope="module")
 def test6():
     case = samara_nlp.load_case(CASES / "decelerator" / "test6.yaml")
     system = samara_nlp.build(case)
     sol = samara_nlp.solve(system)
-    if not sol.converged:
-        pytest.skip(f"decelerator test 6 does not converge at this revision of the model: {sol.message}")
+    assert sol.converged, sol.message            # test 6 converges from its estimate (test_decelerator.py)
     return system, sol
 
 

@@ -239,8 +239,7 @@ def test_decelerator_linearised_and_sampled_agree():
                                           "air_density=1.223775 kg/m^3:1.226225 kg/m^3"])
     system = samara_nlp.build(case)
     sol = samara_nlp.solve(system)
-    if not sol.converged:
-        pytest.skip(f"decelerator test 6 does not converge at this revision of the model: {sol.message}")
+    assert sol.converged, sol.message            # test 6 converges from its estimate (test_decelerator.py)
     out = ["spin_rate_hz", "sink_rate_m_s", "cone_angle_deg"]
     res = uncertainty(case, samples=24, seed=0, outputs=out, system=system, nominal=sol)
     assert res.n_converged == 24

@@ -221,10 +221,22 @@ def _groups(st, name, elements, n_data, physics, receives):
 _KERNELS = {}
 
 
+def _kinds_label(kinds):
+    """``node_node_tip_tip`` -> ``node2_tip2``: a kernel's name from its points' kinds, run-length coded."""
+    out, run = [], 1
+    for i, k in enumerate(kinds):
+        if i + 1 < len(kinds) and kinds[i + 1] == k:
+            run += 1
+            continue
+        out.append(f"{k}{run}" if run > 1 else k)
+        run = 1
+    return "_".join(out)
+
+
 def _point_kernel(st, name, kinds, n_data, physics, receives):
     key = (st, name, kinds, receives is None)
     if key not in _KERNELS:
-        _KERNELS[key] = PointKernel(st, f"{name}_{'_'.join(kinds)}", kinds, n_data, physics, receives)
+        _KERNELS[key] = PointKernel(st, f"{name}_{_kinds_label(kinds)}", kinds, n_data, physics, receives)
     return _KERNELS[key]
 
 
