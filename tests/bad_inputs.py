@@ -317,7 +317,7 @@ CORPUS += [
     E("validate-empty-dir", ["validate", "{tmp}"], "a case file or a directory"),
     E("compile-missing", ["compile", "{tmp}/none.yaml"], "none.yaml"),
     E("compile-set-nosuch", ["compile", str(SEED), "--set", "nosuch=1"], "nosuch"),
-    E("compile-too-large", ["compile", str(DEC), "--set", "mesh.strips=40", "--set", "mesh.chord_nodes=20"],
+    E("compile-too-large", ["compile", str(DEC), "--set", "mesh.strips=160", "--set", "mesh.chord_nodes=80"],
       "too long", timeout=120),
     E("sensitivity-outputs-nosuch", ["sensitivity", str(SEED), "--outputs", "nosuch"], "nosuch"),
     E("uncertainty-samples-negative", ["uncertainty", str(SEED), "--samples=-1"], "--samples"),

@@ -37,6 +37,10 @@ FLAGS = ("-O1", "-shared", "-fPIC")
 FUNCTIONS = ("newton_data", "residual_dense")    # what a Newton iteration and its line search evaluate
 # above this many instructions the C file is tens of MB and cc takes many minutes (20 s at 140,000)
 MAX_INSTRUCTIONS = 600_000
+# a graph of kernels mapped over a mesh (an MX Function, core/assembly.py) generates each kernel once and its
+# index maps as data: its residual's C, measured on the decelerator, is 0.13 MB at 10 x 5, 0.86 at 40 x 20,
+# 3.2 at 80 x 40 (residual and Jacobian 27 MB, cc -O1 43 s) and 13.8 MB at 160 x 80 (110 MB)
+MAX_MX_SOURCE = 4_000_000
 CHECK_RTOL = 1e-12
 
 
@@ -69,12 +73,14 @@ def structure_key(residual: ca.Function) -> str:
 def lookup(residual: ca.Function) -> dict | None:
     """The compiled Functions for this residual's structure, if ``samara compile`` made them."""
     folder = cache_dir()
-    if folder is None or too_large(residual):
+    if folder is None:
         return None
     try:
         if not any(folder.glob("*.so")):    # nothing compiled: no key to compute
             return None
     except OSError:
+        return None
+    if too_large(residual):
         return None
     path = folder / f"samara_{structure_key(residual)}.so"
     if not path.is_file():
@@ -88,7 +94,17 @@ def lookup(residual: ca.Function) -> dict | None:
 
 def too_large(residual: ca.Function) -> str | None:
     """Why this residual's Newton Functions are too large to compile (None: they are not). Their
-    Jacobian is 14-15 residual evaluations (measured on the decelerator at every mesh)."""
+    Jacobian is 14-15 residual evaluations (measured on the decelerator's flat SX graph at every mesh);
+    a graph of mapped kernels is judged by the size of its residual's C."""
+    if residual.is_a("MXFunction"):
+        gen = ca.CodeGenerator("size")
+        gen.add(residual)
+        size = len(gen.dump())
+        if size > MAX_MX_SOURCE:
+            return (f"its residual's C is {size} bytes, above {MAX_MX_SOURCE}: with its Jacobian about "
+                    f"{8 * size // 1_000_000} MB of C, cc would take too long (a coarser mesh compiles; this one "
+                    "stays on CasADi's virtual machine)")
+        return None
     n = residual.n_instructions()
     if n * 15 > MAX_INSTRUCTIONS:
         return (f"its residual has {n} instructions, so residual and Jacobian about {15 * n}: above "
