@@ -109,7 +109,6 @@ class Params(dict):
         self.mf = [P["fabric.areal_mass"] * (s / st.Nc) * (c * wk[k] + self.hem * edge[k]) for k in range(st.Ns)]
         self.m_fab = sum(self.mf) * st.Nc
         self.W_total = (P["centerbody.weight"] + P["tip_mass.weight"] + self.m_fab) * P["gravity"]
-        self.inflow = None
 
     def induced_inflow(self, Vs):
         """Windmill-brake momentum inflow with T = thrust_fraction x W on the disc of radius y_w + s."""

@@ -81,6 +81,13 @@ Aerodynamics per strip ([decelerator-FE] "Force and Moment Evaluations")
     (``models/data/centerbody_flat_cylinder.csv``); the normal force acts at
     mid-length. The tip rod's own aerodynamic load is neglected.
 
+Assembly
+    The residual is the sum of element contributions and its exact Jacobian
+    the sum of the element Jacobians (:mod:`.components`, one kernel per
+    kind of element on the frozen :class:`.structure.Structure`;
+    :func:`samara_nlp.core.assembly.assemble`): the graph of a mesh is
+    built in a time that grows with its index maps only.
+
 Tip rod inertia (``tip_mass.inertia``)
     ``linear_density`` (default): a rod of the tip chord's length whose
     density varies linearly so that its c.g. is where Table 2 puts it (a
