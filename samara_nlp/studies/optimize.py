@@ -627,10 +627,17 @@ def fold_distance(prob, x, d):
             w[j] = edge
             res = follow(prob.system, np.asarray(x, float), prob.p(d), prob.p(w), tol=prob.tol)
             dist = None if res.reached else float(res.t * span)
+            if res.reached:
+                note = "no fold up to the box's edge"
+            elif "sub-steps did not reach" in res.reason:
+                note = (f"followed this far and no further in {res.steps} sub-steps: a lower bound of the "
+                        "distance to a fold (the branch may go on)")
+            else:
+                note = "the branch ends here: " + res.reason.split(" (")[0]
             rows.append({"parameter": n, "direction": "+" if sign > 0 else "-", "distance": dist,
                          "fraction_of_box": None if dist is None else dist / float(prob.hi[j] - prob.lo[j]),
-                         "note": "no fold up to the box's edge" if res.reached else res.reason.split(" (")[0]})
-    found = [r for r in rows if r["distance"] is not None]
+                         "note": note})
+    found = [r for r in rows if r["distance"] is not None and r["note"].startswith("the branch ends")]
     nearest = min(found, key=lambda r: r["fraction_of_box"]) if found else None
     return {"nearest": nearest, "directions": rows}
 
@@ -865,6 +872,11 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
                    f"iterations); the equilibrium re-solved by Newton at the optimum design: {sol.message}")
     else:
         message = f"not converged ({best['formulation']}): {_why(best, sol, feas, branch, require_stable, fold_margin)}"
+    if converged and prob.sigma_floor is not None and sol.converged:
+        sig = prob.sigma(sol.x_vec, best["d"] / prob.ds)[0]
+        if sig <= 1.0001 * prob.sigma_floor:
+            message += (f"; the fold guard is active (sigma_min of the scaled Jacobian {sig:.3g} = "
+                        f"{fold_guard:g} x its start value): without it the design would move on toward the fold")
     if notes:
         message = "; ".join(notes) + "; " + message
     if stopped:

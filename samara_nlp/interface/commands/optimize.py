@@ -153,7 +153,13 @@ def run(args) -> int:
         print(Stability(st["criterion"] or "none", st["stable"], st["n_unstable"], st["value"]).text())
     if res.fold_distance is not None:
         near = res.fold_distance["nearest"]
-        if near is None:
+        limited = [r for r in res.fold_distance["directions"] if r["distance"] is not None and
+                   not r["note"].startswith("the branch ends")]
+        if near is None and limited:
+            r = min(limited, key=lambda r: r["fraction_of_box"])
+            print(f"nearest fold: none found; along {r['parameter']} {r['direction']} the branch was followed "
+                  f"{100 * r['fraction_of_box']:.3g} % of the box and no further (a lower bound)")
+        elif near is None:
             print("nearest fold: none along any design parameter up to the box's edges")
         else:
             u = case.spec.parameter(near["parameter"]).unit or ""
