@@ -294,3 +294,20 @@ def test_cli_history_and_out(tmp_path):
     assert doc["on_start_branch"] is True
     last = hist[hist["run"] == hist["run"].max()].iloc[-1]
     assert last["span"] == pytest.approx(doc["design"]["span"], rel=1e-6) or doc["design"]["span"] in set(hist["span"])
+
+
+@pytest.mark.slow
+def test_decelerator_four_parameter_optimum_converges_on_its_branch():
+    """Issue: decelerator test 6 over chord 5-9 in, span 13-21 in, tip weight 0.2-0.4 lb, c.g. 30-40 %, minimum
+    sink with spin >= the case's own and cone <= 30 deg, default options: converged (the reduced space with the
+    fold guard), on the start's branch, and at least as good as the best feasible of its 48 Latin-hypercube
+    designs (reached on the same branch)."""
+    case = samara_nlp.load_case(CASES / "decelerator" / "test6.yaml")
+    spin = samara_nlp.solve(samara_nlp.build(case)).outputs["spin_rate_hz"]
+    box = {"wing.chord": ("5 in", "9 in"), "wing.span": ("13 in", "21 in"), "tip_mass.weight": ("0.2 lb", "0.4 lb"),
+           "tip_mass.cg_chord_fraction": ("30 percent", "40 percent")}
+    res = optimize(case, box, objective="sink_rate_m_s", constraints=[f"spin_rate_hz>={spin}", "cone_angle_deg<=30"])
+    assert res.converged and res.on_start_branch is True, res.message
+    assert res.best_sample["samples"] == 49
+    assert res.objective <= res.best_sample["objective"]
+    assert res.outputs["spin_rate_hz"] >= spin * (1 - 1e-7) and res.outputs["cone_angle_deg"] <= 30 + 1e-6
