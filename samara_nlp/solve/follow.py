@@ -110,6 +110,36 @@ def _worst_at(system, x, p, n=3) -> str:
         f"{system.r_names[i]} = {r[i]:.3g} (scaled {sc[i]:.2g})" for i in order)
 
 
+def _arclength_rest(system, x, t0, ps, dp, tol, sign0):
+    """Pseudo-arclength along the rest of the segment, from (x, t0) to t = 1, refusing a turn back in t
+    (a fold) and a change of det(dr/dx)'s sign; (x at t = 1 or None, why, Jacobians)."""
+    import casadi as ca
+
+    from ..numerics.arclength import Entry, PathError, PathOptions, first_tangent, problems
+    from ..numerics.arclength import follow as follow_path
+
+    X, T = ca.MX.sym("x", system.nx), ca.MX.sym("t")
+    H = ca.Function("segment", [X, T], [system.residual(X, ca.DM(ps) + T * ca.DM(dp))])
+    xs, rs = system.scales(ps)
+    prob = problems.get(H, np.maximum(xs, 1e-300), np.maximum(rs, 1e-300))
+    u = np.asarray(x, float) / prob.xs
+    try:
+        tg, lu, tau, nz = first_tangent(prob, u, float(t0), None, +1)
+    except (PathError, np.linalg.LinAlgError) as exc:
+        return None, f"no tangent at the last point: {exc}", 1
+    first = Entry(np.concatenate([u, [float(t0)]]), tg, dict(p=float(t0), label="start"), lu, tau, nz)
+    entries, stop, _ = follow_path(prob, first, float(t0) - 1e-9, 1.0,
+                                   PathOptions(ds=0.01, ds_min=1e-9, ds_max=0.2, max_steps=2000, tol=tol,
+                                               closed_loop=False))
+    ts = np.array([e.y[-1] for e in entries])
+    if np.any(np.diff(ts) < -1e-12):
+        return None, f"the path turns back at {float(ts.max()):.4g} of the segment (a fold)", len(entries)
+    if ts[-1] < 1.0 - 1e-12:
+        return None, f"{stop} at {float(ts[-1]):.4g} of the segment", len(entries)
+    x_end = prob.x_of(entries[-1].y)
+    return x_end, "", len(entries)
+
+
 def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEFAULT,
            start_lu=None) -> FollowResult:
     """Follow the equilibrium ``(x_start, p_start)`` (converged) of ``system`` to the parameters ``p``.
@@ -140,8 +170,15 @@ def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEF
     why = ""
     while t < 1.0:
         if steps >= opts.max_steps:
-            return FollowResult(None, False, t, f"{opts.max_steps} sub-steps did not reach the point", steps,
-                                njac, sign0, x)
+            # the natural-parameter steps stay tiny (a stiff or kinked branch): pseudo-arclength takes over
+            xa, why_a, na = _arclength_rest(system, x, t, ps_, dp, tol, sign0)
+            njac += na
+            if xa is None:
+                return FollowResult(None, False, t, f"{opts.max_steps} sub-steps did not reach the point and "
+                                    f"pseudo-arclength from there did not either ({why_a})", steps, njac, sign0, x)
+            x, t = xa, 1.0
+            f_end, last_lu = _linearize(system, x, p, rs1)
+            break
         h = min(h, 1.0 - t)
         tn = 1.0 if h >= 1.0 - t else t + h
         pt = ps_ + tn * dp
@@ -168,6 +205,9 @@ def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEF
             v = _tangent(system, x, pt, res, dp)
             if k <= 3:
                 h *= opts.grow
+    if last_lu is not None and float(last_lu.lu.sign) != sign0:
+        return FollowResult(None, False, t, "det(dr/dx) changed sign: the segment crosses a fold or a branch point",
+                            steps, njac, sign0, x)
     sol = finish(system, x, p, "branch", iters_total, "converged", tol, njac, njac, stability=False)
     if sol.converged:
         attach_stability(sol, system, lu=last_lu.lu)
