@@ -799,3 +799,25 @@ def test_fit_rotation_from_video_is_a_rate_whatever_its_sense(tmp_path, capsys):
         lo, hi = out[sense]["ci95"]["profile_drag"]
         assert lo < 0.04 < hi and out[sense]["acceptable"]
     assert out[1]["parameters"]["profile_drag"] == pytest.approx(out[-1]["parameters"]["profile_drag"], rel=1e-6)
+
+
+def test_track_that_loses_most_frames_exits_3(tmp_path, monkeypatch, capsys):
+    """A record where more than half the frames lost the seed is written, said and exit 3 (issue: 185 of 200
+    frames lost exited 0)."""
+    import pandas as pd
+
+    import samara_nlp.drops.tracking as tr
+    from samara_nlp.interface.cli import main
+
+    def fake_track(front, bottom, **kw):
+        n = 200
+        return pd.DataFrame({"frame": range(n), "t_s": np.arange(n) / 1500.0, "lost": [1] * 185 + [0] * 15})
+
+    monkeypatch.setattr(tr, "track", fake_track)
+    bottom = _frames(tmp_path / "bottom", [(40, 30)] * 3)
+    front = _frames(tmp_path / "front", [(40, 30)] * 3)
+    out = tmp_path / "t.csv"
+    code = main(["track", "--front", str(front), "--bottom", str(bottom), "--fps", "1500", "--scale", "0.1 mm",
+                 "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 3 and "185 of 200 frames lost" in err and out.exists()

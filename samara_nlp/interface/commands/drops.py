@@ -136,13 +136,21 @@ def run_track(args) -> int:
     write_table(df, args.out, header_lines=header)
     lost = int(df["lost"].sum())
     from ...core.names import SCHEMA_VERSION
+    lossy = len(df) > 0 and lost > LOST_FRAMES_LIMIT * len(df)
     summary = {"schema_version": SCHEMA_VERSION, "out": args.out, "frames": len(df), "frames_lost": lost, "fps": fps,
-               "scale_m": scale}
+               "scale_m": scale, "complete": not lossy}
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
         print(f"tracked {len(df)} frames ({lost} lost) -> {args.out}")
+    if lossy:
+        print(f"samara track: {lost} of {len(df)} frames lost (more than {100 * LOST_FRAMES_LIMIT:g} %): the record "
+              "is written, but its kinematics rest on the frames found (exit 3)", file=sys.stderr)
+        return 3
     return 0
+
+
+LOST_FRAMES_LIMIT = 0.5    # more frames lost than this share makes a track incomplete: exit 3
 
 
 # ---------------------------------------------------------------------------- kinematics
