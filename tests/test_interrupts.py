@@ -146,3 +146,35 @@ def test_a_time_budget_stops_the_chain_and_says_so(monkeypatch):
         sol = samara_nlp.solve(system, time_budget=0.05)
     assert not sol.converged and "time budget of 0.05 s" in sol.message
     assert samara_nlp.solve(system).converged          # the budget is the call's, not the system's
+
+
+def test_ctrl_c_during_a_sweep_keeps_the_done_points_and_resume_completes_them(tmp_path, monkeypatch, capsys):
+    """A Ctrl-C while a point is being solved: that point gets no row (it is not a failure), the rows so far
+    are journalled and written to OUT.partial.parquet, exit 130; --resume then gives the uninterrupted rows."""
+    import pandas as pd
+
+    import samara_nlp.studies.sweep as sw
+    from samara_nlp.interface.cli import main
+    from samara_nlp.numerics import interrupt
+
+    real, calls = sw.follow, []
+
+    def stop_at_the_eighth(system, *a, **kw):
+        calls.append(1)
+        if len(calls) == 8:
+            interrupt.request()            # what the first Ctrl-C does, while this point is solved
+            interrupt.check()
+        return real(system, *a, **kw)
+
+    out = tmp_path / "s.parquet"
+    argv = ["sweep", str(PRINTED), "--grid", "mass=0.30 g:0.36 g:15", "--out", str(out), "--no-progress"]
+    monkeypatch.setattr(sw, "follow", stop_at_the_eighth)
+    assert main(argv) == 130
+    err = capsys.readouterr().err
+    assert "interrupted" in err and "--resume" in err and not out.exists()
+    partial = pd.read_parquet(f"{out}.partial.parquet")
+    assert 0 < len(partial) < 15 and partial["converged"].all()     # the point being solved is not a failure
+    monkeypatch.setattr(sw, "follow", real)
+    assert main(argv + ["--resume"]) == 0
+    ref = sw.sweep(PRINTED, grid={"mass": "0.30 g:0.36 g:15"}, progress=False)
+    pd.testing.assert_frame_equal(pd.read_parquet(out).drop(columns=[]), ref, check_dtype=False)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+from pathlib import Path
 
 from ...core.errors import CaseError
 from ...core.methods import METHODS
@@ -110,16 +111,24 @@ def run(args) -> int:
     try:
         df = sweep(case, grid=grid, samples=samples, workers=workers, dask=args.dask, out=args.out,
                    resume=args.resume, progress=args.progress, method=args.method, tol=tol, batch=batch,
-                   retry_failed=args.retry_failed)
-    except KeyboardInterrupt:
+                   retry_failed=args.retry_failed, partial=True)
+    except KeyboardInterrupt:         # before any point was computed (the start-up)
+        df = None
+    if df is None or df.attrs.get("summary", {}).get("interrupted"):
+        if hasattr(args.progress, "close"):
+            args.progress.close()       # the message below is not printed over the bar
         journal = f"{args.out}.parts/rows.jsonl"
-        try:
-            with open(journal, encoding="utf-8") as fh:
-                kept = sum(1 for _ in fh)
-        except OSError:
-            kept = 0
-        print(f"samara: interrupted; {kept} points kept in {journal}: run the same command with --resume "
-              "to compute the rest", file=sys.stderr)
+        done = 0 if df is None else len(df)
+        partial = None
+        if df is not None and done:
+            from ..outputs import write_table
+
+            partial = str(args.out) + ".partial" + Path(str(args.out)).suffix
+            write_table(df, partial, case=case)
+        where = (f"; the rows so far are in {partial}" if partial else "")
+        kept = f"{done} points kept in {journal}" if Path(journal).exists() else "nothing computed yet"
+        print(f"samara: interrupted; {kept}{where}: run the same command with --resume to compute the rest",
+              file=sys.stderr)
         return 130
     from ..common import grid_units
     from ..outputs import annotate_table
