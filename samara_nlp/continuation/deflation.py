@@ -23,6 +23,8 @@ then deflation from the previous solutions looks for new branches.
 """
 from __future__ import annotations
 
+from ..numerics import TOLERANCE
+
 import time
 
 import numpy as np
@@ -70,7 +72,7 @@ class _Undeflated:
         return self.prob.residual(u, self.p)
 
 
-def deflated_newton(prob, u0, p, roots, *, power=2, shift=1.0, tol=1e-10, max_iter=50, max_step=None):
+def deflated_newton(prob, u0, p, roots, *, power=2, shift=1.0, tol=TOLERANCE, max_iter=50, max_step=None):
     """Newton on M(u) r(u, p) from u0 (scaled). Returns (u, converged, iterations, |r|_inf).
 
     ``converged`` refers to the undeflated residual and update.
@@ -96,7 +98,7 @@ def _is_duplicate(u, roots, dedup):
     return False
 
 
-def deflate(F, x0, p, *, max_solutions=10, starts=None, known=None, power=2, shift=1.0, tol=1e-10,
+def deflate(F, x0, p, *, max_solutions=10, starts=None, known=None, power=2, shift=1.0, tol=TOLERANCE,
             max_iter=50, x_scale=None, r_scale=None, dedup=1e-6, max_step=None, progress=None) -> Solutions:
     """Distinct solutions of ``F(x, p) = 0`` at fixed ``p`` found by deflated Newton.
 
@@ -159,7 +161,7 @@ def _stop_requested():
     return requested()
 
 
-def deflated_continuation(F, x0, p_values, *, max_branches=10, starts=None, power=2, shift=1.0, tol=1e-10,
+def deflated_continuation(F, x0, p_values, *, max_branches=10, starts=None, power=2, shift=1.0, tol=TOLERANCE,
                           max_iter=50, x_scale=None, r_scale=None, record=None, stability=None,
                           x_names=None, dedup=1e-6, max_step=None) -> list[Branch]:
     """Deflated continuation over the given parameter values (Farrell, Beentjes & Birkisson 2016).

@@ -22,6 +22,8 @@ system of Govaerts 2000, Sec. 4.2).
 """
 from __future__ import annotations
 
+from ..numerics import TOLERANCE
+
 import casadi as ca
 import numpy as np
 
@@ -111,7 +113,7 @@ class _FoldProblem:
 
 
 def trace_fold(F2, fold, q0, q_min, q_max, *, ds=0.01, ds_min=1e-8, ds_max=0.1, max_steps=500, direction=+1,
-               tol=1e-10, x_scale=None, r_scale=None, x_names=None, locate=True, **trace_kwargs) -> Branch:
+               tol=TOLERANCE, x_scale=None, r_scale=None, x_names=None, locate=True, **trace_kwargs) -> Branch:
     """Trace the fold curve of ``F2(x, p, q) = 0`` through a fold at ``q = q0`` in (p, q).
 
     ``F2`` is a CasADi Function ``(x[n], p, q) -> r[n]``; ``fold`` is a fold

@@ -12,6 +12,8 @@ A simple branch point has a12^2 - a11 a22 > 0: two distinct real roots.
 """
 from __future__ import annotations
 
+from ..numerics import TOLERANCE
+
 import numpy as np
 
 from ..numerics.arclength import PathError as ContinuationError, correct as _correct, problems, solve_system, unit as _unit
@@ -20,7 +22,7 @@ from .locate import bp_nullspace, branch_point_system, second_derivative
 from .trace import _Extras, trace
 
 
-def branch_directions(F, bp, *, x_scale=None, r_scale=None, tol=1e-10):
+def branch_directions(F, bp, *, x_scale=None, r_scale=None, tol=TOLERANCE):
     """The branch point re-converged and both branch tangents from the ABE.
 
     Returns a dict with ``y`` (scaled point), ``psi``, ``phi`` (2 rows),
@@ -77,7 +79,7 @@ def _orient(t, n, direction):
 
 
 def switch_branch(F, bp: SpecialPoint, p_min, p_max, *, direction=+1, ds=0.01, ds_min=1e-8, x_scale=None,
-                  r_scale=None, tol=1e-10, record=None, stability=None, max_attempts=8, **trace_kwargs) -> Branch:
+                  r_scale=None, tol=TOLERANCE, record=None, stability=None, max_attempts=8, **trace_kwargs) -> Branch:
     """Trace the other branch through the simple branch point ``bp``.
 
     The new tangent comes from the algebraic bifurcation equation with exact

@@ -66,7 +66,9 @@ def _completeness(branch, name, unit, to, value):
 
 
 def _tolerance(system):
-    return float(system.case.numerics.get("tolerance", 1e-10)) if system.case is not None else 1e-10
+    from ..solve import case_tolerance      # the one default: the case's numerics, else TOLERANCE
+
+    return case_tolerance(system)
 
 
 def parameter_function(system, name, origin=0.0, scale=1.0):
@@ -294,7 +296,7 @@ def spin_curve(system, lo, hi, *, start=None, ds=None, max_steps=400, tol=None, 
     sol = solve(h0)
     if not sol.converged:
         raise NoEquilibriumError(f"the held problem does not converge at {name} = {w0:g}: {sol.message}")
-    tol = check_tolerance(tol or 1e-10, "tol")
+    tol = check_tolerance(tol or _tolerance(system), "tol")
     F, Y = parameter_function(h0, name)
     key = h0.y_names.index(f"residual.{spec[1]}")
     xs, rs = h0.scales()

@@ -5,6 +5,8 @@ Nothing here knows about models, cases or the command line.
 """
 from __future__ import annotations
 
+TOLERANCE = 1e-10     # the scaled residual max|r_i / r_scale_i| every solve converges to by default
+
 _BLAS_LIMITED = []
 
 

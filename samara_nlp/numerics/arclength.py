@@ -35,6 +35,8 @@ Newton homotopy uses it as it is.
 """
 from __future__ import annotations
 
+from . import TOLERANCE
+
 from .errors import NotConvergedError
 
 import math
@@ -138,7 +140,7 @@ class _SystemProblem:
         return self.sys._fast(z, *self.args)[0]
 
 
-def solve_system(sys: SystemFun, z0, args=(), *, tol=1e-10, max_iter=20, xtol=None, polish=False):
+def solve_system(sys: SystemFun, z0, args=(), *, tol=TOLERANCE, max_iter=20, xtol=None, polish=False):
     """Newton's method (the engine's kernel, undamped) on a square extended system.
 
     Returns ``(z, converged, iterations, dz, |G|_inf)``; converged means
@@ -437,7 +439,7 @@ class PathOptions:
     ds_min: float = 1e-8
     ds_max: float = 0.1
     max_steps: int = 1000
-    tol: float = 1e-10
+    tol: float = TOLERANCE
     max_corrector: int = 7
     max_angle: float = 0.35
     nominal_angle: float = 0.35 / 3

@@ -26,6 +26,8 @@ which takes it from the CasADi graph.
 """
 from __future__ import annotations
 
+from . import TOLERANCE
+
 import logging
 from dataclasses import dataclass, field
 
@@ -38,7 +40,7 @@ log = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class NewtonOptions:
-    tol: float = 1e-10
+    tol: float = TOLERANCE
     max_iter: int = 50
     step_tol: float | None = None
     line_search: bool = True

@@ -5,6 +5,8 @@ it as an argument, so :mod:`.start` never imports this module.
 """
 from __future__ import annotations
 
+from ..numerics import TOLERANCE
+
 import logging
 import time
 
@@ -25,7 +27,7 @@ from .scan2d import scan2d_roots
 from .start import initial_point
 
 log = logging.getLogger(__name__)
-DEFAULTS = {"method": "auto", "tolerance": 1e-10, "max_iterations": 50}
+DEFAULTS = {"method": "auto", "tolerance": TOLERANCE, "max_iterations": 50}
 WATCHDOG = 3   # relaxed full steps the full-system Newton may take before it must have reduced the residual
 LABELS = {"newton": "newton", "scan": "scan", "inner_outer": "inner/outer", "homotopy": "global homotopy",
           "ipopt": "IPOPT"}

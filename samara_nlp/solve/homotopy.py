@@ -10,6 +10,8 @@ tried.
 """
 from __future__ import annotations
 
+from ..numerics import TOLERANCE
+
 import casadi as ca
 import numpy as np
 
@@ -17,7 +19,7 @@ from ..numerics.arclength import Entry, PathError, PathOptions, first_tangent, f
 from .newton import finish, newton
 
 
-def global_homotopy(system, x0=None, p=None, *, tol=1e-10, max_steps=400, t_min=-1.0):
+def global_homotopy(system, x0=None, p=None, *, tol=TOLERANCE, max_steps=400, t_min=-1.0):
     p = system.p0 if p is None else np.asarray(p, float)
     x0 = (system.x0 if x0 is None else np.asarray(x0, float)).astype(float)
     r0 = system.eval_residual(x0, p)

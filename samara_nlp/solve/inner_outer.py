@@ -18,6 +18,8 @@ is a root of the one residual.
 """
 from __future__ import annotations
 
+from ..numerics import TOLERANCE
+
 import logging
 
 import numpy as np
@@ -29,7 +31,7 @@ from .newton import finish, newton
 log = logging.getLogger(__name__)
 
 
-def inner_outer(system, x0=None, p=None, *, hold, release, tol=1e-10, max_outer=40, inner_max_iter=40,
+def inner_outer(system, x0=None, p=None, *, hold, release, tol=TOLERANCE, max_outer=40, inner_max_iter=40,
                 verbose=False):
     p = system.p0 if p is None else np.asarray(p, float)
     x = (system.x0 if x0 is None else np.asarray(x0, float)).astype(float).copy()

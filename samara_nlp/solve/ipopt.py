@@ -9,6 +9,8 @@ built once per system structure; parameters enter as NLP parameters.
 """
 from __future__ import annotations
 
+from ..numerics import TOLERANCE
+
 import casadi as ca
 import numpy as np
 
@@ -37,7 +39,7 @@ def _nlp(system, max_iter):
     return cache[max_iter]
 
 
-def ipopt(system, x0=None, p=None, *, tol=1e-10, max_iter=500, proximal=1e-8, polish=True):
+def ipopt(system, x0=None, p=None, *, tol=TOLERANCE, max_iter=500, proximal=1e-8, polish=True):
     p = system.p0 if p is None else np.asarray(p, float)
     x0 = (system.x0 if x0 is None else np.asarray(x0, float)).astype(float)
     xs, _ = system.scales(p)

@@ -9,6 +9,8 @@ and the result is always re-checked by :func:`finish`.
 """
 from __future__ import annotations
 
+from ..numerics import TOLERANCE
+
 import numpy as np
 
 from ..numerics.linalg import DENSE_LIMIT, DenseSolve, SparseFactory
@@ -91,7 +93,7 @@ def _rootfinder(system, tol, max_iter):
     return cache[key]
 
 
-def fast_newton(system, x0, p=None, *, tol=1e-10, max_iter=20):
+def fast_newton(system, x0, p=None, *, tol=TOLERANCE, max_iter=20):
     """Undamped Newton in CasADi's own loop from a start near a root (a warm start); ``None`` unless
     the re-checked result is a root within the bounds. Where it fails, the damped Newton of
     :func:`newton` (with its diagnostics) is the one to run."""
@@ -112,7 +114,7 @@ def fast_newton(system, x0, p=None, *, tol=1e-10, max_iter=20):
     return sol if sol.converged else None
 
 
-def newton(system, x0=None, p=None, *, tol=1e-10, max_iter=50, min_step=1e-10,
+def newton(system, x0=None, p=None, *, tol=TOLERANCE, max_iter=50, min_step=1e-10,
            armijo=1e-4, max_step=None, stall=8, watchdog=0, warm=False, verbose=False) -> Solution:
     """Solve ``system`` from ``x0`` at parameters ``p`` (defaults: the system's).
 

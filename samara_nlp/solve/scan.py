@@ -11,6 +11,8 @@ models whose held problem needs small steps.
 """
 from __future__ import annotations
 
+from ..numerics import TOLERANCE
+
 import numpy as np
 
 from .inner_outer import inner_outer
@@ -22,7 +24,7 @@ def _default_solver(held, x, p, tol, max_iter):
 
 
 def scan(system, x0=None, p=None, *, hold, release, values=None, bounds=None, step=None, min_step=None,
-         tol=1e-10, max_iter=50, solver=None, inner=None, max_points=400, full_solver=None, first_only=False):
+         tol=TOLERANCE, max_iter=50, solver=None, inner=None, max_points=400, full_solver=None, first_only=False):
     """Solutions of ``system`` found by scanning ``hold``.
 
     ``values``: a grid to walk in order; or ``bounds`` = (lo, hi) and
@@ -110,7 +112,7 @@ def scan(system, x0=None, p=None, *, hold, release, values=None, bounds=None, st
     return found, [(v, c, r) for v, c, r, _ in pts]
 
 
-def scan_roots(system, spec, x0=None, p=None, *, tol=1e-10, max_iter=50):
+def scan_roots(system, spec, x0=None, p=None, *, tol=TOLERANCE, max_iter=50):
     """Roots of ``system`` bracketed by the scan a model declares (a :class:`~samara_nlp.core.spec.Scan` hint).
 
     The grid is in multiples of the model's estimate of the held unknown

@@ -22,6 +22,8 @@ and Kearfott (1979) on a fixed grid, not a proof: two roots closer than a cell c
 """
 from __future__ import annotations
 
+from ..numerics import TOLERANCE
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -127,7 +129,7 @@ def _node_newton(held, x, p, tol, max_iter):
     return res.x if res.converged else None
 
 
-def scan2d(system, x0=None, p=None, *, hold, release, values, tol=1e-10, max_iter=30, full_solver=None,
+def scan2d(system, x0=None, p=None, *, hold, release, values, tol=TOLERANCE, max_iter=30, full_solver=None,
            dedup=1e-6) -> Scan2DResult:
     """Equilibria of ``system`` in the rectangle ``values`` of the unknowns ``hold`` (see the
     module docstring). ``full_solver(system, x, p, tol)`` solves the full system from a cell
@@ -251,7 +253,7 @@ def scan2d(system, x0=None, p=None, *, hold, release, values, tol=1e-10, max_ite
     return Scan2DResult(found, hold, release, (va, vb), R, ok, wind, complete, cells, unexplained, outside)
 
 
-def scan2d_roots(system, spec, x0=None, p=None, *, tol=1e-10) -> Scan2DResult:
+def scan2d_roots(system, spec, x0=None, p=None, *, tol=TOLERANCE) -> Scan2DResult:
     """The 2-D scan a model declares (a :class:`~samara_nlp.core.spec.Scan2D` hint), its roots
     nearest the start ``x0`` first."""
     res = scan2d(system, x0, p, hold=spec.hold, release=spec.release, values=spec.grids, tol=tol)

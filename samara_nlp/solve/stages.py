@@ -8,6 +8,8 @@ reached from a rough start: soft two-way springs first, then the real ones.
 """
 from __future__ import annotations
 
+from ..numerics import TOLERANCE
+
 import logging
 from dataclasses import dataclass, field
 
@@ -47,7 +49,7 @@ def _point(stage, values, t):
     return out
 
 
-def homotopy(system, stages, x0=None, p=None, *, tol=1e-10, max_iter=30, min_fraction=1e-3, target=None,
+def homotopy(system, stages, x0=None, p=None, *, tol=TOLERANCE, max_iter=30, min_fraction=1e-3, target=None,
              verbose=False):
     """Follow ``stages`` from ``x0``; returns a :class:`HomotopyResult`.
 
