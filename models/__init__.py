@@ -1,6 +1,6 @@
 """The physics: one subpackage per seeded system, each exposing ``MODEL``
-(a :class:`samara_nlp.spec.ModelSpec` whose ``build(case)`` returns an
-:class:`samara_nlp.system.EquilibriumSystem`). Installed as
+(a :class:`samara_nlp.core.spec.ModelSpec` whose ``build(case)`` returns an
+:class:`samara_nlp.core.system.EquilibriumSystem`). Installed as
 ``samara_nlp.models``; tables live in ``models/data/``."""
 from __future__ import annotations
 
@@ -11,11 +11,11 @@ DATA = Path(__file__).resolve().parent / "data"
 
 # model name (as written in case files) -> module
 REGISTRY = {
-    "samara_seed": "samara_nlp.models.seed001",
+    "samara_seed": "samara_nlp.models.samara_seed",
     "decelerator": "samara_nlp.models.decelerator",
     "spinning_airplane": "samara_nlp.models.spinning_airplane",
     "samara_controls": "samara_nlp.models.samara_controls",
-    "samara_drop": "samara_nlp.models.samara_drop",
+    "samara_drop": "samara_nlp.models.samara_controls.drop",     # the drop lives beside the blade it shares
 }
 
 

@@ -118,8 +118,8 @@ def test_the_registry_imports_no_model_and_no_layer():
     assert all(not (isinstance(n, ast.ImportFrom) and n.level) for n in top)
     for name, module in REGISTRY.items():
         assert module.startswith("samara_nlp.models."), (name, module)
-        folder = ROOT / "models" / module.split(".")[2]
-        assert (folder / "__init__.py").is_file(), (name, module)
+        path = ROOT / "models" / Path(*module.split(".")[2:])
+        assert (path / "__init__.py").is_file() or path.with_suffix(".py").is_file(), (name, module)
 
 
 def test_case_loading_reaches_models_only_through_the_registry():
@@ -140,7 +140,7 @@ def test_a_source_tree_imports_its_own_models(tmp_path):
 
     for d in ("samara_nlp", "models"):
         shutil.copytree(ROOT / d, tmp_path / d, ignore=shutil.ignore_patterns("__pycache__"))
-    code = ("import samara_nlp.models as m, samara_nlp.models.seed001 as s, samara_nlp.core.case as c; "
+    code = ("import samara_nlp.models as m, samara_nlp.models.samara_seed as s, samara_nlp.core.case as c; "
             "print(m.__file__); print(s.__file__); print(c.__file__)")
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path.parent, capture_output=True, text=True,
                          env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"}, check=True).stdout.split()
@@ -151,7 +151,7 @@ def test_every_model_folder_is_registered():
     from samara_nlp.models import REGISTRY
 
     folders = {p.parent.name for p in (ROOT / "models").glob("*/__init__.py")}
-    modules = {m.rsplit(".", 1)[1] for m in REGISTRY.values()}
+    modules = {m.split(".")[2] for m in REGISTRY.values()}
     assert folders <= modules, f"model folders without a registration in models/__init__.py: {folders - modules}"
 
 

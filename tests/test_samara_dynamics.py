@@ -333,7 +333,7 @@ def test_samara_flex_mass_centre_and_inertia_from_the_point_masses():
     half at 0.15822 R behind the centre of rotation): their centre is 0.100 R outboard, and the
     model's I about it is their second moment about it (not the report's centre of rotation)."""
     from samara_nlp.models.samara_controls.drop import samara_flex_mass_centre, samara_flex_pitch_inertia
-    from samara_nlp.models.seed001.model import thickness_map
+    from samara_nlp.models.samara_seed.model import thickness_map
 
     case = load_case(DROP / "acer_palmatum.yaml")
     P = {k: case[k] for k in ("mass", "span", "seed_arm_fraction")}

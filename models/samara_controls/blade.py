@@ -66,7 +66,7 @@ def samara_flex_chord(s, span, root_chord):
     fractions ``s``: linear between its 80 stations (exact: the law is linear in the station
     index piecewise), stations at r_i = i R / 79 (the report's first station, 1e-5 m, is
     taken as 0: 0.03 % of R)."""
-    from samara_nlp.models.seed001.model import chord_distribution   # the law itself, not a copy
+    from samara_nlp.models.samara_seed.model import chord_distribution   # the law itself, not a copy
 
     r_st = span * ca.DM(np.linspace(0.0, 1.0, N_SAMARA_FLEX))
     c_st = chord_distribution(r_st, root_chord)

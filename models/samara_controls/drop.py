@@ -133,7 +133,7 @@ def parameter_names(options):
 def samara_flex_mass_moments():
     """First and second moments (in R, R^2) of the wing's mass fractions of the [samara-flex]
     mass model (eq. 19: thickness per radial station over the summed thickness)."""
-    from samara_nlp.models.seed001.model import thickness_map   # the report's map itself, by reference
+    from samara_nlp.models.samara_seed.model import thickness_map   # the report's map itself, by reference
 
     t = thickness_map()
     col = t.sum(axis=0)

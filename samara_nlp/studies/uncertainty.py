@@ -16,7 +16,7 @@ Two estimates, side by side:
   2^16 Latin-hypercube draws of the linear model (cheap: no solves).
 * **sampled**: a Latin hypercube (``scipy.stats.qmc``, optimised for low
   discrepancy up to 2000 samples) over the uncertain parameters, solved by
-  :func:`samara_nlp.sweep.sweep`, each sample warm-started from its nearest
+  :func:`samara_nlp.studies.sweep.sweep`, each sample warm-started from its nearest
   converged neighbour (the nominal equilibrium first). Unconverged samples, and draws of a normal outside
   the parameter's physical bounds, are counted and left out of every
   statistic.
@@ -250,7 +250,7 @@ def linearised(system, solution, params, *, outputs=None, seed=0):
 def solve_samples(case, samples: pd.DataFrame, *, workers: int = 1, params=None, system=None,
                   progress=None):
     """Solve one equilibrium per row of ``samples`` (columns: parameter names,
-    SI) with :func:`samara_nlp.sweep.sweep`: each point warm-started from its
+    SI) with :func:`samara_nlp.studies.sweep.sweep`: each point warm-started from its
     nearest converged neighbour (first-order predictor, Newton, continuation
     along the segment if need be), the case's own equilibrium first.
 

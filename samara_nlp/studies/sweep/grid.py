@@ -18,7 +18,7 @@ from ..sampling import latin_hypercube
 def parse_grid(text: str, spec, where: str = "grid"):
     """``"mass=0.30 g:0.38 g:9"`` or ``"mass=0.30 g,0.34 g"`` -> (name, SI values).
 
-    ``spec`` is the model's :class:`~samara_nlp.spec.ModelSpec` (or a case).
+    ``spec`` is the model's :class:`~samara_nlp.core.spec.ModelSpec` (or a case).
     Bad text raises :class:`CaseError` naming the argument and what was
     expected.
     """
