@@ -169,8 +169,6 @@ def parse_quantity(value):
     return Quantity(number, u)
 
 
-def has_unit(q) -> bool:
-    return not q.unitless
 
 
 def is_angle(q) -> bool:

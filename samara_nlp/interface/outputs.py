@@ -150,9 +150,6 @@ def annotate_table(path, *, case=None, display_units=None, notes=()):
         write_json(sidecar_path(path), meta)
 
 
-def save_figure(fig, path, **kw):
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=Path(path).suffix.lstrip(".").lower() or "png", **kw)
 
 
 class Journal:

@@ -118,17 +118,3 @@ def triangle_forces_function(law: str = "tension_field") -> ca.Function:
     A0 = 0.5 * det
     f = ca.vertcat(*[-A0 * ca.mtimes(FS, G[a]) for a in range(3)])
     return ca.Function(f"triangle_forces_{law}", [x, X, q], [f])
-
-
-def triangle_strain_function() -> ca.Function:
-    """``(E11, E22, E12) = strain(x, X)``: the Green strain of a triangle (for outputs and tests)."""
-    x = ca.SX.sym("x", 9)
-    X = ca.SX.sym("X", 6)
-    Dm = ca.horzcat(X[2:4] - X[0:2], X[4:6] - X[0:2])
-    Ds = ca.horzcat(x[3:6] - x[0:3], x[6:9] - x[0:3])
-    det = Dm[0, 0] * Dm[1, 1] - Dm[0, 1] * Dm[1, 0]
-    Dinv = ca.vertcat(ca.horzcat(Dm[1, 1], -Dm[0, 1]), ca.horzcat(-Dm[1, 0], Dm[0, 0])) / det
-    F = ca.mtimes(Ds, Dinv)
-    C = ca.mtimes(F.T, F)
-    return ca.Function("triangle_strain", [x, X], [ca.vertcat(0.5 * (C[0, 0] - 1), 0.5 * (C[1, 1] - 1),
-                                                              0.5 * C[0, 1])])
