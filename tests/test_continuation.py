@@ -467,3 +467,29 @@ def test_options_object_holds_the_defaults_and_refuses_nonsense():
                 dict(max_steps=0), dict(nominal_distance=float("nan"))):
         with pytest.raises(ValueError):
             o.with_(**bad)
+
+
+def test_switched_branches_at_a_pitchfork_of_a_case_system():
+    """samara continue --switch's engine: at a located simple branch point of a traced branch, the other
+    branch is traced both ways (a pitchfork x^3 - mu x = 0 built as an EquilibriumSystem)."""
+    import casadi as ca
+    import numpy as np
+
+    from samara_nlp.continuation.systems import continue_parameter, switched_branches
+    from samara_nlp.core.system import EquilibriumSystem
+
+    x, p = ca.SX.sym("x", 2), ca.SX.sym("p", 1)
+    r = ca.vertcat(x[0] ** 3 - p[0] * x[0], x[1] - 1.0)
+    system = EquilibriumSystem("pitchfork", x, p, r, x_names=["a", "b"], p_names=["mu"], r_names=["ra", "rb"],
+                               x0=np.array([0.0, 1.0]), p0=np.array([-1.0]))
+    branch, _ = continue_parameter(system, "mu", 1.0)
+    bps = [sp for sp in branch.special_points if sp.kind == "branch_point"]
+    assert bps and bps[0].p == pytest.approx(0.0, abs=1e-6)
+    out = switched_branches(system, branch)
+    got = [b for _, _, b in out if not isinstance(b, Exception)]
+    assert len(got) == 2
+    for b in got:      # the new branches: a = +-sqrt(mu)
+        xs = np.asarray(b.x, float)
+        mu = branch.meta["origin"] + branch.meta["scale"] * np.asarray(b.p, float)
+        far = mu > 0.1
+        assert far.any() and np.allclose(xs[far, 0] ** 2, mu[far], rtol=1e-6)

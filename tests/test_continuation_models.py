@@ -213,3 +213,36 @@ def test_cli_continue_step_options_direction_and_incomplete_exit_3(cli, tmp_path
     assert res.returncode == 0, res.stderr
     m = [p["mass_kg"] for p in json.loads(res.stdout)["branches"][0]["points"]]
     assert m[1] < m[0] and min(m) == pytest.approx(0.25e-3)       # down first, as far as 0.45 g is up
+
+
+def test_cli_fold_in_a_second_parameter_follows_the_printed_seeds_fold(tmp_path):
+    """samara continue --fold-in: the fold in mass (0.395035 g) followed in pitch angle; at the case's own
+    pitch the fold curve passes through the fold the one-parameter trace located; special points carry x."""
+    import json
+
+    import pandas as pd
+
+    from samara_nlp.interface.cli import main
+
+    case = CASES / "seed001" / "acer_palmatum_printed.yaml"
+    out = tmp_path / "fold.csv"
+    import io
+    from contextlib import redirect_stdout
+
+    buf = io.StringIO()
+    with redirect_stdout(buf):
+        code = main(["continue", str(case), "--param", "mass", "--to", "0.45 g", "--fold-in",
+                     "pitch_angle=-20 deg:0 deg", "--fold-out", str(out), "--json", "--no-progress"])
+    assert code == 0
+    doc = json.loads(buf.getvalue())
+    fold = [sp for sp in doc["branches"][0]["special_points"] if sp["kind"] == "fold"][0]
+    assert fold["x"] and set(fold["x"]) >= {"spin_rate", "cone_angle"}
+    curves = doc["fold_curves"]
+    assert len(curves) == 2 and all(c["fold"] == pytest.approx(fold["value"]) for c in curves)
+    df = pd.read_csv(out)
+    import samara_nlp
+
+    q0 = samara_nlp.load_case(case)["pitch_angle"]
+    at = df.iloc[(df["pitch_angle_rad"] - q0).abs().argsort()[:1]]
+    assert float(at["mass_kg"].iloc[0]) == pytest.approx(fold["value"], rel=1e-6)
+    assert df["pitch_angle_rad"].min() < q0 < df["pitch_angle_rad"].max()

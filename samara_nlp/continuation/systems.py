@@ -83,7 +83,7 @@ def parameter_function(system, name, origin=0.0, scale=1.0):
         T = ca.MX.sym("t")
         P = ca.MX.sym("p", g.np_)
         A = ca.MX.sym("a", 2)
-        pp = ca.vertcat(P[:i], A[0] + A[1] * T, P[i + 1:])
+        pp = ca.vertcat(*[A[0] + A[1] * T if k == i else P[k] for k in range(g.np_)])   # any number of parameters
         cache[name] = (ca.Function("F", [X, T, P, A], [g.residual(X, pp)]),
                        ca.Function("Y", [X, T, P, A], [g.outputs(X, pp)]))
     F3, Y3 = cache[name]
@@ -441,4 +441,60 @@ def roots(system, *, max_roots=8, starts=None, tol=None, progress=None):
             found.append(s)
     out = Roots(found[:max_roots])
     out.search = found.search
+    return out
+
+
+def fold_curves(system, branch, q_name, q_lo, q_hi, *, max_steps=300):
+    """Every located fold of ``branch`` (from :func:`continue_parameter`) followed in (p, ``q_name``) over
+    ``[q_lo, q_hi]`` (SI), both ways; a list of (fold, [curve, curve]) with each curve's points in SI
+    (columns ``p``, ``q``, the states, ``cusp_test``) and its cusps among its special points."""
+    from .fold_curve import trace_fold
+
+    name = branch.meta["parameter"]
+    system.p_index(q_name)         # an unknown name raises naming it
+    F2 = two_parameter_function(system, name, q_name)
+    xs, rs = system.scales()
+    q0 = float(system.p0[system.p_index(q_name)])
+    tol = branch.meta.get("tolerance") or _tolerance(system)
+    out = []
+    for sp in branch.special_points:
+        if sp.kind != "fold" or not sp.located:
+            continue
+        curves = []
+        for d in (+1, -1):
+            try:
+                curves.append(trace_fold(F2, sp, q0, q_lo, q_hi, direction=d, ds=0.01, ds_max=0.05, x_scale=xs,
+                                         r_scale=rs, tol=tol, max_steps=max_steps))
+            except Exception as exc:       # a fold the Moore-Spence system cannot start from: said, not fatal
+                curves.append(exc)
+        out.append((sp, curves))
+    return out
+
+
+def switched_branches(system, branch, *, max_steps=200):
+    """The other branch through every located simple branch point of ``branch``, both halves, traced over
+    the same parameter range; each a Branch in the parameter's SI values (``branch.meta['origin']`` etc.)."""
+    import copy
+
+    from .switching import switch_branch
+
+    name, p0, span = branch.meta["parameter"], branch.meta["origin"], branch.meta["scale"]
+    F, _ = parameter_function(system, name, p0, span)
+    xs, rs = system.scales()
+    ts = np.asarray(branch.p, float)
+    lo, hi = float(min(ts.min(), 0.0)), float(max(ts.max(), 0.0))
+    out = []
+    for sp in branch.special_points:
+        if sp.kind != "branch_point" or not sp.located:
+            continue
+        bp = copy.copy(sp)
+        bp.p = sp.extra.get("t", (sp.p - p0) / span)
+        for d in (+1, -1):
+            try:
+                b = switch_branch(F, bp, lo, hi, direction=d, x_scale=xs, r_scale=rs,
+                                  tol=branch.meta.get("tolerance") or _tolerance(system), max_steps=max_steps)
+            except Exception as exc:
+                out.append((sp, d, exc))
+                continue
+            out.append((sp, d, b))
     return out

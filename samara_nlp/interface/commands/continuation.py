@@ -85,6 +85,63 @@ def _frame(cols):
     return df
 
 
+def _more_branches(args, system, branch, unit):
+    """``--switch`` and ``--fold-in``: the other branches at branch points and the folds' curves in a second
+    parameter, as JSON and as lines for the terminal (and ``--fold-out``)."""
+    import numpy as np
+
+    from ...continuation.systems import fold_curves, switched_branches
+    from ...core.names import column
+
+    doc, lines = {"branches": [], "fold_curves": []}, []
+    if getattr(args, "switch", False):
+        for sp, d, b in switched_branches(system, branch):
+            if isinstance(b, Exception):
+                lines.append(f"branch point at {args.param} = {sp.p:.10g} {unit}: switching ({d:+d}) failed: {b}")
+                continue
+            vals = branch.meta["origin"] + branch.meta["scale"] * np.asarray(b.p, float)
+            doc["branches"].append({"parameter": args.param, "unit": unit, "from_branch_point": float(sp.p),
+                                    "direction": d, "stop_reason": b.stop_reason, "values": vals.tolist(),
+                                    "x": np.asarray(b.x, float).tolist()})
+            lines.append(f"branch point at {args.param} = {sp.p:.10g} {unit}: the other branch ({d:+d}): "
+                         f"{len(b)} points, {args.param} {vals.min():.6g}..{vals.max():.6g} {unit} ({b.stop_reason})")
+    if getattr(args, "fold_in", None):
+        from ...studies.sweep.grid import parse_range
+
+        q, (lo, hi) = parse_range(args.fold_in, system.case.spec, where="--fold-in")
+        qunit = system.case.spec.parameter(q).unit
+        rows = []
+        found = fold_curves(system, branch, q, lo, hi)
+        if not found:
+            lines.append("--fold-in: the branch has no located fold to follow")
+        for k, (sp, curves) in enumerate(found):
+            for c in curves:
+                if isinstance(c, Exception):
+                    lines.append(f"fold at {args.param} = {sp.p:.10g} {unit}: its curve in {q} failed: {c}")
+                    continue
+                pts = c.points
+                cusps = [s for s in c.special_points if s.kind == "cusp"]
+                doc["fold_curves"].append({"fold": float(sp.p), "parameter": args.param, "second": q,
+                                           column(args.param, unit): pts["p"].tolist(), column(q, qunit):
+                                           pts["q"].tolist(), "stop_reason": c.stop_reason,
+                                           "cusps": [{"p": float(s.p), "q": float(s.extra.get("q", np.nan))}
+                                                     for s in cusps]})
+                lines.append(f"fold at {args.param} = {sp.p:.10g} {unit} followed in {q}: {len(pts)} points, "
+                             f"{q} {pts['q'].min():.6g}..{pts['q'].max():.6g} {qunit}, {len(cusps)} cusp(s) "
+                             f"({c.stop_reason})")
+                for _, r in pts.iterrows():
+                    rows.append({"fold": k, column(args.param, unit): r["p"], column(q, qunit): r["q"],
+                                 "cusp_test": r.get("cusp_test", np.nan)})
+        if getattr(args, "fold_out", None) and rows:
+            import pandas as pd
+
+            from ..outputs import write_table
+
+            write_table(pd.DataFrame(rows), args.fold_out, case=system.case)
+            lines.append(f"fold curves written to {args.fold_out}")
+    return doc, lines
+
+
 def branch_json(branch, name, unit, table, x_names=None):
     import numpy as np
 
@@ -99,7 +156,9 @@ def branch_json(branch, name, unit, table, x_names=None):
         "stop_reason": branch.stop_reason,
         "points": recs,
         "special_points": [{"kind": sp.kind, "parameter": name, "value": sp.p, "unit": unit,
-                            "located": bool(sp.located), "error_estimate": sp.p_error_estimate}
+                            "located": bool(sp.located), "error_estimate": sp.p_error_estimate,
+                            "x": dict(zip(x_names, map(float, sp.x))) if x_names and sp.x is not None and
+                            len(sp.x) == len(x_names) else None}
                            for sp in branch.special_points],
     }
 
@@ -177,12 +236,14 @@ def cmd_continue(args):
               file=sys.stderr)
         return 130
     pts = points_table(branch, args.param, unit, outputs)
+    extra_json, extra_text = _more_branches(args, system, branch, unit)
     if args.out:
         write_columns(pts, args.out, _records, _frame, **meta)   # interrupts are deferred: the file is whole or absent
     if args.json:
         print(json.dumps(_jsonable({"schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name,
                                     "tolerance": branch.meta.get("tolerance"), "x_units": _x_units(case, system),
-                                    "branches": [branch_json(branch, args.param, unit, pts, system.x_names)]}),
+                                    "branches": [branch_json(branch, args.param, unit, pts, system.x_names)]
+                                    + extra_json["branches"], "fold_curves": extra_json["fold_curves"]}),
                          indent=2))
     else:
         from ...core.names import column
@@ -205,6 +266,8 @@ def cmd_continue(args):
         for sp in branch.special_points:
             print(f"{sp.kind} at {args.param} = {sp.p * factor:.10g} {shown}".rstrip()
                   + ("" if sp.located else " (not located)"))
+        for line in extra_text:
+            print(line)
         if args.out:
             print(f"points written to {args.out}")
     if branch.stop_reason == "interrupted" or interrupt.interrupted():
@@ -463,6 +526,11 @@ def register(sub):
                    "the corrector's convergence and the branch's curvature")
     p.add_argument("--direction", metavar="up|down", help="the way the parameter moves at the start (default: "
                    "toward --to); away from --to, the range extends as far on that side of the start")
+    p.add_argument("--fold-in", metavar="NAME=LO:HI", help="follow every located fold in a second parameter over "
+                   "LO:HI (with units), e.g. --fold-in \"pitch_angle=-20 deg:0 deg\": the fold curve and its cusps")
+    p.add_argument("--fold-out", metavar="F.csv|F.parquet", help="the fold curves' points (with --fold-in)")
+    p.add_argument("--switch", action="store_true", help="at every located branch point, trace the other branch "
+                   "(both halves) over the same range")
     p.add_argument("--json", action="store_true", help="print the branch as JSON")
     p.add_argument("--out", help="points table (.parquet or .csv); written also when interrupted or incomplete")
     p.set_defaults(func=cmd_continue)
