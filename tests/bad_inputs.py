@@ -368,7 +368,7 @@ _OUTPUTS = [
     ("solve-nodes", ["solve", str(DEC), "--nodes"], ".csv", "--nodes"),
     ("sweep-out", ["sweep", str(SEED), *GRID, "--no-progress", "--out"], ".parquet", "--out"),
     ("continue-out", ["continue", str(SEED), "--param", "mass", "--to", "0.36 g", "--out"], ".csv", "--out"),
-    ("spin-out", ["spin", str(SEED), "--range", "20:40", "--out"], ".csv", "--out"),
+    ("spin-out", ["spin", str(SEED), "--range", "20:40 rad/s", "--out"], ".csv", "--out"),
     ("validate-out", ["validate", str(SEED), "--out"], ".json", "--out"),
     ("plot-case-out", ["plot", str(SEED), "--out"], ".png", "--out"),
     ("plot-table-out", ["plot", "{tmp}/b.csv", "--out"], ".png", "--out"),

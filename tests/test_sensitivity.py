@@ -215,7 +215,8 @@ def test_table_carries_case_metadata(tmp_path):
 
 # -- CLI ----------------------------------------------------------------------
 def test_cli_json_contract(cli, tmp_path):
-    path = _assumed_case(tmp_path, air_density={"value": "1.225 kg/m^3", "assumed": "ISA (test)"})
+    path = _assumed_case(tmp_path, air_density={"value": "1.225 kg/m^3", "assumed": "ISA (test)",
+                                                "range": ["1.2 kg/m^3", "1.25 kg/m^3"]})
     res = cli("sensitivity", path, "--json", "--top", "3", "--outputs", "sink_rate_m_s", "cone_angle_deg",
               "--set", "mass=0.36 g")
     assert res.returncode == 0, res.stderr
@@ -242,7 +243,8 @@ def test_cli_json_contract(cli, tmp_path):
 
 
 def test_cli_text_flags_assumed(cli, tmp_path):
-    path = _assumed_case(tmp_path, air_density={"value": "1.225 kg/m^3", "assumed": "ISA (test)"})
+    path = _assumed_case(tmp_path, air_density={"value": "1.225 kg/m^3", "assumed": "ISA (test)",
+                                                "range": ["1.2 kg/m^3", "1.25 kg/m^3"]})
     res = cli("sensitivity", path, "--outputs", "sink_rate_m_s", "torque_n_m")
     assert res.returncode == 0, res.stderr
     assert "* air_density" in res.stdout and "largest assumed: air_density" in res.stdout

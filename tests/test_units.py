@@ -79,7 +79,7 @@ def test_table_gives_pints_answer(text, unit):
 
 
 @pytest.mark.parametrize("text, unit, si", [
-    ("1 hand", "m", 0.1016), ("90 deg", "", math.pi / 2), ("2 Hz", "rad/s", 2.0),
+    ("1 hand", "m", 0.1016), ("90 deg", "", math.pi / 2), ("2 Hz", "rad/s", 4 * math.pi),   # Hz counts revolutions (issue 29)
 ])
 def test_units_outside_the_table_go_to_pint(text, unit, si):
     from samara_nlp.core import units

@@ -307,6 +307,12 @@ def _read_leaf(ps, leaf, where, key):
             raise CaseError(where, f"{key}.sd", "a positive standard deviation")
     if (rng or sd) and kind != "assumed":
         raise CaseError(where, key, "'range:'/'sd:' only beside 'assumed:' values")
+    if rng and not rng[0] <= value <= rng[1]:
+        raise CaseError(where, f"{key}.range", f"a plausible range that holds the value ({written} is outside "
+                        f"[{r[0]}, {r[1]}])")
+    if kind == "assumed" and rng is None and sd is None:   # an assumed number says how far off it may be
+        raise CaseError(where, key, "a 'range: [low, high]' (or an 'sd:') beside 'assumed:' (the plausible "
+                        "values of an assumed number)")
     return Param(ps.name, value, ps.unit, written, kind, prov.strip(), rng, sd)
 
 
@@ -359,7 +365,9 @@ def _read_numerics(block, where):
         elif isinstance(typ, str):                          # a quantity with a unit, e.g. "10 min"
             from .units import UnitError, to_si
             try:
-                v = float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else to_si(v, typ)[0]
+                if isinstance(v, (int, float)) and not isinstance(v, bool):   # "5": seconds or minutes?
+                    raise UnitError(f"a number with its unit, not the bare number {v!r}")
+                v = to_si(v, typ)[0]
             except UnitError as exc:
                 raise CaseError(where, f"numerics.{k}", f"a duration such as '10 min' or '600 s'; {exc}") from None
             if not v > 0 or math.isnan(v):

@@ -47,7 +47,7 @@ def whole_number(value, where: str, low: int = 1, high: int | None = None, key: 
         n = int(value)
     elif isinstance(value, str):
         text = value.strip()
-        if text.lstrip("+-").isdigit() and len(text) <= 12:
+        if text.isascii() and text.lstrip("+-").isdigit() and len(text) <= 12:   # not "１２" (U+FF11)
             n = int(text)
     bounds = f"{low} <= N" + (f" <= {high}" if high is not None else "")
     if n is None or n < low or (high is not None and n > high):

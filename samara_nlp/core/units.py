@@ -87,9 +87,11 @@ class UnitError(ValueError):
 # unit. Limits (documented in docs/limits.md): a value of at most MAX_VALUE_CHARS characters,
 # exponents of at most two digits (a number's of three).
 MAX_VALUE_CHARS = 100
-_NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d{1,3})?"
+# digits are ASCII 0-9 only: Python's \\d and float() also read fullwidth, Arabic-Indic and Devanagari
+# digits ("３５ g" was 35 g), which a reader of the file may not recognise as the number it is
+_NUMBER = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]{1,3})?"
 _NAME = r"(?:[^\W\d]|[%°µμΩ])[\w°µμΩ]*"
-_EXP = r"(?:\s*(?:\*\*|\^)\s*[+-]?\d{1,2})?"
+_EXP = r"(?:\s*(?:\*\*|\^)\s*[+-]?[0-9]{1,2})?"
 _FACTOR = rf"(?:{_NAME}{_EXP})"
 _SEP = r"(?:\s*[*/·]\s*|\s+)"
 _PRODUCT = rf"{_FACTOR}(?:{_SEP}{_FACTOR})*"
@@ -106,6 +108,8 @@ def _first_stray(text: str) -> str:
     for i, ch in enumerate(text):
         if not ch.isprintable() or ch in "\u200b\u200c\u200d\ufeff\u2060":
             return f"the invisible or control character U+{ord(ch):04X} at position {i + 1}"
+        if ch.isdigit() and not ch.isascii():
+            return f"the digit {ch!r} (U+{ord(ch):04X}) at position {i + 1}; write digits as 0-9"
         if not (ch.isascii() or ch in "°µμΩ·" or ch.isalpha()):
             return f"the character {ch!r} (U+{ord(ch):04X}) at position {i + 1}" + (
                 "; write the minus sign as '-'" if ch in "\u2212\u2013\u2014" else "")
@@ -243,10 +247,32 @@ def to_si(value, unit: str, *, what: str = "value") -> tuple[float, str]:
     if wants_angle and not is_angle(q):
         raise UnitError(f"an angle (deg or rad), not {value!r}")
     try:
-        si = q.to(target).magnitude
+        si = magnitude_in(q, target)
     except pint.errors.DimensionalityError:
         raise UnitError(f"a quantity of {_describe(unit)} (convertible to {unit}), not {value!r}") from None
     return float(si), written
+
+
+def magnitude_in(q, unit) -> float:
+    """The magnitude of ``q`` in ``unit``, with one meaning of a frequency written for a rotation
+    rate: ``Hz`` (and ``1/s``, ``1/min``) counts revolutions, as the outputs' ``spin_rate_hz``
+    do, so 1 Hz is 2 pi rad/s (and 1 rad/s is 1/(2 pi) Hz). pint alone reads 1 Hz as 1 rad/s
+    (radians are dimensionless to it), a silent 2 pi error."""
+    P = _registry()
+    ureg = P["ureg"]
+    target = ureg.Unit(unit) if isinstance(unit, str) else unit
+    if q.unitless:
+        return float(q.to(target).magnitude)
+    def root(u):   # compared by their exponents: pint holds radian / second == 1 / second
+        return dict(ureg.get_root_units(u)[1]._units)
+
+    rate, frequency = {"radian": 1, "second": -1}, {"second": -1}
+    have, want = root(q.units), root(target)
+    if have == frequency and want == rate:
+        return float(2 * math.pi * q.to("1/s").magnitude * ureg.Quantity(1.0, "rad/s").to(target).magnitude)
+    if have == rate and want == frequency:
+        return float(q.to("rad/s").magnitude / (2 * math.pi) * ureg.Quantity(1.0, "1/s").to(target).magnitude)
+    return float(q.to(target).magnitude)
 
 
 def _describe(unit: str) -> str:
@@ -273,5 +299,5 @@ def _describe(unit: str) -> str:
 
 
 def convert(value: float, from_unit: str, to_unit: str) -> float:
-    """Convert a magnitude between two units (for reports)."""
-    return float(_registry()["Quantity"](value, from_unit).to(to_unit).magnitude)
+    """Convert a magnitude between two units (for reports; Hz counts revolutions, :func:`magnitude_in`)."""
+    return magnitude_in(_registry()["Quantity"](value, from_unit), to_unit)

@@ -150,8 +150,23 @@ def read_text(path, where: str | None = None, *, max_bytes: int = MAX_FILE_BYTES
                         "is not UTF-8 (saved as Latin-1 or another code page? save the file as UTF-8)") from None
 
 
+# what YAML does not allow in a document, even in a comment (C0 controls but tab, LF and CR; DEL;
+# C1 controls but NEL; surrogates; U+FFFE, U+FFFF): PyYAML's reader raises on them while it is made
+_CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x84\x86-\x9f\ud800-\udfff\ufffe\uffff]")
+
+
+def _check_characters(text: str, where: str):
+    m = _CONTROL.search(text)
+    if m is not None:
+        line = text.count("\n", 0, m.start()) + 1
+        col = m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+        raise CaseError(where, None, f"text without control characters; U+{ord(m.group()):04X} at line {line}, "
+                        f"column {col} (not allowed in YAML, not even in a comment)")
+
+
 def load_yaml(text: str, where: str):
     """One YAML document, read with :class:`StrictLoader`; CaseError naming the line on any problem."""
+    _check_characters(text, where)
     loader = StrictLoader(text)
     try:
         node = loader.get_single_node()

@@ -84,11 +84,11 @@ def axis(name, values, unit=None):
     if unit:
         if col_unit is None:
             raise PlotError(f"{name}: the column carries no unit to convert to {unit!r}")
-        from ..core.units import Quantity, UnitError, parse_quantity
+        from ..core.units import Quantity, UnitError, magnitude_in, parse_quantity
 
         try:
             parse_quantity(f"1 {unit}")
-            factor = float(Quantity(1.0, _PINT.get(col_unit, col_unit) or "dimensionless").to(unit).magnitude)
+            factor = magnitude_in(Quantity(1.0, _PINT.get(col_unit, col_unit) or "dimensionless"), unit)
         except (UnitError, Exception):
             raise PlotError(f"{name}: cannot show {col_unit or 'a dimensionless number'} in {unit!r}") from None
         return v * factor, name_label(name, unit)

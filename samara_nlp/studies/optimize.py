@@ -56,7 +56,7 @@ from ..core.case import Case, CaseError, load_case, read_value
 from ..core.progress import report
 from ..core.serialize import jsonable
 from ..core.limits import MAX_EXPRESSION_CHARS, MAX_EXPRESSION_TERMS
-from ..core.units import UnitError, parse_quantity, ureg
+from ..core.units import UnitError, magnitude_in, parse_quantity, ureg
 from ..solve.derivatives import SingularJacobianError, solution_derivative
 from .. import build
 from ..solve import solve
@@ -253,7 +253,7 @@ def parse_constraint(text: str, system, case, where: str = "constraint") -> Cons
             raise CaseError(where, str(text), f"a bare number after {op}: an expression of outputs is in the "
                             "units their names give")
         try:
-            bound = float(q.to(target or "dimensionless").magnitude)
+            bound = magnitude_in(q, target or "dimensionless")   # Hz: revolutions per second
         except Exception:
             raise CaseError(where, str(text), f"a value convertible to {target or 'a pure number'} "
                             f"(the unit of {lhs.strip()}), not {rhs!r}") from None

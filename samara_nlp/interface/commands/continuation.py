@@ -174,13 +174,13 @@ def cmd_continue(args):
 
 def _user_unit(text, si_unit):
     """(unit, factor from SI) of the value the user wrote (``"0.45 g"`` -> ("g", 1000))."""
-    from ...core.units import Quantity, parse_quantity
+    from ...core.units import Quantity, magnitude_in, parse_quantity
 
     try:
         q = parse_quantity(text)
         if q.unitless or not si_unit:
             return si_unit, 1.0
-        return f"{q.units:~}", float(Quantity(1.0, si_unit).to(q.units).magnitude)
+        return f"{q.units:~}", magnitude_in(Quantity(1.0, si_unit), q.units)   # Hz: revolutions
     except Exception:       # the value was read already; a unit pint cannot print is shown in SI
         return si_unit, 1.0
 
@@ -250,7 +250,7 @@ def cmd_roots(args):
 
 def spin_range(text, flag="--range"):
     """``"LO:HI"`` spin rates -> (lo, hi) in rad/s. Units as everywhere ("1:300 rad/s",
-    "10 rpm:3000 rpm"); a unit after HI only applies to both; bare numbers are rad/s;
+    "10 rpm:3000 rpm"); a unit after HI only applies to both; bare numbers are refused;
     Hz (or 1/s) counts turns per second, as the outputs' ``spin_rate_hz`` do."""
     import math
 
@@ -271,8 +271,8 @@ def spin_range(text, flag="--range"):
         try:
             q = parse_quantity(t)
             root = ureg.get_root_units(q.units)[1]
-            if q.unitless:
-                v = float(q.magnitude)                                   # bare numbers: rad/s
+            if q.unitless:                       # "1:300" read as rad/s or Hz is a 2 pi guess: refused
+                raise CaseError(flag, text, f"{expect}; {t!r} has no unit")
             elif root == ureg.radian / ureg.second:                      # rad/s, rpm, deg/s, ...
                 v = float(q.to("rad/s").magnitude)
             elif root == 1 / ureg.second:                                # Hz, 1/s: turns per second
@@ -386,7 +386,7 @@ def register(sub):
     add_case_arguments(p)
     p.add_argument("--range", required=True, metavar="LO:HI",
                    help='spin-rate range with units, e.g. "1:300 rad/s", "10 rpm:2000 rpm" or "0.2:50 Hz" '
-                   "(Hz: turns per second); bare numbers are rad/s")
+                   "(Hz: turns per second); a unit is needed")
     p.add_argument("--out", metavar="F.csv|F.parquet", help="torque curve table (written also when the range is "
                    "not reached)")
     p.set_defaults(func=cmd_spin)
