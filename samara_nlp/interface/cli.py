@@ -61,6 +61,7 @@ class _Stdout:
 
     def __init__(self, stream, bar):
         self.stream, self.bar, self.broken = stream, bar, False
+        self.failed = None            # the OSError that stopped output (not a closed pipe)
 
     def write(self, text):
         if self.bar.active:
@@ -72,6 +73,9 @@ class _Stdout:
         except BrokenPipeError:
             self._broke()
             return len(text)
+        except OSError as exc:        # a full device (> /dev/full), a file-size limit
+            self._broke(exc)
+            return len(text)
 
     def flush(self):
         if self.broken:
@@ -80,11 +84,14 @@ class _Stdout:
             self.stream.flush()
         except BrokenPipeError:
             self._broke()
+        except OSError as exc:
+            self._broke(exc)
 
-    def _broke(self):
+    def _broke(self, exc=None):
         import os
 
         self.broken = True
+        self.failed = self.failed or exc
         try:   # the interpreter's last flush of stdout must not fail again
             fd = self.stream.fileno()
             devnull = os.open(os.devnull, os.O_WRONLY)
@@ -119,34 +126,73 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     from contextlib import redirect_stdout
 
-    from ..core.case import CaseError
+    from ..core.errors import CaseError
     from ..numerics.interrupt import deferred_interrupt
-    from ..numerics import single_threaded_blas
-    from .progress import Bar
+    from .common import EXIT_NOT_CONVERGED, refuse_unicode_digits
+    from .outputs import is_write_error, release, take_outputs
 
-    single_threaded_blas()
-    bar = Bar(args=args)
-    args.progress = bar
-    out = _Stdout(sys.stdout, bar)
+    bar = None
+    locks, journals, outputs = [], [], []
+    out = _Stdout(sys.stdout, _NoBar())
     with redirect_stdout(out), deferred_interrupt():
         try:
+            refuse_unicode_digits(argv)
+            # outputs not inputs, writable, locked: before the start-up, so a second run waits for nothing
+            locks, journals, outputs = take_outputs(_subparser(ap, args.command), args)
+            from ..numerics import single_threaded_blas
+            from .progress import Bar
+
+            single_threaded_blas()
+            bar = out.bar = Bar(args=args)
+            args.progress = bar
             code = args.func(args)
         except CaseError as exc:
-            bar.close()
+            out.bar.close()
             print(f"samara: error: {exc}", file=sys.stderr)
             code = EXIT_INPUT
         except InputError as exc:
-            bar.close()
+            out.bar.close()
             print(f"samara: error: {exc}", file=sys.stderr)
             code = EXIT_INPUT
         except KeyboardInterrupt:
-            bar.close()
+            out.bar.close()
             print("samara: interrupted", file=sys.stderr)
             code = EXIT_INTERRUPTED
+        except OSError as exc:
+            if not is_write_error(exc):
+                raise
+            out.bar.close()
+            import shutil
+
+            for j in journals:             # a journal this run began is not left behind half-written
+                shutil.rmtree(j, ignore_errors=True)
+            name = exc.filename or (" or ".join(outputs) if outputs else "an output file")
+            print(f"samara: error: could not write {name}: {exc.strerror or exc}; nothing was kept",
+                  file=sys.stderr)
+            code = EXIT_NOT_CONVERGED
         finally:
-            bar.close()
+            out.bar.close()
+            release(locks)
         out.flush()
+        if out.failed is not None:
+            print(f"samara: error: could not write the standard output: {out.failed.strerror or out.failed}",
+                  file=sys.stderr)
+            code = code if code else EXIT_NOT_CONVERGED
     return code
+
+
+class _NoBar:
+    active = False
+
+    def close(self):
+        pass
+
+
+def _subparser(ap, command):
+    for a in ap._actions:
+        if isinstance(a, argparse._SubParsersAction):
+            return a.choices[command]
+    raise KeyError(command)
 
 
 if __name__ == "__main__":

@@ -125,3 +125,16 @@ def grid_values(text, flag, unit):
     if n > MAX_GRID_POINTS:
         raise CaseError(flag, text, f"at most {MAX_GRID_POINTS} points, not N = {n}")
     return np.linspace(lo, hi, n)
+
+
+def refuse_unicode_digits(argv):
+    """Digits are 0-9: Python's int() and float() also read fullwidth, Arabic-Indic and Devanagari
+    digits ("--tol １e-8"), which a reader of the command may not see as the number it is.
+    An argument that names an existing file is left alone."""
+    import os
+
+    for a in argv:
+        value = a.split("=", 1)[1] if a.startswith("--") and "=" in a else a
+        bad = next((ch for ch in value if ch.isdigit() and not ch.isascii()), None)
+        if bad is not None and not os.path.lexists(value):
+            raise InputError(f"{a}: digits 0-9, not {bad!r} (U+{ord(bad):04X})")

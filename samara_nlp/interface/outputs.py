@@ -71,6 +71,7 @@ def atomic_path(path):
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp", dir=parent)
     os.close(fd)
     try:
+        os.chmod(tmp, umask_mode())      # as open() would make it, not mkstemp's 0600
         yield Path(tmp)
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
@@ -145,3 +146,140 @@ class Journal:
         self._fh.close()
         shutil.rmtree(self.dir, ignore_errors=True)
 
+
+
+# ---------------------------------------------------------------------------- every command's files, before start-up
+OUTPUT_FLAGS = ("--out", "--series", "--table", "--nodes", "--samples-table")
+INPUT_FLAGS = ("--meta", "--data", "--front", "--bottom")
+INPUT_SUFFIXES = (".yaml", ".yml", ".csv", ".parquet", ".json")
+MAX_LISTED_INPUTS = 100_000       # files looked at in the folders and patterns given as inputs
+WRITE_ERRNOS = ("ENOSPC", "EFBIG", "EDQUOT", "EIO", "EROFS")
+
+
+def command_files(sub, args):
+    """([(flag, output path)], [(flag, input text)]) of a parsed command: the outputs are the
+    options in OUTPUT_FLAGS, the inputs its positional arguments and INPUT_FLAGS."""
+    outs, ins = [], []
+    for a in sub._actions:
+        v = getattr(args, a.dest, None)
+        vals = v if isinstance(v, list) else [v]
+        if not vals or not all(isinstance(x, str) for x in vals):
+            continue
+        flag = next((o for o in a.option_strings if o.startswith("--")), None)
+        if flag in OUTPUT_FLAGS:
+            outs += [(flag, x) for x in vals]
+        elif not a.option_strings or flag in INPUT_FLAGS:
+            ins += [(flag or a.dest, x) for x in vals]
+    return outs, ins
+
+
+def _identity(path):
+    """(device, inode) of an existing file (through symlinks), else None."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return (st.st_dev, st.st_ino)
+
+
+def _input_files(text):
+    """The files an input argument names: itself, a folder's files, a pattern's matches (bounded)."""
+    import glob
+    import itertools
+
+    p = Path(text)
+    if any(ch in text for ch in "*?[") and not p.exists():
+        found = (Path(f) for f in glob.iglob(text, recursive=True))
+    elif p.is_dir():
+        found = (f for f in p.rglob("*") if f.suffix.lower() in INPUT_SUFFIXES)
+    else:
+        return [p]
+    return list(itertools.islice(found, MAX_LISTED_INPUTS))
+
+
+def refuse_outputs_over_inputs(outs, ins):
+    """No output is an input (the same file by resolved path or by device and inode, through
+    symlinks and hard links), nor another output of the same command: CaseError naming both."""
+    seen = {}
+    for flag, text in ins:
+        for f in _input_files(text):
+            seen.setdefault(os.path.realpath(f), (flag, str(f)))
+            ident = _identity(f)
+            if ident is not None:
+                seen.setdefault(ident, (flag, str(f)))
+    for flag, out in outs:
+        keys = [os.path.realpath(out), _identity(out)]
+        for key in keys:
+            if key is not None and key in seen:
+                what, name = seen[key]
+                raise CaseError(flag, out, f"a file that is not one of the command's inputs ({name}, "
+                                f"{'the ' + what if what.startswith('--') else 'an input'}, is the same file)")
+        for key in keys:
+            if key is not None:
+                seen[key] = (flag, out)
+
+
+def remove_stale_temporaries(path):
+    """Hidden temporaries of ``path`` (``.NAME.XXXXXXXX<suffix>``, :func:`atomic_path`) left by a run
+    that was killed while writing. Called with the output's lock held, so none is in use."""
+    import re
+
+    path = Path(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    pattern = re.compile(re.escape(f".{path.name}.") + r"[a-z0-9_]{8}" + re.escape(path.suffix or ".tmp") + "$")
+    try:
+        names = [n for n in os.listdir(parent) if n.startswith(f".{path.name}.") and pattern.match(n)]
+    except OSError:
+        return
+    for n in names:
+        try:
+            if stat.S_ISREG(os.lstat(parent / n).st_mode):
+                os.unlink(parent / n)
+        except OSError:
+            pass
+
+
+def umask_mode(mode=0o666) -> int:
+    """``mode`` as the process's umask lets it be (mkstemp makes every file 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mode & ~mask
+
+
+def is_write_error(exc) -> bool:
+    """A full disk, a quota or a file-size limit, an I/O error or a read-only file system."""
+    import errno
+
+    codes = {getattr(errno, n) for n in WRITE_ERRNOS if hasattr(errno, n)}
+    if isinstance(exc, OSError) and exc.errno in codes:
+        return True
+    text = str(exc)    # pyarrow's OSError carries the errno only in its text
+    return isinstance(exc, OSError) and any(s in text for s in ("No space left", "File too large", "Disk quota"))
+
+
+def take_outputs(sub, args):
+    """Before a command starts: its outputs are not its inputs, can be written, and are locked
+    (``OUT.lock``, :class:`samara_nlp.core.lock.OutputLock`) so two runs cannot write one file;
+    stale hidden temporaries of a killed run are removed. Returns (locks, the ``OUT.parts``
+    journals this run would create: removed again if writing fails)."""
+    from ..core.lock import OutputLock
+
+    outs, ins = command_files(sub, args)
+    refuse_outputs_over_inputs(outs, ins)
+    for flag, out in outs:
+        check_writable(out, flag)
+    locks = []
+    try:
+        for flag, out in outs:
+            locks.append(OutputLock(out, flag, shared=True).acquire())
+            remove_stale_temporaries(out)
+    except BaseException:
+        release(locks)
+        raise
+    journals = [Path(f"{out}.parts") for _, out in outs if not os.path.lexists(f"{out}.parts")]
+    return locks, journals, [out for _, out in outs]
+
+
+def release(locks):
+    for lock in reversed(locks):
+        lock.release()
