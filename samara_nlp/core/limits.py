@@ -21,8 +21,15 @@ MAX_ITERATIONS = 10_000          # Newton iterations of one solve
 MAX_GRID_POINTS = 1_000_000      # points of one sweep (grid product or samples)
 MAX_STEPS = 100_000              # continuation steps
 MAX_ROOTS = 100                  # equilibria `roots` looks for
+MAX_MULTISTART = 10_000          # start designs of one optimisation (each is an equilibrium solve)
 MAX_EXPRESSION_CHARS = 2_000     # an objective or constraint expression
 MAX_EXPRESSION_TERMS = 200       # names and numbers in one expression
+# The integrator's relative and absolute tolerances (atol in units of each state's scale), as the
+# solver's is bounded: --rtol 10 --atol 10 once wrote a drop sinking at 0.52 m/s at 1 s (1.75 with
+# the default 1e-8) with exit 0, --rtol 1e3 one at 5e24 m/s; at 1e-3 the A. palmatum drop is within
+# 0.1 % of the default's (measured: sink 1.7501 against 1.7485 m/s at 1 s). Below 1e-14 the
+# integrator is asked for more than double precision holds.
+MIN_INTEGRATOR_TOLERANCE, MAX_INTEGRATOR_TOLERANCE = 1e-14, 1e-3
 
 
 def check_tolerance(value, where: str = "tol", key: str | None = None) -> float:
@@ -35,6 +42,19 @@ def check_tolerance(value, where: str = "tol", key: str | None = None) -> float:
         raise CaseError(where, key if key is not None else str(value),
                         f"a tolerance on the scaled residual with 0 < tol <= {MAX_TOLERANCE:g} "
                         f"(larger would accept points that are not equilibria), not {value!r}")
+    return tol
+
+
+def check_integrator_tolerance(value, where: str = "rtol") -> float:
+    """An integrator tolerance: a finite number in [MIN_INTEGRATOR_TOLERANCE, MAX_INTEGRATOR_TOLERANCE]."""
+    try:
+        tol = float(value) if not isinstance(value, str) or value.strip().isascii() else float("nan")
+    except (TypeError, ValueError):
+        tol = float("nan")
+    lo, hi = MIN_INTEGRATOR_TOLERANCE, MAX_INTEGRATOR_TOLERANCE
+    if isinstance(value, bool) or not (math.isfinite(tol) and lo <= tol <= hi):
+        raise CaseError(where, str(value), f"an integrator tolerance with {lo:g} <= tolerance <= {hi:g} "
+                        f"(larger writes a trajectory that is not the model's), not {value!r}")
     return tol
 
 

@@ -49,6 +49,9 @@ def simulate(system, t_end, *, x0=None, p=None, n_out=200, rtol=1e-8, atol=1e-8,
         raise SimulationError(f"the end time must be a positive number of seconds, not {t_end!r}")
     if int(n_out) < 1:
         raise SimulationError("n_out must be at least 1")
+    from ..core.limits import check_integrator_tolerance
+
+    rtol, atol = check_integrator_tolerance(rtol, "rtol"), check_integrator_tolerance(atol, "atol")
     p = system.p0 if p is None else np.asarray(p, float).reshape(-1)
     if p.size != len(system.p_names):
         raise SimulationError(f"{system.name}: p has {p.size} entries for {len(system.p_names)} parameters")

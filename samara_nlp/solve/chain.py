@@ -128,7 +128,7 @@ def _homotopy(system, x0, p, tol, max_iter, hints, notes, warm=False):
 
 
 def _ipopt(system, x0, p, tol, max_iter, hints, notes, warm=False):
-    return ipopt(system, x0, p, tol=tol)
+    return ipopt(system, x0, p, tol=tol, max_iter=max_iter)     # the one cap: solve(max_iter=1) is 1
 
 
 # method name (as in case files and ``--method``) -> how it is run

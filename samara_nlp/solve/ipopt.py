@@ -51,9 +51,9 @@ def ipopt(system, x0=None, p=None, *, tol=1e-10, max_iter=500, proximal=1e-8, po
     x = np.asarray(res["x"], float).reshape(-1) * xs
     message = "converged" if stats.get("success") else f"IPOPT: {stats.get('return_status', 'failed')}"
     sol = finish(system, x, p, "ipopt", it, message, tol)
-    if polish and not sol.converged and np.all(np.isfinite(x)):
-        # IPOPT stops at its own tolerance; a few exact Newton steps finish the job
-        pol = newton(system, x, p, tol=tol, max_iter=10)
+    if polish and not sol.converged and np.all(np.isfinite(x)) and it < max_iter:
+        # IPOPT stops at its own tolerance; a few exact Newton steps finish the job (within the cap)
+        pol = newton(system, x, p, tol=tol, max_iter=min(10, max_iter - it))
         if pol.converged:
             pol.method, pol.iterations = "ipopt+newton", it + pol.iterations
             return pol

@@ -54,7 +54,10 @@ def points_table(branch, name, unit, outputs, units=None):
 def branch_json(branch, name, unit, table, x_names=None):
     import numpy as np
 
-    recs = json.loads(table.to_json(orient="records"))
+    from ..common import jsonable
+
+    # every digit: pandas' to_json kept 10 decimals (7 significant digits of a mass_kg)
+    recs = jsonable(table.to_dict(orient="records"))
     xs = np.asarray(branch.x, float)
     if x_names and xs.ndim == 2 and xs.shape[1] == len(x_names):
         for rec, x in zip(recs, xs):

@@ -29,8 +29,9 @@ def register(subparsers):
     p.add_argument("--constraint", action="append", metavar="EXPR>=VALUE",
                    help='e.g. "spin_rate_hz>=12.38", "cone_angle_deg<=30", "mass/span^2 == 0.2585 kg/m^2" '
                    "(repeatable)")
-    p.add_argument("--multistart", metavar="N", default="0",
-                   help="Latin-hypercube start designs over the box, solved as equilibria first (default 0)")
+    p.add_argument("--multistart", metavar="N",
+                   help="N >= 1 Latin-hypercube start designs over the box, solved as equilibria first "
+                   "(default: none, one start from the case)")
     p.add_argument("--seed", metavar="S", default="0", help="seed of the multistart samples (default 0)")
     p.add_argument("--formulation", choices=["full", "reduced", "auto"], default="auto",
                    help="full: one NLP in design and unknowns; reduced: IPOPT over the design with the equilibrium "
@@ -39,14 +40,10 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def _whole(text, flag):
-    try:
-        n = int(str(text))
-    except ValueError:
-        n = -1
-    if n < 0:
-        raise CaseError(flag, str(text), "a whole number >= 0")
-    return n
+def _whole(text, flag, low=0):
+    from ...core.limits import MAX_MULTISTART, whole_number
+
+    return whole_number(str(text), flag, low, 2**32 - 1 if flag == "--seed" else MAX_MULTISTART)
 
 
 def run(args) -> int:
@@ -59,7 +56,8 @@ def run(args) -> int:
         raise CaseError("--design", None, "at least one NAME=LOW:HIGH (e.g. span=30 mm:45 mm)")
     if not (args.minimize or args.maximize):
         raise CaseError("--minimize", None, "an output to minimise (or --maximize OUTPUT)")
-    multistart = _whole(args.multistart, "--multistart")
+    # 0 start designs is no multistart: leaving the option out says so; "--multistart 0" is a slip
+    multistart = _whole(args.multistart, "--multistart", 1) if args.multistart is not None else 0
     seed = _whole(args.seed, "--seed")
     case = load_from_args(args)
     box = {}

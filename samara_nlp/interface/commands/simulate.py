@@ -32,9 +32,10 @@ def register(subparsers):
     p.add_argument("--t-end", required=True, metavar="TIME", help='end time with its unit, e.g. "3 s"')
     p.add_argument("--out", required=True, metavar="FILE.parquet", help="the trajectory (.parquet or .csv)")
     p.add_argument("--n-out", default="600", metavar="N", help="output intervals (default 600)")
-    p.add_argument("--rtol", default="1e-8", metavar="R", help="relative tolerance of the integrator (default 1e-8)")
+    p.add_argument("--rtol", default="1e-8", metavar="R",
+                   help="relative tolerance of the integrator, 1e-14 ... 1e-3 (default 1e-8)")
     p.add_argument("--atol", default="1e-8", metavar="A",
-                   help="absolute tolerance, in units of each state's scale (default 1e-8)")
+                   help="absolute tolerance, in units of each state's scale, 1e-14 ... 1e-3 (default 1e-8)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (there is none off a terminal)")
     p.set_defaults(func=run)
@@ -100,8 +101,10 @@ def run(args) -> int:
     n_out = _positive(args.n_out, "--n-out", int)
     if n_out > 1_000_000:
         raise CaseError("--n-out", str(args.n_out), "at most 1000000 output intervals")
-    rtol = _positive(args.rtol, "--rtol")
-    atol = _positive(args.atol, "--atol")
+    from ...core.limits import check_integrator_tolerance
+
+    rtol = check_integrator_tolerance(args.rtol, "--rtol")
+    atol = check_integrator_tolerance(args.atol, "--atol")
     out = _out_path(args.out)
     case = load_from_args(args)
     system = build(case)
