@@ -421,7 +421,7 @@ def test_kinematics_bad_trajectory_one_line_exit_2_nothing_written(name, tmp_pat
     (["--mass", "0.4 m"], "--mass: 0.4 m: a quantity of mass"),
     (["--mass", "-1 g"], "--mass: -1 g: a positive value"),
     (["--mass", "0.4"], "--mass: 0.4: a number with a unit of mass"),
-    (["--blades", "0"], "--blades: 0: a whole number >= 1"),
+    (["--blades", "0"], "--blades: 0: a whole number 1 <= N <= 64"),
     (["--out", "x.txt"], "--out: x.txt: a file name ending in .csv or .parquet"),
 ])
 def test_kinematics_bad_options(args, words, tmp_path, capsys):
@@ -477,7 +477,7 @@ def test_track_bad_input(case, words, tmp_path, capsys):
     (["--response", "speed"], "speed: a response column"),
     (["--response", "u", "--by", "mass"], "mass: a factor column"),
     (["--response", "u", "--by", "mass_g", "--where", "psi_deg=7"], "rows matching the filter"),
-    (["--response", "u", "--by", "mass_g", "--bins", "1"], "--bins: 1: a whole number >= 2"),
+    (["--response", "u", "--by", "mass_g", "--bins", "1"], "--bins: 1: a whole number 2 <= N <= 100"),
 ])
 def test_stats_bad_input(args, words, capsys):
     if "--by" not in args:

@@ -47,6 +47,63 @@ class DropDataError(CaseError):
     """A drop record (frames or trajectory) that cannot be used as it is."""
 
 
+# Limits of a drop record (docs/limits.md), checked before the record is read or decoded: a 1 M-row
+# trajectory needed more than 3 GB (200 000 rows: 61 s and 0.8 GB, measured), a PNG claiming
+# 60000 x 60000 pixels reached OpenCV's own limit as a traceback.
+MAX_TABLE_BYTES = 64 * 1024 ** 2         # a trajectory or per-drop table (200 000 rows of 7 columns: 21 MB)
+MAX_TRAJECTORY_ROWS = 200_000            # frames of one drop (133 s at 1500 frames/s; the shipped one has 77)
+MAX_FRAME_PIXELS = 40_000_000            # pixels of one frame (an 8K frame has 33 M)
+MAX_FRAMES = MAX_TRAJECTORY_ROWS         # frames of one video or image folder
+MAX_POSITION_M = 1_000.0                 # |position| of a tracked seed (a drop is metres, not kilometres)
+MAX_PIXELS_COORDINATE = 1e6              # |position| in image pixels
+MAX_TIME_S = 1e6                         # |time| in a trajectory
+MIN_DROP_M = 1e-3                        # how far a record must fall to be a drop
+
+
+def regular_file(path, what: str, where: str | None = None):
+    """``path`` is an existing regular file of at most MAX_TABLE_BYTES, checked before it is opened
+    (a FIFO would block the read forever, a device never end): DropDataError otherwise."""
+    import stat
+
+    where = str(path) if where is None else where
+    try:
+        st = Path(path).stat()
+    except FileNotFoundError:
+        raise DropDataError(where, None, "no such file") from None
+    except OSError as exc:
+        raise DropDataError(where, None, f"a readable {what} ({exc.strerror or exc})") from None
+    if not stat.S_ISREG(st.st_mode):
+        kind = ("a directory" if stat.S_ISDIR(st.st_mode) else "a FIFO" if stat.S_ISFIFO(st.st_mode)
+                else "a device or socket")
+        raise DropDataError(where, None, f"a {what} that is a regular file, not {kind}")
+    if st.st_size > MAX_TABLE_BYTES:
+        raise DropDataError(where, None, f"a {what} of at most {MAX_TABLE_BYTES} bytes, not {st.st_size}")
+    return st
+
+
+def _check_csv_shape(path, where):
+    """Rows (lines) at most MAX_TRAJECTORY_ROWS + comments, and no column named twice (pandas would
+    rename the second ``x_mm`` to ``x_mm.1`` silently): read before pandas parses the table."""
+    import csv
+
+    with open(path, "rb") as fh:
+        data = fh.read(MAX_TABLE_BYTES + 1)
+    lines = data.count(b"\n")
+    text = data.decode("utf-8", errors="replace")
+    header = next((ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")), None)
+    if header is None:
+        return
+    comments = sum(1 for ln in text.splitlines() if ln.lstrip().startswith("#"))
+    if lines - comments > MAX_TRAJECTORY_ROWS + 1:
+        raise DropDataError(where, None, f"a table of at most {MAX_TRAJECTORY_ROWS} rows, not {lines - comments - 1}")
+    names = [c.strip() for c in next(csv.reader([header]))]
+    seen = set()
+    for c in names:
+        if c in seen and c:
+            raise DropDataError(where, c, "column names given once (this one is given twice)")
+        seen.add(c)
+
+
 def read_table(path) -> pd.DataFrame:
     """A per-drop table (Parquet or CSV with ``#`` comments)."""
     import stat
@@ -60,10 +117,18 @@ def read_table(path) -> pd.DataFrame:
         raise DropDataError(str(path), None, f"a readable table ({exc.strerror or exc})") from None
     if not stat.S_ISREG(st.st_mode):
         raise DropDataError(str(path), None, "a table file (CSV or Parquet), not a directory or special file")
+    regular_file(path, "table")
+    if path.suffix != ".parquet":
+        _check_csv_shape(path, str(path))
     try:
         if path.suffix == ".parquet":
-            return pd.read_parquet(path)
+            df = pd.read_parquet(path)
+            if len(df) > MAX_TRAJECTORY_ROWS:
+                raise DropDataError(str(path), None, f"a table of at most {MAX_TRAJECTORY_ROWS} rows, not {len(df)}")
+            return df
         return pd.read_csv(path, comment="#")
+    except DropDataError:
+        raise
     except Exception as exc:  # pandas/pyarrow raise many kinds
         raise DropDataError(str(path), None, f"a readable CSV or Parquet table ({type(exc).__name__}: "
                             f"{str(exc).splitlines()[0] if str(exc) else ''})") from None
@@ -78,6 +143,11 @@ class FrameSource:
     """
 
     def __init__(self, path, *, what="frames"):
+        import os
+        import stat
+
+        # OpenCV checks the pixels an image's header claims against this before it decodes anything
+        os.environ.setdefault("OPENCV_IO_MAX_IMAGE_PIXELS", str(MAX_FRAME_PIXELS))
         import cv2
 
         self.path = Path(path)
@@ -85,11 +155,17 @@ class FrameSource:
         self._cv2 = cv2
         if not self.path.exists():
             raise DropDataError(what, str(self.path), "a video file or a folder of images (no such path)")
+        mode = self.path.stat().st_mode
+        if not (stat.S_ISDIR(mode) or stat.S_ISREG(mode)):   # a FIFO would block OpenCV's read forever
+            raise DropDataError(what, str(self.path), "a video file or a folder of images, not a FIFO, "
+                                "device or socket")
         if self.path.is_dir():
             self.files = sorted(p for p in self.path.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
             if not self.files:
                 raise DropDataError(what, str(self.path), f"a folder with images ({', '.join(IMAGE_SUFFIXES)}); "
                                     "it has none")
+            if len(self.files) > MAX_FRAMES:
+                raise DropDataError(what, str(self.path), f"at most {MAX_FRAMES} frames, not {len(self.files)}")
             first = self._read_image(self.files[0])
             self.shape = first.shape
             self.count = len(self.files)
@@ -97,9 +173,18 @@ class FrameSource:
         else:
             self.files = None
             cap = cv2.VideoCapture(str(self.path))
-            ok, frame = cap.read() if cap.isOpened() else (False, None)
-            n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) if ok else 0
-            cap.release()
+            try:
+                size = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)) * int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
+                n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) if cap.isOpened() else 0
+                if size > MAX_FRAME_PIXELS or n > MAX_FRAMES:
+                    raise DropDataError(what, str(self.path), f"a video of at most {MAX_FRAMES} frames of at most "
+                                        f"{MAX_FRAME_PIXELS} pixels ({n} frames of {size} pixels)")
+                ok, frame = cap.read() if cap.isOpened() else (False, None)
+            except cv2.error as exc:
+                raise DropDataError(what, str(self.path), f"a video file OpenCV can read ({str(exc).strip()[:80]})") \
+                    from None
+            finally:
+                cap.release()
             if not ok or frame is None:
                 raise DropDataError(what, str(self.path), "a video file OpenCV can read (or a folder of images)")
             self._first = self._grey(frame)
@@ -112,7 +197,19 @@ class FrameSource:
         return frame
 
     def _read_image(self, p):
-        img = self._cv2.imread(str(p), self._cv2.IMREAD_GRAYSCALE)
+        import stat
+
+        try:
+            st = Path(p).stat()
+        except OSError as exc:
+            raise DropDataError(self.what, str(p), f"a readable image ({exc.strerror or exc})") from None
+        if not stat.S_ISREG(st.st_mode):
+            raise DropDataError(self.what, str(p), "an image that is a regular file, not a FIFO or device")
+        try:
+            img = self._cv2.imread(str(p), self._cv2.IMREAD_GRAYSCALE)
+        except self._cv2.error:   # OpenCV refuses a header claiming more than MAX_FRAME_PIXELS pixels
+            raise DropDataError(self.what, str(p), f"an image of at most {MAX_FRAME_PIXELS} pixels that OpenCV "
+                                "can read") from None
         if img is None:
             raise DropDataError(self.what, str(p), "an image file OpenCV can read")
         return img
@@ -195,8 +292,8 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
     """Read a trajectory table following the module's column convention."""
     path = Path(path)
     where = str(path)
-    if not path.exists():
-        raise DropDataError(where, None, "no such file")
+    regular_file(path, "trajectory table")
+    _check_csv_shape(path, where)
     try:
         df = pd.read_csv(path, comment="#", skip_blank_lines=True)
     except pd.errors.EmptyDataError:
@@ -224,6 +321,10 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
     bad = np.flatnonzero(~np.isfinite(t))
     if bad.size:
         raise DropDataError(where, tcols[0] if tcols else "frame", f"a time in every row; row {bad[0] + 1} has none")
+    big = np.flatnonzero(np.abs(t) > MAX_TIME_S)
+    if big.size:
+        raise DropDataError(where, tcols[0] if tcols else "frame", f"times of at most {MAX_TIME_S:g} s; row "
+                            f"{big[0] + 1} has {t[big[0]]:.6g} s")
     step = np.diff(t)
     if np.any(step <= 0):
         k = int(np.flatnonzero(step <= 0)[0])
@@ -253,6 +354,12 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
             k = int(np.flatnonzero(nan & (~lost if lost is not None else np.ones_like(nan)))[0])
             raise DropDataError(where, c, f"a number in row {k + 1} (empty or NaN there, and the row is not "
                                 "flagged lost in a 'lost' column)")
+        cap, unit_shown = (MAX_PIXELS_COORDINATE, "px") if np.isnan(factor) else (MAX_POSITION_M, "m")
+        scaled = np.abs(vals if np.isnan(factor) else vals * factor)
+        big = np.flatnonzero(np.isfinite(scaled) & (scaled > cap))
+        if big.size:
+            raise DropDataError(where, c, f"positions of at most {cap:g} {unit_shown}; row {big[0] + 1} holds "
+                                f"{vals[big[0]]:.6g} ({scaled[big[0]]:.6g} {unit_shown})")
         if np.isnan(factor):
             pos[(point, m.group("axis"))] = (vals, "px")
         else:
@@ -270,9 +377,15 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
     ok = np.isfinite(hv)
     if ok.sum() >= 2:
         first, last = hv[ok][0], hv[ok][-1]
-        if last > first:            # grows as the seed falls: a depth
+        if last > first and vertical == "z":     # z is height (up), as `samara track` writes it
+            raise DropDataError(where, f"{vertical} (vertical)", f"a seed that falls; z is height (up) and it "
+                                f"rises by {last - first:.6g} m over the record (a depth goes in a y column)")
+        if last > first:            # grows as the seed falls: a depth (image rows)
             hv = -hv
             notes.append(f"vertical coordinate {vertical} grows as the seed falls: read as depth (negated)")
+        if abs(last - first) < MIN_DROP_M:
+            raise DropDataError(where, f"{vertical} (vertical)", f"a seed that falls at least {MIN_DROP_M * 1e3:g} mm "
+                                f"over the record; it moves {abs(last - first):.3g} m")
     horizontal = {a: pos[("seed", a)] for a in "xyz" if a != vertical and ("seed", a) in pos}
     tip_ids = sorted({p for (p, a) in pos if p.startswith("tip")}, key=lambda s: int(s[3:]))
     tips = [{a: pos[(tp, a)] for a in "xyz" if a != vertical and (tp, a) in pos} for tp in tip_ids]

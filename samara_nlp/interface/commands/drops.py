@@ -64,6 +64,11 @@ def register(subparsers):
 
 
 # ---------------------------------------------------------------------------- option parsing
+# plausible ranges of the options (docs/limits.md): a seed or a decelerator, a lab camera
+LIMITS = {"--mass": (1e-7, 100.0, "kg"), "--scale": (1e-9, 1.0, "m"), "--fps": (1e-3, 1e7, "frames/s")}
+MAX_BLADES = 64
+
+
 def _quantity(text, unit, flag, *, positive=True):
     from ...core.units import UnitError, to_si
     try:
@@ -72,27 +77,31 @@ def _quantity(text, unit, flag, *, positive=True):
         raise CaseError(flag, str(text), str(exc)) from None
     if positive and not v > 0:
         raise CaseError(flag, str(text), "a positive value")
+    _plausible(v, flag, text)
     return v
+
+
+def _plausible(v, flag, text):
+    lo, hi, unit = LIMITS.get(flag, (-math.inf, math.inf, ""))
+    if not lo <= v <= hi:
+        raise CaseError(flag, str(text), f"a value from {lo:g} to {hi:g} {unit} (got {v:.6g} {unit})")
 
 
 def _fps(text, flag="--fps"):
     try:
-        v = float(text)
+        v = float(text) if str(text).strip().isascii() else float("nan")
     except (TypeError, ValueError):
-        v = _quantity(text, "Hz", flag)
+        v = _quantity(text, "Hz", flag)      # "1500 Hz": frames per second (a frame rate counts frames)
     if not (math.isfinite(v) and v > 0):
         raise CaseError(flag, str(text), "a positive frame rate in frames per second, e.g. 1500")
+    _plausible(v, "--fps", text)
     return v
 
 
-def _whole(text, flag, low=1):
-    try:
-        n = int(str(text))
-    except ValueError:
-        n = None
-    if n is None or n < low:
-        raise CaseError(flag, str(text), f"a whole number >= {low}")
-    return n
+def _whole(text, flag, low=1, high=None):
+    from ...core.limits import whole_number
+
+    return whole_number(str(text), flag, low, high)
 
 
 def _json_ready(v):
@@ -202,7 +211,7 @@ def run_kinematics(args) -> int:
     from ...drops.kinematics import analyse
 
     mass = _quantity(args.mass, "kg", "--mass") if args.mass is not None else None
-    blades = _whole(args.blades, "--blades") if args.blades is not None else None
+    blades = _whole(args.blades, "--blades", 1, MAX_BLADES) if args.blades is not None else None
     fps = _fps(args.fps) if args.fps is not None else None
     scale = _quantity(args.scale, "m", "--scale") if args.scale is not None else None
     files = expand_inputs(args.inputs)
@@ -224,8 +233,10 @@ def run_kinematics(args) -> int:
     journal = _DropJournal(args.out, args.resume, (mass, blades, fps, scale)) if args.out and many else None
     rows, results = [], []
     from ..progress import Ticker
+    from ...numerics import interrupt
     try:
         for f in (Ticker(files, "kinematics", args.progress) if len(files) > 1 else files):
+            interrupt.check()           # Ctrl-C: stop between drops, the finished ones are in the journal
             extra = {}
             m = mass
             if meta is not None:
@@ -238,12 +249,16 @@ def run_kinematics(args) -> int:
                 rows.append(done)
                 continue
             traj = read_trajectory(f, fps=fps, scale=scale)
+            if blades is not None and traj.tips and blades > len(traj.tips):
+                raise CaseError("--blades", str(args.blades), f"at most the {len(traj.tips)} wing tips tracked in "
+                                f"{f} (its tip columns)")
             k = analyse(traj, m, blades=blades)
             results.append(k)
             rows.append({**k.values, **extra})
             if journal is not None:
                 journal.add(f, extra, rows[-1])
     except KeyboardInterrupt:
+        interrupt.consume()
         if journal is not None:
             journal.close()
             print(f"samara kinematics: interrupted after {len(rows)} of {len(files)} drops; they are in "
@@ -325,8 +340,8 @@ def run_stats(args) -> int:
     factors = [f.strip() for f in args.by.split(",") if f.strip()]
     if not factors:
         raise CaseError("--by", args.by, "one or more factor columns separated by commas")
-    bins = _whole(args.bins, "--bins", 2)
-    max_levels = _whole(args.max_levels, "--max-levels", 2)
+    bins = _whole(args.bins, "--bins", 2, 100)
+    max_levels = _whole(args.max_levels, "--max-levels", 2, 1000)
     if args.out:
         from ..outputs import check_writable
 
