@@ -32,6 +32,9 @@ def register(subparsers):
                    help="results: one row per point (journal FILE.parquet.parts/ while running)")
     p.add_argument("--workers", metavar="N", default="1", help="local worker processes (default 1: in process)")
     p.add_argument("--dask", metavar="ADDRESS", help="a dask scheduler address, or local:N for a local cluster")
+    p.add_argument("--dask-dashboard", metavar="HOST:PORT", nargs="?", const="127.0.0.1:8787",
+                   help="with --dask local:N: serve Dask's dashboard (default off; plain HTTP without "
+                   "authentication, readable by every user of the machine; default address 127.0.0.1:8787)")
     p.add_argument("--resume", action="store_true", help="keep the points already in the journal; compute the rest")
     p.add_argument("--retry-failed", action="store_true",
                    help="like --resume, then solve every failed point of OUT again, cold, with the full fallback "
@@ -66,6 +69,15 @@ def run(args) -> int:
         from ...studies.sweep.executors import local_workers
 
         local_workers(args.dask, "--dask")
+    if args.dask_dashboard is not None:
+        if not str(args.dask or "").startswith("local:"):
+            raise CaseError("--dask-dashboard", args.dask_dashboard, "--dask local:N (a cluster of your own "
+                            "serves its dashboard as configured in Dask)")
+        host, _, port = str(args.dask_dashboard).rpartition(":")
+        if host not in ("127.0.0.1", "localhost", "::1", "[::1]") or not port.isascii() or not port.isdigit() \
+                or not 0 < int(port) < 65536:
+            raise CaseError("--dask-dashboard", args.dask_dashboard, "a loopback address HOST:PORT "
+                            "(127.0.0.1:8787; the dashboard has no authentication)")
     if args.dask is not None and workers > 1:
         raise CaseError("--workers", str(workers), "not together with --dask (the cluster's workers are used)")
     if args.grid and args.lhs:
@@ -105,19 +117,32 @@ def run(args) -> int:
         from ...solve import check_method
 
         check_method(build(case), args.method, "--method")
+    from contextlib import nullcontext
+
+    dashboard = nullcontext()
+    if args.dask_dashboard is not None:
+        import dask
+
+        dashboard = dask.config.set({"samara.dashboard": args.dask_dashboard})
+        print(f"samara sweep: warning: the Dask dashboard at http://{args.dask_dashboard} is plain HTTP without "
+              "authentication: every user of this machine can read it", file=sys.stderr)
     try:
-        df = sweep(case, grid=grid, samples=samples, workers=workers, dask=args.dask, out=args.out,
-                   resume=args.resume, progress=args.progress, method=args.method, tol=tol, batch=batch,
-                   retry_failed=args.retry_failed)
+        with dashboard:
+            df = sweep(case, grid=grid, samples=samples, workers=workers, dask=args.dask, out=args.out,
+                       resume=args.resume, progress=args.progress, method=args.method, tol=tol, batch=batch,
+                       retry_failed=args.retry_failed)
     except KeyboardInterrupt:
         journal = f"{args.out}.parts/rows.jsonl"
         try:
             with open(journal, encoding="utf-8") as fh:
                 kept = sum(1 for _ in fh)
         except OSError:
-            kept = 0
-        print(f"samara: interrupted; {kept} points kept in {journal}: run the same command with --resume "
-              "to compute the rest", file=sys.stderr)
+            kept = None
+        if kept is None:       # stopped during the start-up: there is no journal to name
+            print("samara: interrupted before the first point; nothing written", file=sys.stderr)
+        else:
+            print(f"samara: interrupted; {kept} points kept in {journal}: run the same command with --resume "
+                  "to compute the rest", file=sys.stderr)
         return 130
     s = df.attrs["summary"]
     failed = df[~df["converged"]]

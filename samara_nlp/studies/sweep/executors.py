@@ -10,6 +10,7 @@ point being solved); a second one interrupts at once.
 from __future__ import annotations
 
 import os
+import re
 import sys
 
 from ...core.case import CaseError
@@ -156,10 +157,17 @@ def local_security():
         raise CaseError("dask", "local", f"the 'cryptography' package for the local cluster's TLS ({exc})") from None
 
 
+_ADDRESS = re.compile(r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?:[A-Za-z0-9_.-]+|\[[0-9A-Fa-f:.]+\]):[0-9]{1,5}")
+EXPECT_ADDRESS = "local:N with N the number of worker processes, or a scheduler address such as tls://host:8786"
+
+
 def local_workers(text: str, where: str = "dask"):
-    """N of a ``local:N`` address (None for a scheduler address); CaseError naming ``where``."""
+    """N of a ``local:N`` address (None for a scheduler address, checked to be one: PROTOCOL://HOST:PORT
+    or HOST:PORT); CaseError naming ``where``."""
     text = str(text)
     if not text.startswith("local:"):
+        if not _ADDRESS.fullmatch(text.strip()) or not 0 < int(text.rsplit(":", 1)[1]) < 65536:
+            raise CaseError(where, text, EXPECT_ADDRESS)
         return None
     try:
         n = int(text.split(":", 1)[1])
@@ -169,6 +177,28 @@ def local_workers(text: str, where: str = "dask"):
     if not 1 <= n <= 256:
         raise CaseError(where, text, "local:N with 1 <= N <= 256")
     return n
+
+
+def _local_cluster(n, security):
+    """The local cluster: loopback, TLS, and no dashboard unless ``samara.dashboard`` (dask config) names
+    an address. With ``dashboard_address=None`` alone, Dask still serves its HTTP pages (worker
+    addresses, scheduler logs) on 127.0.0.1:8787 in plain HTTP without authentication, readable by
+    every local user: their routes are switched off and the server put on a random loopback port."""
+    import dask
+    from dask.distributed import LocalCluster
+
+    dashboard = dask.config.get("samara.dashboard", None)
+    if dashboard:
+        import logging
+
+        logging.getLogger(__name__).warning("the Dask dashboard at http://%s is plain HTTP without "
+                                            "authentication: every user of this machine can read it", dashboard)
+        return LocalCluster(n_workers=n, processes=True, threads_per_worker=1, host="127.0.0.1", protocol="tls",
+                            dashboard_address=dashboard, security=security)
+    with dask.config.set({"distributed.scheduler.http.routes": [], "distributed.worker.http.routes": []}):
+        return LocalCluster(n_workers=n, processes=True, threads_per_worker=1, host="127.0.0.1", protocol="tls",
+                            dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                            security=security)
 
 
 class Dask:
@@ -189,15 +219,17 @@ class Dask:
                 # loopback only, and TLS with a certificate made for this run: another user of the
                 # machine can neither submit work to the cluster nor read its traffic
                 security = local_security()
-                self.cluster = LocalCluster(n_workers=n, processes=True, threads_per_worker=1,
-                                            host="127.0.0.1", protocol="tls", dashboard_address=None,
-                                            security=security)
+                self.cluster = _local_cluster(n, security)
                 self.client = Client(self.cluster, security=security)
             else:
+                local_workers(text)
                 try:
                     self.client = Client(text, timeout=30)
-                except OSError as exc:
-                    raise CaseError("dask", text, f"the address of a reachable dask scheduler ({exc})") from None
+                except (OSError, MemoryError, ValueError, TypeError) as exc:   # a server that is not Dask's
+                    # answers with bytes read as a frame length (it tried to allocate 3 EiB)
+                    raise CaseError("dask", text, "the address of a reachable dask scheduler "
+                                    f"({type(exc).__name__}: {str(exc).splitlines()[0][:120] if str(exc) else ''})") \
+                        from None
             self._own = True
         info = self.client.scheduler_info()
         self.workers = max(1, sum(int(w.get("nthreads", 1)) for w in info.get("workers", {}).values()))

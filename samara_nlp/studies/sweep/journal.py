@@ -79,20 +79,35 @@ class Journal:
 
     def _load(self, meta):
         if self.meta_path.exists():
-            old = json.loads(self.meta_path.read_text())
+            try:
+                old = json.loads(self.meta_path.read_text(encoding="utf-8"))
+            except (OSError, ValueError) as exc:     # UnicodeDecodeError and JSONDecodeError are ValueErrors
+                raise CaseError("resume", str(self.out), f"a readable journal ({self.meta_path} is damaged: "
+                                f"{type(exc).__name__}); run without --resume to start again") from None
+            if not isinstance(old, dict) or not isinstance(old.get("names", []), list):
+                raise CaseError("resume", str(self.out), f"a readable journal ({self.meta_path} is not a "
+                                "journal's record); run without --resume to start again")
             if old.get("case_hash") != meta["case_hash"] or old.get("names") != meta["names"]:
                 raise CaseError("resume", str(self.out),
                                 f"the results in {self.dir} are of another case or grid (case hash "
                                 f"{old.get('case_hash')} over {', '.join(old.get('names', []))}); "
                                 "run without resuming to start again")
             self.meta = {**meta, **{k: v for k, v in old.items() if k in ("chains",)}}
+        if self.path.exists() and not self.path.is_file():
+            raise CaseError("resume", str(self.out), f"a readable journal ({self.path} is not a file); "
+                            "run without --resume to start again")
         if self.path.exists():
-            with open(self.path, encoding="utf-8") as fh:
+            with open(self.path, encoding="utf-8", errors="replace") as fh:
                 for line in fh:
                     try:
                         row = json.loads(line)
                     except json.JSONDecodeError:  # a line cut short by a kill
                         continue
+                    if not (isinstance(row, dict) and isinstance(row.get("key"), str)
+                            and isinstance(row.get("values"), dict) and isinstance(row.get("point"), int)
+                            and isinstance(row.get("converged"), bool) and isinstance(row.get("outputs"), dict)
+                            and all(n in row["values"] for n in meta["names"])):
+                        continue                  # not a row this journal writes: computed again
                     if row.get("retry"):
                         self.rows[row.get("key")] = row
                     else:
