@@ -271,8 +271,9 @@ def test_no_equilibrium_is_reported_not_hidden():
         assert sol.residual_norm <= 1e-9
     else:
         assert "centerbody" in sol.message and "not converged" in sol.message
+        # past its budget the chain says so (no bound on the time itself: that is the machine's speed;
+        # tests/test_interrupts.py checks the budget with a fake clock)
         assert "time budget" in sol.message or elapsed < limit
-    assert elapsed < limit + 60            # the budget covers the start point and the chain
 
 
 @pytest.mark.slow

@@ -63,11 +63,17 @@ def test_two_concurrent_sweeps_with_different_grids(tmp_path, capsys):
     t0 = time.time()
     while not Path(f"{out}.lock").exists() and time.time() - t0 < 60 and first.poll() is None:
         time.sleep(0.005)
-    code = main(["sweep", str(PRINTED), "--grid", "mass=0.30 g:0.34 g:5", "--out", str(out), "--no-progress"])
     running = first.poll() is None
+    if running:            # paused while the second runs: the overlap does not depend on the machine's speed
+        os.kill(first.pid, signal.SIGSTOP)
+    try:
+        code = main(["sweep", str(PRINTED), "--grid", "mass=0.30 g:0.34 g:5", "--out", str(out), "--no-progress"])
+    finally:
+        if running:
+            os.kill(first.pid, signal.SIGCONT)
     err = capsys.readouterr().err
     first.communicate(timeout=300)
-    assert running, "the first sweep ended before the second started: make its grid larger"
+    assert running, "the first sweep ended before it took its lock"
     assert code == 2 and "no other run is writing" in err, err
     assert first.returncode == 0
     assert len(pd.read_parquet(out)) == 1600
