@@ -42,6 +42,7 @@ class Entry:
     fault: str = ""
     code: int = 2
     timeout: float = 60.0
+    links: dict = field(default_factory=dict)   # name -> target: a symbolic link, or "hard:" + target
 
 
 def seed_with(pattern: str, repl: str, count: int = 1) -> str:
@@ -395,6 +396,186 @@ for name, argv, suffix, flag in _OUTPUTS:
     ]
 
 
+# ---------------------------------------------------------------- issue 29: outputs that are inputs
+TRAJ_TEXT = TRAJ.read_text(encoding="utf-8")
+SUMMARY_TEXT = SUMMARY.read_text(encoding="utf-8")
+_T = {"t.csv": TRAJ_TEXT}
+CORPUS += [
+    E("validate-out-is-case", ["validate", "{tmp}/c.yaml", "--out", "{tmp}/c.yaml"], "same file",
+      files={"c.yaml": SEED_TEXT}, misread=True),
+    E("validate-out-symlink-to-case", ["validate", "{tmp}/c.yaml", "--out", "{tmp}/v.json"], "same file",
+      files={"c.yaml": SEED_TEXT}, links={"v.json": "c.yaml"}, misread=True),
+    E("validate-out-hard-link-to-case", ["validate", "{tmp}/c.yaml", "--out", "{tmp}/v.json"], "same file",
+      files={"c.yaml": SEED_TEXT}, links={"v.json": "hard:c.yaml"}, misread=True),
+    E("validate-out-in-its-folder", ["validate", "{tmp}", "--out", "{tmp}/c.yaml"], "same file",
+      files={"c.yaml": SEED_TEXT}, misread=True),
+    E("validate-out-dotted-path", ["validate", "{tmp}/c.yaml", "--out", "{tmp}/./sub/../c.yaml"], "same file",
+      files={"c.yaml": SEED_TEXT, "sub/x": ""}, misread=True),
+    E("kinematics-out-is-input", ["kinematics", "{tmp}/t.csv", "--mass", "2.16 g", "--out", "{tmp}/t.csv"],
+      "same file", files=_T, misread=True),
+    E("kinematics-series-is-input", ["kinematics", "{tmp}/t.csv", "--mass", "2.16 g", "--series", "{tmp}/t.csv"],
+      "same file", files=_T, misread=True),
+    E("kinematics-out-is-series", ["kinematics", "{tmp}/t.csv", "--mass", "2.16 g", "--out", "{tmp}/o.csv",
+                                   "--series", "{tmp}/o.csv"], "same file", files=_T),
+    E("kinematics-out-in-glob", ["kinematics", "{tmp}/*.csv", "--mass", "2.16 g", "--out", "{tmp}/u.csv"],
+      "same file", files={**_T, "u.csv": TRAJ_TEXT}, misread=True),
+    E("kinematics-meta-is-out", ["kinematics", "{tmp}/t.csv", "--meta", "{tmp}/m.csv", "--out", "{tmp}/m.csv"],
+      "same file", files={**_T, "m.csv": "file,mass_g\nt.csv,2.16\n"}, misread=True),
+    E("stats-out-is-table", ["stats", "{tmp}/s.csv", "--response", "u", "--by", "mass_g", "--out", "{tmp}/s.csv"],
+      "same file", files={"s.csv": SUMMARY_TEXT}, misread=True),
+    E("spin-out-is-case", ["spin", "{tmp}/c.csv", "--range", "20:40 rad/s", "--out", "{tmp}/c.csv"], "same file",
+      files={"c.csv": SEED_TEXT}),
+    E("solve-table-is-case", ["solve", "{tmp}/c.yaml", "--table", "{tmp}/c.yaml"], "same file",
+      files={"c.yaml": SEED_TEXT}),
+    E("plot-out-is-table", ["plot", "{tmp}/b.csv", "--out", "{tmp}/b.csv"], "same file",
+      files={"b.csv": "parameter,mass,sink_rate_m_s\nmass,0.0003,1.3\nmass,0.00031,1.31\n"}),
+    E("sweep-out-is-case", ["sweep", "{tmp}/c.parquet", *GRID, "--out", "{tmp}/c.parquet", "--no-progress"],
+      "same file", files={"c.parquet": SEED_TEXT}),
+    E("fit-samples-table-is-data", ["uncertainty", "{tmp}/c.yaml", "--samples", "4", "--samples-table",
+                                    "{tmp}/c.yaml"], "same file", files={"c.yaml": SEED_TEXT}),
+]
+
+# ---------------------------------------------------------------- issue 29: integrator tolerances, counts
+_SIM = ["simulate", str(DROP), "--t-end", "1 s", "--out", "{tmp}/d.csv"]
+CORPUS += [
+    E("simulate-rtol-10-atol-10", _SIM + ["--rtol", "10", "--atol", "10"], "--rtol", misread=True),
+    E("simulate-rtol-1e3", _SIM + ["--rtol", "1e3"], "--rtol", misread=True),
+    E("simulate-atol-1", _SIM + ["--atol", "1"], "--atol", misread=True),
+    E("simulate-rtol-0.01", _SIM + ["--rtol", "0.01"], "--rtol", misread=True),
+    E("simulate-rtol-1e-300", _SIM + ["--rtol", "1e-300"], "--rtol"),
+    E("simulate-rtol-nan", _SIM + ["--rtol", "nan"], "--rtol"),
+    E("simulate-atol-inf", _SIM + ["--atol", "inf"], "--atol"),
+    E("simulate-atol-negative", _SIM + ["--atol=-1e-8"], "--atol"),
+    E("optimize-multistart-zero", ["optimize", str(SEED), "--design", "span=30 mm:45 mm", "--minimize",
+                                   "sink_rate_m_s", "--multistart", "0"], "--multistart", misread=True),
+    E("optimize-multistart-huge", ["optimize", str(SEED), "--design", "span=30 mm:45 mm", "--minimize",
+                                   "sink_rate_m_s", "--multistart", "1000000000"], "--multistart"),
+    E("optimize-seed-text", ["optimize", str(SEED), "--design", "span=30 mm:45 mm", "--minimize",
+                             "sink_rate_m_s", "--seed", "x"], "--seed"),
+    E("stats-bins-huge", ["stats", "{summary}", "--response", "u", "--by", "mass_g", "--bins", "1000000000"],
+      "--bins"),
+    E("spin-range-bare-numbers", ["spin", str(SEED), "--range", "1:300"], "no unit", misread=True),
+    E("spin-range-bare-low-unit-high", ["spin", str(SEED), "--range", "1 Hz:300"], "no unit"),
+]
+
+# ---------------------------------------------------------------- issue 29: encodings and characters
+CORPUS += [
+    E("case-nul", SHOW, "U+0000", case=SEED_TEXT.replace("title:", "title: a\x00b #", 1)),
+    E("case-bel-in-comment", SHOW, "U+0007", case=SEED_TEXT + "# ring \x07\n"),
+    E("case-esc-in-comment", SHOW, "U+001B", case=SEED_TEXT + "# \x1b[31mred\x1b[0m\n"),
+    E("case-del", SHOW, "U+007F", case=SEED_TEXT.replace("title:", "title: a\x7fb #", 1)),
+    E("case-c1-control", SHOW, "U+009B", case=SEED_TEXT + "# \x9b\n"),
+    E("case-vertical-tab", SHOW, "U+000B", case=SEED_TEXT + "# \x0b\n"),
+    E("fullwidth-digits", SHOW, "U+FF13", case=mass('"\uff13\uff15 mg"'), misread=True),
+    E("arabic-indic-digits", SHOW, "U+0663", case=mass('"\u0663\u0665\u0660 mg"'), misread=True),
+    E("devanagari-digits", SHOW, "U+0969", case=mass('"\u0969\u096b\u0966 mg"'), misread=True),
+    E("fullwidth-exponent", SHOW, "U+FF12", case=mass('"3.5e-\uff12 g"'), misread=True),
+    E("max-iterations-fullwidth", SHOW, "numerics.max_iterations", case=numerics('  max_iterations: "\uff11\uff12"\n'),
+      misread=True),
+    E("set-fullwidth", ["show", str(SEED), "--set", "mass=\uff10.35 g"], "U+FF10", misread=True),
+    E("tol-fullwidth", ["solve", str(SEED), "--tol", "\uff11e-8"], "U+FF11", misread=True),
+    E("max-steps-arabic-indic", ["continue", str(SEED), "--param", "mass", "--to", "0.36 g", "--max-steps",
+                                 "\u0663"], "U+0663", misread=True),
+    E("workers-devanagari", ["sweep", str(SEED), *GRID, "--out", "{tmp}/s.parquet", "--workers", "\u0968"],
+      "U+0968", misread=True),
+    E("rtol-fullwidth", _SIM + ["--rtol", "\uff11e-8"], "U+FF11", misread=True),
+    E("time-budget-bare", SOLVE, "numerics.time_budget", case=numerics("  time_budget: 5\n"), misread=True),
+    E("time-budget-bare-mapping", SOLVE, "numerics.time_budget",
+      case=numerics("  time_budget: {value: 5, assumed: a}\n"), misread=True),
+    E("range-not-holding-value", SHOW, "outside", misread=True,
+      case=seed_with(r"  mass: .*\n", "  mass: {value: 0.35 g, assumed: a, range: [0.4 g, 0.5 g]}\n")),
+    E("assumed-without-range", SHOW, "range", misread=True,
+      case=seed_with(r"  mass: .*\n", "  mass: {value: 0.35 g, assumed: a}\n")),
+    E("initial-guess-assumed-without-range", SHOW, "range", misread=True,
+      case=seed_with(r"descent_velocity: \{value: 1 m/s, +source: [^}]*\}", "descent_velocity: {value: 1 m/s, assumed: a}")),
+]
+
+# ---------------------------------------------------------------- issue 29: the drop pipeline
+def _traj(rows, cols="t_s,z_m"):
+    return cols + "\n" + "".join(rows)
+
+
+_FALL = [f"{i / 30!r},{1 - 0.01 * i!r}\n" for i in range(40)]
+def _png(width, height):
+    """A PNG whose header claims width x height pixels (valid CRCs, a few bytes of data)."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0))
+            + chunk(b"IDAT", zlib.compress(b"\x00" * 16)) + chunk(b"IEND", b""))
+
+
+_PNG_HUGE = _png(60000, 60000)
+_TRACK = ["track", "--front", "{tmp}/frames", "--bottom", "{tmp}/frames", "--fps", "1500", "--scale", "0.1 mm",
+          "--out", "{tmp}/o.csv"]
+CORPUS += [
+    E("kinematics-fifo", ["kinematics", "{tmp}/fifo.csv", "--mass", "1 g"], "FIFO", setup="fifo-csv", timeout=20),
+    E("kinematics-meta-fifo", ["kinematics", "{traj}", "--meta", "{tmp}/fifo.csv"], "special file",
+      setup="fifo-csv", timeout=20),
+    E("stats-fifo", ["stats", "{tmp}/fifo.csv", "--response", "u", "--by", "mass_g"], "special file",
+      setup="fifo-csv", timeout=20),
+    E("track-fifo", ["track", "--front", "{tmp}/fifo.csv", "--bottom", "{tmp}/fifo.csv", "--fps", "1500",
+                     "--scale", "0.1 mm", "--out", "{tmp}/o.csv"], "FIFO", setup="fifo-csv", timeout=20),
+    E("track-frame-fifo", _TRACK, "FIFO", setup="fifo-frame", timeout=20),
+    E("track-png-60000-squared", _TRACK, "pixels", files={"frames/a.png": _PNG_HUGE}),
+    E("kinematics-rows-cap", ["kinematics", "{tmp}/r.csv", "--mass", "1 g"], "at most 200000 rows",
+      files={"r.csv": "t_s,z_m\n" + "0,0\n" * 200_005}),
+    E("kinematics-too-large", ["kinematics", "{tmp}/r.csv", "--mass", "1 g"], "bytes",
+      files={"r.csv": "t_s,z_m\n" + "#" * 70_000_000 + "\n"}, timeout=60),
+    E("stats-rows-cap", ["stats", "{tmp}/r.csv", "--response", "u", "--by", "mass_g"], "at most 200000 rows",
+      files={"r.csv": "u_mean_m_s,mass_g\n" + "1,2\n" * 200_005}),
+    E("kinematics-1e308", ["kinematics", "{tmp}/h.csv", "--mass", "1 g"], "positions of at most", misread=True,
+      files={"h.csv": _traj(f"{i / 30!r},{1e308 - i * 1e300!r}\n" for i in range(40))}),
+    E("kinematics-1e308-pixels", ["kinematics", "{tmp}/h.csv", "--mass", "1 g"], "positions of at most",
+      misread=True, files={"h.csv": _traj((f"{i / 30!r},{1 - 0.01 * i!r},1e308\n" for i in range(40)),
+                                          "t_s,z_m,x_px")}),
+    E("kinematics-time-1e308", ["kinematics", "{tmp}/h.csv", "--mass", "1 g"], "times of at most",
+      files={"h.csv": _traj(f"{i * 1e306!r},{1 - 0.01 * i!r}\n" for i in range(40))}),
+    E("kinematics-rising", ["kinematics", "{tmp}/h.csv", "--mass", "1 g"], "rises", misread=True,
+      files={"h.csv": _traj(f"{i / 30!r},{0.01 * i!r}\n" for i in range(40))}),
+    E("kinematics-still", ["kinematics", "{tmp}/h.csv", "--mass", "1 g"], "a seed that falls", misread=True,
+      files={"h.csv": _traj(f"{i / 30!r},1.0\n" for i in range(40))}),
+    E("kinematics-still-depth", ["kinematics", "{tmp}/h.csv", "--mass", "1 g"], "a seed that falls", misread=True,
+      files={"h.csv": _traj((f"{i / 30!r},{500 + 1e-4 * i!r}\n" for i in range(40)), "t_s,y_mm")}),
+    E("kinematics-blades-1000", ["kinematics", "{traj}", "--mass", "2.16 g", "--blades", "1000"], "--blades",
+      misread=True),
+    E("kinematics-blades-beyond-tips", ["kinematics", "{traj}", "--mass", "2.16 g", "--blades", "3"],
+      "wing tips tracked", misread=True),
+    E("kinematics-duplicate-columns", ["kinematics", "{tmp}/d.csv", "--mass", "1 g"], "given twice", misread=True,
+      files={"d.csv": _traj((f"{i / 30!r},{1 - 0.01 * i!r},{1 - 0.02 * i!r}\n" for i in range(40)),
+                            "t_s,z_m,z_m")}),
+    E("stats-duplicate-columns", ["stats", "{tmp}/s.csv", "--response", "u", "--by", "mass_g"], "given twice",
+      files={"s.csv": "u_mean_m_s,mass_g,mass_g\n1,2,3\n2,3,4\n"}),
+    E("kinematics-mass-1e308", ["kinematics", "{traj}", "--mass", "1e300 g"], "--mass", misread=True),
+    E("kinematics-scale-huge", ["kinematics", "{traj}", "--mass", "2.16 g", "--scale", "1 km"], "--scale"),
+    E("kinematics-fps-huge", ["kinematics", "{traj}", "--mass", "2.16 g", "--fps", "1e300"], "--fps"),
+    E("track-fps-1e308", _TRACK[:5] + ["1e308"] + _TRACK[6:], "--fps", files={"frames/a.png": _PNG_HUGE}),
+]
+
+# ---------------------------------------------------------------- issue 29: sweep and Dask error paths
+_SW = ["sweep", str(SEED), *GRID, "--out", "{tmp}/s.parquet", "--no-progress"]
+CORPUS += [
+    E("sweep-resume-meta-not-json", _SW + ["--resume"], "damaged", files={"s.parquet.parts/meta.json": "{bad"}),
+    E("sweep-resume-meta-binary", _SW + ["--resume"], "damaged",
+      files={"s.parquet.parts/meta.json": bytes(range(256))}),
+    E("sweep-resume-meta-list", _SW + ["--resume"], "journal", files={"s.parquet.parts/meta.json": "[1, 2]"}),
+    E("sweep-resume-rows-directory", _SW + ["--resume"], "not a file",
+      files={"s.parquet.parts/rows.jsonl/x": ""}),
+    E("sweep-lock-is-directory", _SW, "lock", files={"s.parquet.lock/x": ""}),
+    E("validate-lock-is-directory", ["validate", str(SEED), "--out", "{tmp}/v.json"], "lock",
+      files={"v.json.lock/x": ""}),
+    E("sweep-dask-not-an-address", _SW + ["--dask", "not an address"], "--dask"),
+    E("sweep-dask-no-port", _SW + ["--dask", "tcp://127.0.0.1"], "--dask"),
+    E("sweep-dask-port-huge", _SW + ["--dask", "127.0.0.1:999999"], "--dask"),
+    E("sweep-dashboard-without-dask", _SW + ["--dask-dashboard"], "--dask-dashboard"),
+    E("sweep-dashboard-public", _SW + ["--dask", "local:1", "--dask-dashboard", "0.0.0.0:8787"],
+      "--dask-dashboard"),
+]
+
+
 # ---------------------------------------------------------------- running an entry
 def prepare(entry: Entry, tmp: Path) -> list:
     """Write the entry's files into ``tmp`` and return its argv with placeholders filled."""
@@ -412,8 +593,16 @@ def prepare(entry: Entry, tmp: Path) -> list:
         os.mkfifo(tmp / "fifo.yaml")
     if entry.setup == "fifo-csv":
         os.mkfifo(tmp / "fifo.csv")
+    if entry.setup == "fifo-frame":
+        (tmp / "frames").mkdir(exist_ok=True)
+        os.mkfifo(tmp / "frames" / "a.png")
     if entry.setup == "unreadable":
         os.chmod(tmp / "locked.yaml", 0)
+    for name, target in entry.links.items():
+        if target.startswith("hard:"):
+            os.link(tmp / target[5:], tmp / name)
+        else:
+            os.symlink(target, tmp / name)
     subs = {"tmp": str(tmp), "case": str(tmp / "case.yaml"), "seed": str(SEED), "dec": str(DEC),
             "traj": str(TRAJ), "summary": str(SUMMARY), "cases": str(ROOT / "cases")}
     out = []
