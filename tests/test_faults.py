@@ -291,3 +291,293 @@ def test_every_result_reports_its_tolerance(tmp_path, capsys):
     assert s["tolerance"] == 1e-8 and (pd.read_parquet(tmp_path / "t.parquet")["tolerance"] == 1e-8).all()
     with pytest.raises(CaseError, match="0 < tol <= 0.001"):
         samara_nlp.solve(samara_nlp.build(samara_nlp.load_case(PRINTED)), tol=0.5)
+
+
+# ============================================================================ issue 29
+DROP = CASES / "samara_drop" / "acer_palmatum.yaml"
+TRAJ = CASES / "seed002" / "rabault_double_wing_seed_drop_example_trajectory.csv"
+TWO_PI = 2 * np.pi
+
+
+# ---------------------------------------------------------------------------- Hz: revolutions per second
+def test_hz_is_revolutions_per_second_on_every_input_path(tmp_path):
+    """`spin --range "1:8 Hz"` read 1 Hz as 2 pi rad/s while case values and --set read it as 1 rad/s."""
+    import yaml
+
+    from samara_nlp.continuation.systems import parameter_value
+    from samara_nlp.interface.commands.continuation import spin_range
+    from samara_nlp.studies.optimize import parse_constraint, parse_design
+    from samara_nlp.studies.sweep.grid import parse_grid, parse_range
+
+    drop = samara_nlp.load_case(DROP, overrides={"release.spin_rate": "1 Hz"})           # --set
+    assert drop.parameters["release.spin_rate"].value == pytest.approx(TWO_PI, rel=1e-15)
+    doc = yaml.safe_load(DROP.read_text())                                                 # a case value
+    doc["parameters"]["release"]["spin_rate"].update(value="0.5 Hz", range=["0 Hz", "2 Hz"])
+    (tmp_path / "d.yaml").write_text(yaml.safe_dump(doc))
+    p = samara_nlp.load_case(tmp_path / "d.yaml").parameters["release.spin_rate"]
+    assert p.value == pytest.approx(np.pi) and p.range == pytest.approx((0, 2 * TWO_PI))
+    doc = yaml.safe_load(PRINTED.read_text())                                              # an initial guess
+    doc["initial_guess"]["spin_rate"]["value"] = "6 Hz"
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(doc))
+    assert samara_nlp.load_case(tmp_path / "s.yaml").initial_guess["spin_rate"].value == pytest.approx(6 * TWO_PI)
+    spec = drop.spec
+    assert parse_grid("release.spin_rate=1 Hz:2 Hz:2", spec)[1] == pytest.approx([TWO_PI, 2 * TWO_PI])  # --grid
+    assert parse_range("release.spin_rate=1 Hz:2 Hz", spec)[1] == pytest.approx((TWO_PI, 2 * TWO_PI))   # --lhs
+    assert parse_design("release.spin_rate=60 rpm:2 Hz", spec)[1] == pytest.approx((TWO_PI, 2 * TWO_PI))  # --design
+    assert spin_range("1:8 Hz") == pytest.approx((TWO_PI, 8 * TWO_PI))                                 # --range
+    system = samara_nlp.build(drop)
+    assert parameter_value(system, "release.spin_rate", "3 Hz", "to") == pytest.approx(3 * TWO_PI)     # --to
+    seed = samara_nlp.load_case(PRINTED)
+    seed_system = samara_nlp.build(seed)
+    c = parse_constraint("spin_rate_rad_s >= 2 Hz", seed_system, seed)                              # constraints
+    assert c.bound == pytest.approx(2 * TWO_PI)
+    assert parse_constraint("spin_rate_hz >= 600 rpm", seed_system, seed).bound == pytest.approx(10.0)
+    assert parse_constraint("spin_rate_hz >= 3 Hz", seed_system, seed).bound == pytest.approx(3.0)
+
+
+def test_set_spin_rate_in_hz_is_shown_as_2_pi_rad_s(capsys):
+    assert main(["show", str(DROP), "--set", "release.spin_rate=1 Hz"]) == 0
+    out = capsys.readouterr().out
+    line = next(ln for ln in out.splitlines() if "release.spin_rate" in ln)
+    assert "6.28" in line, line
+
+
+# ---------------------------------------------------------------------------- locks on every output
+@pytest.mark.parametrize("argv, out_name", [
+    (["validate", str(PRINTED), "--out", "{out}"], "v.json"),
+    (["kinematics", str(TRAJ), "--mass", "2.16 g", "--out", "{out}"], "k.csv"),
+    (["simulate", str(DROP), "--t-end", "0.05 s", "--n-out", "5", "--out", "{out}"], "d.parquet"),
+    (["continue", str(PRINTED), "--param", "mass", "--to", "0.36 g", "--out", "{out}"], "c.csv"),
+    (["solve", str(PRINTED), "--table", "{out}"], "t.csv"),
+])
+def test_every_output_is_locked_before_start_up(argv, out_name, tmp_path, capsys):
+    """A second run on an output refuses before it reads anything: with the lock held, even a case
+    that does not exist is not looked at (the lock is checked first)."""
+    out = tmp_path / out_name
+    args = [a.replace("{out}", str(out)) for a in argv]
+    with OutputLock(out):
+        assert main(args) == 2
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1 and "no other run is writing" in err, err
+        bad = [str(tmp_path / "none.yaml") if a in (str(PRINTED), str(DROP), str(TRAJ)) else a for a in args]
+        assert main(bad) == 2
+        assert "no other run is writing" in capsys.readouterr().err      # not "no such file"
+    assert not out.exists() and not Path(f"{out}.parts").exists()
+    assert main(args) == 0 and out.exists() and not Path(f"{out}.lock").exists()
+
+
+def test_two_validate_runs_on_one_out_keep_the_first_ones_cases(tmp_path, capsys):
+    """Two overlapping `validate --out v.json` runs once left only the first one's cases, marked complete."""
+    out = tmp_path / "v.json"
+    case2 = CASES / "seed001" / "acer_palmatum.yaml"
+    proc = subprocess.Popen(_samara() + ["validate", str(PRINTED), str(case2), "--out", str(out)], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not Path(f"{out}.lock").exists() and proc.poll() is None and time.time() - t0 < 60:
+        time.sleep(0.002)
+    running = proc.poll() is None
+    if running:
+        os.kill(proc.pid, signal.SIGSTOP)          # the overlap does not depend on the machine's speed
+    try:
+        code = main(["validate", str(PRINTED), "--out", str(out)])
+    finally:
+        if running:
+            os.kill(proc.pid, signal.SIGCONT)
+    proc.communicate(timeout=300)
+    assert running, "the first run ended before it took its lock"
+    assert code == 2 and "no other run is writing" in capsys.readouterr().err
+    doc = json.loads(out.read_text())
+    assert proc.returncode in (0, 3) and doc["complete"]
+    assert {r["case"] for r in doc["results"]} == {"acer_palmatum_printed", "acer_palmatum"}
+
+
+# ---------------------------------------------------------------------------- write errors
+def _fsize_limited(argv, cwd, limit):
+    import resource
+
+    def limits():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    return subprocess.run(_samara() + argv, cwd=cwd, capture_output=True, text=True, preexec_fn=limits,
+                          timeout=300, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_FSIZE and /dev/full")
+@pytest.mark.parametrize("name, argv, limit", [
+    ("sweep-journal", ["sweep", str(PRINTED), "--grid", "mass=0.30 g:0.32 g:3", "--out", "s.parquet",
+                       "--no-progress"], 300),
+    ("sweep-table", ["sweep", str(PRINTED), "--grid", "mass=0.30 g:0.32 g:3", "--out", "s.parquet",
+                     "--no-progress"], 3000),
+    ("validate-journal", ["validate", str(PRINTED), "--out", "v.json"], 300),
+    ("simulate", ["simulate", str(DROP), "--t-end", "0.05 s", "--n-out", "50", "--out", "d.csv"], 3000),
+    ("continue", ["continue", str(PRINTED), "--param", "mass", "--to", "0.4 g", "--out", "c.csv"], 3000),
+    ("kinematics-series", ["kinematics", str(TRAJ), "--mass", "2.16 g", "--series", "k.csv"], 3000),
+    ("kinematics-journal", ["kinematics", str(TRAJ), str(TRAJ.with_name("acer_palmatum_free_flight.csv")),
+                            "--mass", "2.16 g", "--out", "k.csv"], 200),
+    ("plot", ["plot", str(PRINTED), "--out", "p.png"], 3000),
+    ("solve-table", ["solve", str(PRINTED), "--table", "t.csv"], 300),
+])
+def test_a_file_size_limit_is_one_line_naming_the_file_and_leaves_nothing(name, argv, limit, tmp_path):
+    """EFBIG (a file-size limit; ENOSPC, a full disk, takes the same path) on every write path: exit 3
+    (incomplete), one line naming the output, no journal, lock or temporary left."""
+    res = _fsize_limited(argv, tmp_path, limit)
+    lines = [ln for ln in res.stderr.strip().splitlines() if ln.strip() and not ln.startswith("CasADi")]
+    assert res.returncode == 3, res.stderr
+    assert "Traceback" not in res.stderr and len(lines) == 1, res.stderr
+    out = argv[argv.index("--out") + 1] if "--out" in argv else argv[-1]
+    assert out in lines[0] and "File too large" in lines[0], lines
+    assert sorted(p.name for p in tmp_path.iterdir()) == [], sorted(p.name for p in tmp_path.iterdir())
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+def test_stdout_to_a_full_device_is_one_line(tmp_path):
+    with open("/dev/full", "w") as full:
+        res = subprocess.run(_samara() + ["solve", str(PRINTED), "--json"], stdout=full, stderr=subprocess.PIPE,
+                             text=True, timeout=120, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert res.returncode == 3 and "Traceback" not in res.stderr, res.stderr
+    assert res.stderr.strip().splitlines() == ["samara: error: could not write the standard output: "
+                                               "No space left on device"]
+
+
+# ---------------------------------------------------------------------------- outputs: umask, stale temporaries
+def test_outputs_honour_the_umask_and_stale_temporaries_are_removed(tmp_path):
+    out = tmp_path / "t.csv"
+    stale = tmp_path / ".t.csv.abcd1234.csv"          # what a run killed while writing leaves
+    stale.write_text("half")
+    other = tmp_path / ".t.csv.notmine"                # not one of atomic_path's names: kept
+    other.write_text("x")
+    old = os.umask(0o027)
+    try:
+        assert main(["solve", str(PRINTED), "--table", str(out)]) == 0
+    finally:
+        os.umask(old)
+    assert out.stat().st_mode & 0o777 == 0o640
+    assert not stale.exists() and other.exists()
+
+
+# ---------------------------------------------------------------------------- kinematics and Ctrl-C
+def test_kinematics_stops_on_ctrl_c_keeps_the_finished_drops_and_exits_130(tmp_path, monkeypatch, capsys):
+    import samara_nlp.drops.kinematics as kin
+    from samara_nlp.numerics import interrupt
+
+    for i in range(5):
+        shutil.copy(TRAJ, tmp_path / f"d{i}.csv")
+    real, done = kin.analyse, []
+
+    def analyse(*a, **k):               # Ctrl-C (its first press sets the flag) during the second drop
+        done.append(1)
+        if len(done) == 2:
+            interrupt.request()
+        return real(*a, **k)
+
+    monkeypatch.setattr(kin, "analyse", analyse)
+    out = tmp_path / "k.csv"
+    assert main(["kinematics", str(tmp_path / "d*.csv"), "--mass", "2.16 g", "--out", str(out)]) == 130
+    err = capsys.readouterr().err
+    assert "interrupted after 2 of 5 drops" in err and len(done) == 2
+    journal = Path(f"{out}.parts/drops.jsonl")
+    assert journal.read_text().count("\n") == 2 and str(journal) in err and not out.exists()
+    monkeypatch.setattr(kin, "analyse", real)
+    assert main(["kinematics", str(tmp_path / "d*.csv"), "--mass", "2.16 g", "--out", str(out), "--resume"]) == 0
+    assert len(pd.read_csv(out)) == 5
+
+
+def test_a_ctrl_c_during_start_up_names_no_journal(tmp_path, monkeypatch, capsys):
+    import samara_nlp.studies.sweep as sw
+
+    def stopped(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sw, "sweep", stopped)
+    out = tmp_path / "s.parquet"
+    assert main(["sweep", str(PRINTED), "--grid", "mass=0.30 g:0.31 g:2", "--out", str(out), "--no-progress"]) == 130
+    err = capsys.readouterr().err
+    assert "before the first point; nothing written" in err and ".parts" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------------------- Dask
+def test_dask_at_a_server_that_is_not_dask_is_one_line(tmp_path, capsys):
+    """A tiny TCP server on 127.0.0.1 answering with bytes Dask reads as a 3 EiB frame."""
+    import socket
+    import threading
+
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(4)
+    srv.settimeout(30)
+    port = srv.getsockname()[1]
+
+    def answer():
+        try:
+            while True:
+                conn, _ = srv.accept()
+                with conn:
+                    conn.sendall(b"HTTP/1.0 200 OK\r\n\r\n" + b"\xff" * 64)
+        except OSError:
+            return
+
+    th = threading.Thread(target=answer, daemon=True)
+    th.start()
+    try:
+        pytest.importorskip("dask.distributed")
+        code = main(["sweep", str(PRINTED), "--grid", "mass=0.30 g:0.31 g:2", "--out", str(tmp_path / "d.parquet"),
+                     "--dask", f"tcp://127.0.0.1:{port}", "--no-progress"])
+    finally:
+        srv.close()
+        th.join(timeout=35)
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "dask scheduler" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_local_dask_cluster_serves_no_http_pages_by_default():
+    """`--dask local:N` once served worker addresses and scheduler logs in plain HTTP on 127.0.0.1:8787."""
+    import urllib.error
+    import urllib.request
+
+    pytest.importorskip("dask.distributed")
+    from samara_nlp.studies.sweep.executors import Dask
+
+    ex = Dask("local:1")
+    try:
+        port = ex.cluster.scheduler.http_server.port
+        assert port != 8787
+        for page in ("/info/main/workers.html", "/info/main/logs.html", "/json/identity.json", "/status"):
+            with pytest.raises(urllib.error.HTTPError) as err:
+                urllib.request.urlopen(f"http://127.0.0.1:{port}{page}", timeout=5)
+            assert err.value.code == 404, page
+        assert ex.submit(abs, -3).result() == 3
+    finally:
+        ex.close()
+
+
+# ---------------------------------------------------------------------------- smaller ones
+def test_solve_max_iter_is_honoured_by_the_ipopt_fallback():
+    system = samara_nlp.build(samara_nlp.load_case(PRINTED))
+    for method in ("auto", "ipopt"):
+        sol = samara_nlp.solve(system, max_iter=1, method=method)
+        assert not sol.converged and sol.iterations <= 1, (method, sol.method, sol.iterations)
+    assert samara_nlp.solve(system, method="ipopt").converged
+
+
+def test_continue_json_keeps_every_digit(capsys):
+    mass = "0.351234567891 g"
+    assert main(["continue", str(PRINTED), "--set", f"mass={mass}", "--param", "mass", "--to", "0.352 g",
+                 "--max-steps", "2", "--json"]) == 0
+    pts = json.loads(capsys.readouterr().out)["branches"][0]["points"]
+    assert pts[0]["mass_kg"] == samara_nlp.load_case(PRINTED, {"mass": mass}).parameters["mass"].value
+
+
+def test_every_shipped_case_loads_under_the_provenance_rules():
+    """A range holds its value, an assumed value has a range (or an sd): every shipped case still loads."""
+    paths = sorted(CASES.rglob("*.yaml")) + sorted((ROOT / "examples").rglob("*.yaml"))
+    assert len(paths) > 20
+    for path in paths:
+        case = samara_nlp.load_case(path)
+        for p in list(case.parameters.values()) + list(case.initial_guess.values()):
+            if p.range is not None:
+                assert p.range[0] <= p.value <= p.range[1], (path, p.name)
+            if p.kind == "assumed":
+                assert p.range is not None or p.sd is not None, (path, p.name)

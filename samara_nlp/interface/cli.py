@@ -165,7 +165,10 @@ def main(argv=None) -> int:
             import shutil
 
             for j in journals:             # a journal this run began is not left behind half-written
-                shutil.rmtree(j, ignore_errors=True)
+                if j.is_dir() and not j.is_symlink():
+                    shutil.rmtree(j, ignore_errors=True)
+                elif j.is_file():
+                    j.unlink()
             name = exc.filename or (" or ".join(outputs) if outputs else "an output file")
             print(f"samara: error: could not write {name}: {exc.strerror or exc}; nothing was kept",
                   file=sys.stderr)

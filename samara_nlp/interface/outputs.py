@@ -276,7 +276,9 @@ def take_outputs(sub, args):
     except BaseException:
         release(locks)
         raise
-    journals = [Path(f"{out}.parts") for _, out in outs if not os.path.lexists(f"{out}.parts")]
+    # what a failed write must not leave: the journals (OUT.parts) and the sweep's OUT.tmp this run begins
+    journals = [Path(f"{out}{end}") for _, out in outs for end in (".parts", ".tmp")
+                if not os.path.lexists(f"{out}{end}")]
     return locks, journals, [out for _, out in outs]
 
 
