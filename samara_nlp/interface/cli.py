@@ -4,8 +4,8 @@ equilibrium r(x, p) = 0: solve, continue, sweep, optimise, differentiate.
 
 Exit codes: 0 success (converged), 2 bad input (one line on stderr naming
 the file, the key and what was expected), 3 not converged or incomplete
-(the JSON, if asked for, is still printed), 130 interrupted (Ctrl-C; what
-was computed is kept).
+(the JSON, if asked for, is still printed) or an output that could not be
+written, 130 interrupted (Ctrl-C; what was computed is kept).
 """
 from __future__ import annotations
 
@@ -30,7 +30,8 @@ describes a command. Progress bars show on a terminal only (--no-progress).
 exit codes:
   0    success (converged)
   2    bad input: one line on stderr naming the file, the key and what was expected
-  3    not converged or incomplete (the JSON, if asked for, is still printed)
+  3    not converged or incomplete (the JSON, if asked for, is still printed), or an
+       output could not be written (a full disk, a file-size limit: one line naming it)
   130  interrupted (Ctrl-C): what was computed is kept, and the message says where
 """
 
