@@ -17,6 +17,9 @@ from .errors import CaseError
 # point with 0.1 % of the weight unbalanced would count as an equilibrium; a tolerance of
 # 0.5 once passed the decelerator test 6 with 67 N left on tip.force_Y.
 MAX_TOLERANCE = 1e-3
+# ... and the smallest: a scaled residual is a difference of terms of size one, which double precision
+# resolves to a few 1e-16; --tol 1e-320 (a denormal) could only end "not converged"
+MIN_TOLERANCE = 1e-15
 MAX_ITERATIONS = 10_000          # Newton iterations of one solve
 MAX_GRID_POINTS = 1_000_000      # points of one sweep (grid product or samples)
 MAX_STEPS = 100_000              # continuation steps
@@ -42,6 +45,10 @@ def check_tolerance(value, where: str = "tol", key: str | None = None) -> float:
         raise CaseError(where, key if key is not None else str(value),
                         f"a tolerance on the scaled residual with 0 < tol <= {MAX_TOLERANCE:g} "
                         f"(larger would accept points that are not equilibria), not {value!r}")
+    if tol < MIN_TOLERANCE:
+        raise CaseError(where, key if key is not None else str(value),
+                        f"a tolerance on the scaled residual of at least {MIN_TOLERANCE:g} (double precision "
+                        f"resolves no smaller residual), not {value!r}")
     return tol
 
 

@@ -149,11 +149,11 @@ def main(argv=None) -> int:
             code = args.func(args)
         except CaseError as exc:
             out.bar.close()
-            print(f"samara: error: {exc}", file=sys.stderr)
+            print(f"samara: error: {_one_line(exc)}", file=sys.stderr)
             code = EXIT_INPUT
         except InputError as exc:
             out.bar.close()
-            print(f"samara: error: {exc}", file=sys.stderr)
+            print(f"samara: error: {_one_line(exc)}", file=sys.stderr)
             code = EXIT_INPUT
         except KeyboardInterrupt:
             out.bar.close()
@@ -183,6 +183,12 @@ def main(argv=None) -> int:
                   file=sys.stderr)
             code = code if code else EXIT_NOT_CONVERGED
     return code
+
+
+def _one_line(exc) -> str:
+    """The message on one line: a newline or a control character in a file name or a value is shown
+    escaped (a name like 'a<newline>b.csv' made a two-line refusal)."""
+    return "".join(ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii") for ch in str(exc))
 
 
 class _NoBar:

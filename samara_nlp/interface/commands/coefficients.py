@@ -23,6 +23,7 @@ from ..common import InputError, add_case_arguments, grid_values, load_from_args
 
 SCHEMA_VERSION = 1
 SIX = ("C_N", "C_A", "C_m", "C_l", "C_n", "C_Y")
+MAX_OMEGA_HAT = 10.0      # |Omega b / 2V|: ten times what rotary balances measure ([spin-airplane] Figs. 7-10)
 
 
 def table(case, alphas, omegas, beta=0.0):
@@ -73,6 +74,11 @@ def run(args) -> int:
     alphas = grid_values(args.alpha, "--alpha", "rad")
     omegas = grid_values(args.omega, "--omega", "")
     beta = float(grid_values(args.beta, "--beta", "rad")[0]) if args.beta is not None else 0.0
+    if np.max(np.abs(omegas)) > MAX_OMEGA_HAT:    # 1e20 gave "coefficients" with exit 0
+        raise CaseError("--omega", args.omega, f"reduced spin rates with |omega_hat| <= {MAX_OMEGA_HAT:g} "
+                        "(rotary-balance data span |omega_hat| < 1)")
+    if abs(beta) > np.pi / 2:
+        raise CaseError("--beta", args.beta, "a sideslip angle within -90 deg ... 90 deg")
     from ...core.limits import MAX_GRID_POINTS
 
     if len(alphas) * len(omegas) > MAX_GRID_POINTS:
