@@ -444,6 +444,8 @@ def test_outputs_honour_the_umask_and_stale_temporaries_are_removed(tmp_path):
     out = tmp_path / "t.csv"
     stale = tmp_path / ".t.csv.abcd1234.csv"          # what a run killed while writing leaves
     stale.write_text("half")
+    swept = tmp_path / "t.csv.tmp"                     # and a sweep's own temporary
+    swept.write_text("half")
     other = tmp_path / ".t.csv.notmine"                # not one of atomic_path's names: kept
     other.write_text("x")
     old = os.umask(0o027)
@@ -452,7 +454,7 @@ def test_outputs_honour_the_umask_and_stale_temporaries_are_removed(tmp_path):
     finally:
         os.umask(old)
     assert out.stat().st_mode & 0o777 == 0o640
-    assert not stale.exists() and other.exists()
+    assert not stale.exists() and not swept.exists() and other.exists()
 
 
 # ---------------------------------------------------------------------------- kinematics and Ctrl-C

@@ -132,7 +132,6 @@ def main(argv=None) -> int:
     from .common import EXIT_NOT_CONVERGED, refuse_unicode_digits
     from .outputs import is_write_error, release, take_outputs
 
-    bar = None
     locks, journals, outputs = [], [], []
     out = _Stdout(sys.stdout, _NoBar())
     with redirect_stdout(out), deferred_interrupt():
@@ -144,8 +143,7 @@ def main(argv=None) -> int:
             from .progress import Bar
 
             single_threaded_blas()
-            bar = out.bar = Bar(args=args)
-            args.progress = bar
+            out.bar = args.progress = Bar(args=args)
             code = args.func(args)
         except CaseError as exc:
             out.bar.close()

@@ -220,8 +220,9 @@ def refuse_outputs_over_inputs(outs, ins):
 
 
 def remove_stale_temporaries(path):
-    """Hidden temporaries of ``path`` (``.NAME.XXXXXXXX<suffix>``, :func:`atomic_path`) left by a run
-    that was killed while writing. Called with the output's lock held, so none is in use."""
+    """Hidden temporaries of ``path`` (``.NAME.XXXXXXXX<suffix>``, :func:`atomic_path`; a sweep's
+    ``NAME.tmp``) left by a run that was killed while writing. Called with the output's lock held, so
+    none is in use."""
     import re
 
     path = Path(path)
@@ -231,6 +232,8 @@ def remove_stale_temporaries(path):
         names = [n for n in os.listdir(parent) if n.startswith(f".{path.name}.") and pattern.match(n)]
     except OSError:
         return
+    if os.path.lexists(parent / f"{path.name}.tmp"):       # the sweep's own temporary (studies/sweep)
+        names.append(f"{path.name}.tmp")
     for n in names:
         try:
             if stat.S_ISREG(os.lstat(parent / n).st_mode):
