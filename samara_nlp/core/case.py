@@ -38,6 +38,9 @@ from .yamlread import load_yaml, read_text
 TOP_KEYS = {"model", "title", "description", "options", "parameters", "initial_guess", "numerics", "reference",
             "score"}
 LEAF_KEYS = {"value", "source", "assumed", "range", "sd", "note"}
+# every number of a case, in SI, is 0 or of a magnitude in this range (the shipped cases span 3e-8 to 1e9):
+# "1e308 g" was a mass of 1e305 kg, "1e-320 g" a denormal
+MIN_MAGNITUDE, MAX_MAGNITUDE = 1e-30, 1e30
 NUMERICS = {
     "method": (str, METHODS),
     "tolerance": (float, None),
@@ -172,6 +175,9 @@ def load_case(path, overrides: dict | None = None, *, origin: str = "overrides")
         spec = get_model(model)
     except KeyError as exc:
         raise CaseError(where, "model", str(exc.args[0])) from None
+    for key in ("title", "description"):
+        if doc.get(key) is not None and not isinstance(doc[key], str):
+            raise CaseError(where, key, "a text")
     case = Case(name=path.stem, model=model, title=str(doc.get("title") or path.stem), spec=spec, path=path)
     case.options = _read_options(spec, doc.get("options"), where)
     case.parameters = _read_parameters(spec, doc.get("parameters"), where)
@@ -263,6 +269,9 @@ def read_value(ps: ParamSpec, raw, where, key):
         value, written_unit = to_si(raw, ps.unit)
     except UnitError as exc:
         raise CaseError(where, key, f"{ps.expectation()}; got {exc}") from None
+    if value != 0 and not MIN_MAGNITUDE <= abs(value) <= MAX_MAGNITUDE:    # "1e308 g", "1e-320 g"
+        raise CaseError(where, key, f"{ps.expectation()}; got {raw!r}: a value of magnitude {MIN_MAGNITUDE:g} to "
+                        f"{MAX_MAGNITUDE:g} in SI units ({value:.3g} {ps.unit or ''})".rstrip())
     if ps.integer:
         if abs(value - round(value)) > 1e-12:
             raise CaseError(where, key, f"an integer, not {raw!r}")
@@ -287,6 +296,8 @@ def _read_leaf(ps, leaf, where, key):
     prov = leaf[kind]
     if not isinstance(prov, str) or not prov.strip():
         raise CaseError(where, f"{key}.{kind}", "a non-empty text")
+    if "note" in leaf and not isinstance(leaf["note"], str):
+        raise CaseError(where, f"{key}.note", "a text")
     value, written = read_value(ps, leaf["value"], where, f"{key}.value")
     rng = sd = None
     if "range" in leaf:

@@ -156,7 +156,10 @@ def parse_quantity(value):
     if isinstance(value, bool):
         raise UnitError("a number, not a true/false value")
     if isinstance(value, (int, float)):
-        return Quantity(float(value), ureg.dimensionless)
+        try:
+            return Quantity(float(value), ureg.dimensionless)
+        except OverflowError:
+            raise UnitError(f"a finite number, not an integer of {len(str(abs(value)))} digits") from None
     if not isinstance(value, str):
         raise UnitError(f"a number with a unit, not {type(value).__name__}")
     number, unit = _split(value)
@@ -202,7 +205,10 @@ def _from_table(value, unit: str):
     if isinstance(value, bool) or not isinstance(value, (str, int, float)):
         return None
     if not isinstance(value, str):
-        v = float(value)
+        try:
+            v = float(value)
+        except OverflowError:     # an integer of 400 digits
+            raise UnitError(f"a finite number, not an integer of {len(str(abs(value)))} digits") from None
         return (v, "") if unit == "" and math.isfinite(v) else None
     number, text = _split(value)
     if not math.isfinite(number):

@@ -60,8 +60,8 @@ class StrictLoader(yaml.SafeLoader):
         if isinstance(node, yaml.MappingNode):
             seen = {}
             for key_node, _ in node.value:
-                if key_node.tag == "tag:yaml.org,2002:merge":
-                    continue
+                if key_node.tag == "tag:yaml.org,2002:merge":   # '<<' could give a key a second time
+                    raise _Refused("each key written out, without YAML merge keys ('<<')", key_node.start_mark)
                 key = self.construct_object(key_node, deep=True)
                 try:
                     first = seen.get(key)
