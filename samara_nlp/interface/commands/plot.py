@@ -25,6 +25,9 @@ def run(args):
             check_out(args.out)
         if Path(args.case).suffix.lower() in (".parquet", ".csv", ".json"):
             path = Path(args.case)
+            for flag in ("set", "method"):                       # case options, not silently ignored
+                if getattr(args, flag):
+                    raise InputError(f"--{flag}: an option of a case, not of a table ({path})")
             out = check_writable(args.out or path.with_suffix(".png"), "--out")
             df = read_table(path)
             with atomic_path(out) as tmp:
@@ -40,6 +43,10 @@ def run(args):
         from ... import build, solve
         from ...solve import check_method
 
+        for flag in ("x", "y", "x_unit", "y_unit", "alpha"):   # table options, not silently ignored
+            if getattr(args, flag) is not None:
+                raise InputError(f"--{flag.replace('_', '-')}: {getattr(args, flag)}: an option of a table "
+                                 f"(.csv, .parquet, .json), not of a case ({args.case})")
         case = load_from_args(args)
         out = check_writable(args.out or f"{case.name}.png", "--out")
         system = build(case)
