@@ -27,7 +27,7 @@ def register(subparsers):
     p.add_argument("--lhs", action="append", metavar="NAME=LOW:HIGH",
                    help='a Latin-hypercube range with units, e.g. --lhs "span=30 mm:45 mm" (repeatable)')
     p.add_argument("--samples", metavar="N", help="number of Latin-hypercube samples (with --lhs)")
-    p.add_argument("--seed", metavar="S", default="0", help="seed of the Latin-hypercube samples (default 0)")
+    p.add_argument("--seed", metavar="S", help="seed of the Latin-hypercube samples (default 0)")
     p.add_argument("--out", metavar="FILE.parquet", required=True,
                    help="results: one row per point (journal FILE.parquet.parts/ while running)")
     p.add_argument("--workers", metavar="N", default="1", help="local worker processes (default 1: in process)")
@@ -88,6 +88,9 @@ def run(args) -> int:
         raise CaseError("--samples", None, "the number of Latin-hypercube samples (with --lhs)")
     if args.samples is not None and not args.lhs:
         raise CaseError("--samples", str(args.samples), "--lhs ranges to sample")
+    seed = _whole(args.seed, "--seed", 0, 2**32 - 1) if args.seed is not None else 0
+    if args.seed is not None and not args.lhs:           # a grid has nothing to seed: not silently ignored
+        raise CaseError("--seed", str(args.seed), "--lhs ranges to sample (a --grid takes no seed)")
     case = load_from_args(args)
     grid = samples = None
     if args.grid:
@@ -111,7 +114,7 @@ def run(args) -> int:
                 raise CaseError("--lhs", text, f"one range per parameter ({name} is given twice)")
             ranges[name] = rng
         samples = latin_hypercube(ranges, _whole(args.samples, "--samples", 1, MAX_GRID_POINTS),
-                                  _whole(args.seed, "--seed", 0, 2**32 - 1))
+                                  seed)
     if args.method:
         from ... import build
         from ...solve import check_method
