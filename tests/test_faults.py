@@ -583,3 +583,15 @@ def test_every_shipped_case_loads_under_the_provenance_rules():
                 assert p.range[0] <= p.value <= p.range[1], (path, p.name)
             if p.kind == "assumed":
                 assert p.range is not None or p.sd is not None, (path, p.name)
+
+
+def test_an_output_in_a_validated_folder_is_refused_only_when_it_is_read(tmp_path, capsys):
+    """`validate FOLDER --out FOLDER/report.json` reads FOLDER's *.yaml only: its report does not collide
+    with them, run after run; `--out FOLDER/c.yaml` would overwrite a case and is refused."""
+    shutil.copy(PRINTED, tmp_path / "c.yaml")
+    out = tmp_path / "report.json"
+    for _ in range(2):
+        assert main(["validate", str(tmp_path), "--out", str(out)]) in (0, 3)
+    assert out.exists()
+    assert main(["validate", str(tmp_path), "--out", str(tmp_path / "c.yaml")]) == 2
+    assert "same file" in capsys.readouterr().err

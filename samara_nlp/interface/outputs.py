@@ -151,7 +151,8 @@ class Journal:
 # ---------------------------------------------------------------------------- every command's files, before start-up
 OUTPUT_FLAGS = ("--out", "--series", "--table", "--nodes", "--samples-table")
 INPUT_FLAGS = ("--meta", "--data", "--front", "--bottom")
-INPUT_SUFFIXES = (".yaml", ".yml", ".csv", ".parquet", ".json")
+# the files a folder given as an input stands for: the ones the command reads from it
+FOLDER_INPUTS = {"validate": ("**/*.yaml",), "kinematics": ("*.csv",)}
 MAX_LISTED_INPUTS = 100_000       # files looked at in the folders and patterns given as inputs
 WRITE_ERRNOS = ("ENOSPC", "EFBIG", "EDQUOT", "EIO", "EROFS")
 
@@ -182,27 +183,28 @@ def _identity(path):
     return (st.st_dev, st.st_ino)
 
 
-def _input_files(text):
-    """The files an input argument names: itself, a folder's files, a pattern's matches (bounded)."""
+def _input_files(text, command=None):
+    """The files an input argument names: itself, the files the command reads from a folder, a pattern's
+    matches (bounded)."""
     import glob
     import itertools
 
     p = Path(text)
     if any(ch in text for ch in "*?[") and not p.exists():
-        found = (Path(f) for f in glob.iglob(text, recursive=True))
+        found = (Path(f) for f in glob.iglob(text))
     elif p.is_dir():
-        found = (f for f in p.rglob("*") if f.suffix.lower() in INPUT_SUFFIXES)
+        found = itertools.chain.from_iterable(p.glob(g) for g in FOLDER_INPUTS.get(command, ()))
     else:
         return [p]
     return list(itertools.islice(found, MAX_LISTED_INPUTS))
 
 
-def refuse_outputs_over_inputs(outs, ins):
+def refuse_outputs_over_inputs(outs, ins, command=None):
     """No output is an input (the same file by resolved path or by device and inode, through
     symlinks and hard links), nor another output of the same command: CaseError naming both."""
     seen = {}
     for flag, text in ins:
-        for f in _input_files(text):
+        for f in _input_files(text, command):
             seen.setdefault(os.path.realpath(f), (flag, str(f)))
             ident = _identity(f)
             if ident is not None:
@@ -268,7 +270,7 @@ def take_outputs(sub, args):
     from ..core.lock import OutputLock
 
     outs, ins = command_files(sub, args)
-    refuse_outputs_over_inputs(outs, ins)
+    refuse_outputs_over_inputs(outs, ins, getattr(args, "command", None))
     for flag, out in outs:
         check_writable(out, flag)
     locks = []
