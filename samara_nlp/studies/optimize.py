@@ -116,7 +116,11 @@ class Expression:
             raise CaseError(where, text, "an expression in output and parameter names with + - * / ^ "
                             "(e.g. spin_rate_hz, mass/span^2)") from None
         self.names = []
+        self._src = src
         self._check(self.tree, names)
+        if not self.names:        # "1e308": a constant has no optimum and is no constraint
+            raise CaseError(where, text, "an expression of at least one output or parameter name "
+                            "(e.g. sink_rate_m_s), not a constant")
 
     def _dotted(self, node):
         if isinstance(node, ast.Name):
@@ -138,6 +142,10 @@ class Expression:
                 self.names.append(n)
         elif isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) \
                 and not isinstance(node.value, bool):
+            written = ast.get_source_segment(self._src, node) or ""
+            if not re.fullmatch(r"(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", written) \
+                    or not math.isfinite(float(node.value)):   # 0x10, 1_000, 1e999 (inf)
+                raise CaseError(self.where, self.text, f"plain decimal numbers; {written!r} is not one")
             return
         elif isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow)):
             self._check(node.left, names)
