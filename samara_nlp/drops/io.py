@@ -57,6 +57,7 @@ MAX_FRAMES = MAX_TRAJECTORY_ROWS         # frames of one video or image folder
 MAX_POSITION_M = 1_000.0                 # |position| of a tracked seed (a drop is metres, not kilometres)
 MAX_PIXELS_COORDINATE = 1e6              # |position| in image pixels
 MAX_TIME_S = 1e6                         # |time| in a trajectory
+MAX_ANGLE_RAD = 1e7                      # |alpha|, |beta| (unwrapped angles grow by 2 pi a turn)
 MIN_DROP_M = 1e-3                        # how far a record must fall to be a drop
 
 
@@ -335,10 +336,12 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
     lost = None
     if "lost" in df.columns:
         raw = df["lost"]
-        try:
-            lost = raw.map(lambda v: str(v).strip().lower() in ("1", "1.0", "true", "yes")).to_numpy(bool)
-        except Exception:
-            raise DropDataError(where, "lost", "0/1 flags") from None
+        flags = raw.map(lambda v: str(v).strip().lower())
+        odd = ~flags.isin(("1", "1.0", "true", "yes", "0", "0.0", "false", "no", "nan", ""))
+        if odd.any():                  # "maybe" was read as not lost
+            k = int(np.flatnonzero(odd.to_numpy())[0])
+            raise DropDataError(where, "lost", f"0/1 flags; row {k + 1} holds {str(raw.iloc[k])!r}")
+        lost = flags.isin(("1", "1.0", "true", "yes")).to_numpy(bool)
     # positions ----------------------------------------------------------
     pos = {}
     for c in df.columns:
@@ -397,6 +400,10 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
         if m:
             f = 1.0 if m.group("unit") == "rad" else np.pi / 180
             ang[m.group("name")] = _numeric(df[c], where, c) * f
+            big = np.flatnonzero(np.abs(ang[m.group("name")]) > MAX_ANGLE_RAD)
+            if big.size:
+                raise DropDataError(where, c, f"angles of at most {MAX_ANGLE_RAD:g} rad (an unwrapped record of "
+                                    f"1.6 million turns); row {big[0] + 1} holds {df[c].iloc[big[0]]!r}")
     return Trajectory(path=where, t=t, height=hv, horizontal=horizontal, tips=tips, alpha=ang.get("alpha"),
                       beta=ang.get("beta"), lost=lost, vertical_axis=vertical, notes=notes)
 
