@@ -14,6 +14,8 @@ converge, dr/dx is singular there, or fewer than two samples converged.
 """
 from __future__ import annotations
 
+import os
+
 import json
 import sys
 from pathlib import Path
@@ -26,13 +28,16 @@ from ..tables import fmt, table, write_frame
 EXIT_OK, EXIT_NOT_CONVERGED = 0, 3
 
 
-def _int(value, flag, *, minimum):
+def _int(value, flag, *, minimum, maximum=None):
+    from ...core.limits import MAX_GRID_POINTS
+
+    high = MAX_GRID_POINTS if maximum is None else maximum    # 1e20 samples: a NumPy traceback
     try:
-        n = int(str(value).strip())
+        n = int(str(value).strip()) if str(value).strip().isascii() else None
     except ValueError:
-        raise CaseError(flag, None, f"an integer >= {minimum}, not {value!r}") from None
-    if n < minimum:
-        raise CaseError(flag, None, f"an integer >= {minimum}, not {value!r}")
+        n = None
+    if n is None or n < minimum or n > high:
+        raise CaseError(flag, None, f"an integer from {minimum} to {high}, not {value!r}")
     return n
 
 
@@ -135,8 +140,8 @@ def cmd_uncertainty(args):
     from ...studies.uncertainty import PERCENTILES, require_uncertain, uncertainty, with_uncertainty
 
     n = _int(args.samples, "--samples", minimum=0)
-    seed = _int(args.seed, "--seed", minimum=0)
-    workers = _int(args.workers, "--workers", minimum=1)
+    seed = _int(args.seed, "--seed", minimum=0, maximum=2**32 - 1)
+    workers = _int(args.workers, "--workers", minimum=1, maximum=max(64, 4 * (os.cpu_count() or 1)))
     if args.samples_table:
         from ..outputs import TABLE_SUFFIXES, check_writable
 
