@@ -595,3 +595,26 @@ def test_an_output_in_a_validated_folder_is_refused_only_when_it_is_read(tmp_pat
     assert out.exists()
     assert main(["validate", str(tmp_path), "--out", str(tmp_path / "c.yaml")]) == 2
     assert "same file" in capsys.readouterr().err
+
+
+def test_damaged_validate_and_kinematics_journals_are_computed_again(tmp_path, capsys):
+    """Lines a journal does not write (a list, a record without its fields, bytes that are not UTF-8) were a
+    TypeError/UnicodeDecodeError traceback with --resume; they are skipped and their work done again."""
+    junk = b'[1]\n{"a": 1}\n"x"\n{"key": [1]}\n{"key": "k", "rows": 3, "row": 4}\n\xff\xfe\n'
+    out = tmp_path / "v.json"
+    Path(f"{out}.parts").mkdir()
+    Path(f"{out}.parts/cases.jsonl").write_bytes(junk)
+    assert main(["validate", str(PRINTED), "--out", str(out), "--resume"]) == 0
+    assert json.loads(out.read_text())["complete"] and not Path(f"{out}.parts").exists()
+    for name in ("a.csv", "b.csv"):
+        shutil.copy(TRAJ, tmp_path / name)
+    out = tmp_path / "k.csv"
+    Path(f"{out}.parts").mkdir()
+    Path(f"{out}.parts/drops.jsonl").write_bytes(junk)
+    assert main(["kinematics", str(tmp_path / "a.csv"), str(tmp_path / "b.csv"), "--mass", "2.16 g", "--out",
+                 str(out), "--resume"]) == 0
+    assert len(pd.read_csv(out)) == 2
+    Path(f"{out}.parts/drops.jsonl").mkdir(parents=True)
+    assert main(["kinematics", str(tmp_path / "a.csv"), str(tmp_path / "b.csv"), "--mass", "2.16 g", "--out",
+                 str(out), "--resume"]) == 2
+    assert "not a file" in capsys.readouterr().err

@@ -111,22 +111,28 @@ def save_figure(fig, path, **kw):
 class Journal:
     """One JSON line per finished piece of a long command (``OUT.parts/NAME``), flushed as it comes, so an
     interrupted run keeps what it did. With ``resume`` the records already there are read back into ``done``
-    (keyed by their ``key``; a line cut short by a kill is skipped); otherwise an old journal is removed.
+    (keyed by their ``key``; a line cut short by a kill, or one ``valid(rec)`` refuses, is skipped);
+    otherwise an old journal is removed.
     :meth:`remove` once the output is written."""
 
-    def __init__(self, out, name, resume):
+    def __init__(self, out, name, resume, valid=None):
         import shutil
 
         self.dir = Path(out).with_name(Path(out).name + ".parts")
         self.path = self.dir / name
         self.done = {}
         if resume and self.path.exists():
-            for line in self.path.read_text(encoding="utf-8").splitlines():
+            if not self.path.is_file():
+                raise CaseError("--resume", str(out), f"a readable journal ({self.path} is not a file); "
+                                "run without --resume to start again")
+            for line in self.path.read_text(encoding="utf-8", errors="replace").splitlines():
                 try:
                     rec = json.loads(line)
-                except json.JSONDecodeError:
+                except json.JSONDecodeError:   # a line cut short by a kill
                     continue
-                self.done[rec["key"]] = rec
+                # what this journal does not write (a damaged or foreign line) is computed again
+                if isinstance(rec, dict) and isinstance(rec.get("key"), str) and (valid is None or valid(rec)):
+                    self.done[rec["key"]] = rec
         elif self.dir.exists():
             shutil.rmtree(self.dir)
         self.dir.mkdir(parents=True, exist_ok=True)

@@ -180,7 +180,7 @@ class _DropJournal:
     def __init__(self, out, resume, options):
         from ..outputs import Journal
 
-        self._j = Journal(out, "drops.jsonl", resume)
+        self._j = Journal(out, "drops.jsonl", resume, valid=lambda r: isinstance(r.get("row"), dict))
         self.path = self._j.path
         self.options = json.dumps([_json_ready(o) for o in options])
 

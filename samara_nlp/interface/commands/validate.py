@@ -41,7 +41,8 @@ class _Journal:
     def __init__(self, out, resume):
         from ..outputs import Journal
 
-        self._j = Journal(out, "cases.jsonl", resume)
+        self._j = Journal(out, "cases.jsonl", resume,
+                          valid=lambda r: isinstance(r.get("rows"), list) and isinstance(r.get("run"), dict))
         self.path, self.done = self._j.path, self._j.done
 
     def add(self, rec):
