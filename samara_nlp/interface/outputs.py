@@ -279,6 +279,19 @@ def take_outputs(sub, args):
     refuse_outputs_over_inputs(outs, ins, getattr(args, "command", None))
     for flag, out in outs:
         check_writable(out, flag)
+        # beside it, a journal folder and the sweep's temporary: what the run would empty, write or
+        # replace must be what it seems (a link there once made the sweep call rmtree on a symlink)
+        for end, kind, test in ((".parts", "folder", stat.S_ISDIR), (".tmp", "file", stat.S_ISREG)):
+            try:
+                st = os.lstat(f"{out}{end}")
+            except FileNotFoundError:
+                continue
+            except OSError as exc:
+                raise CaseError(flag, out, f"an output whose {out}{end} can be used ({exc.strerror or exc})") \
+                    from None
+            if not test(st.st_mode):
+                raise CaseError(flag, out, f"an output whose {out}{end} is a {kind} of this run, not a link or "
+                                "another kind of file (remove it)")
     locks = []
     try:
         for flag, out in outs:
