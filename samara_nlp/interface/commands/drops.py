@@ -166,9 +166,13 @@ def _mass_from(row, where):
         if c.startswith("mass_"):
             unit = c[5:]
             try:
-                return to_si(f"{float(row[c])} {unit}", "kg")[0]
+                m = to_si(f"{float(row[c])} {unit}", "kg")[0]
             except (UnitError, ValueError):
                 raise CaseError(where, c, f"a mass with a unit in the column name (e.g. mass_g); {unit!r} is none")
+            lo, hi, _ = LIMITS["--mass"]
+            if not lo <= m <= hi:
+                raise CaseError(where, c, f"a mass from {lo:g} to {hi:g} kg, not {row[c]!r} {unit}")
+            return m
     return None
 
 
