@@ -383,6 +383,8 @@ def _read_numerics(block, where):
                 raise CaseError(where, f"numerics.{k}", f"a duration such as '10 min' or '600 s'; {exc}") from None
             if not v > 0 or math.isnan(v):
                 raise CaseError(where, f"numerics.{k}", "a positive duration")
+            if not 1e-3 <= v <= 30 * 86400:     # 1e-300 s stopped every solve at once; 1e300 s is none
+                raise CaseError(where, f"numerics.{k}", "a duration from 1 ms to 30 days")
         else:
             v = whole_number(v, where, 1, MAX_ITERATIONS, key=f"numerics.{k}")
         out[k] = v

@@ -313,7 +313,11 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
     elif "frame" in df.columns:
         if fps is None:
             raise DropDataError(where, "frame", "a time column t_<unit>, or the frame rate (fps) for the frame column")
-        t = _numeric(df["frame"], where, "frame") / float(fps)
+        frames = _numeric(df["frame"], where, "frame")
+        odd = np.flatnonzero(np.isfinite(frames) & (frames != np.round(frames)))
+        if odd.size:
+            raise DropDataError(where, "frame", f"whole frame numbers; row {odd[0] + 1} holds {frames[odd[0]]:g}")
+        t = frames / float(fps)
     else:
         raise DropDataError(where, None, "a time column named t_<unit> (e.g. t_s) or a frame column; "
                             f"columns are {', '.join(df.columns)}")
