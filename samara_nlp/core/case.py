@@ -38,6 +38,9 @@ from .yamlread import load_yaml, read_text
 TOP_KEYS = {"model", "title", "description", "options", "parameters", "initial_guess", "numerics", "reference",
             "score"}
 LEAF_KEYS = {"value", "source", "assumed", "range", "sd", "note"}
+# every number of a case, in SI, is 0 or of a magnitude in this range (the shipped cases span 3e-8 to 1e9):
+# "1e308 g" was a mass of 1e305 kg, "1e-320 g" a denormal
+MIN_MAGNITUDE, MAX_MAGNITUDE = 1e-30, 1e30
 NUMERICS = {
     "method": (str, METHODS),
     "tolerance": (float, None),
@@ -178,6 +181,9 @@ def load_case(path, overrides: dict | None = None, *, origin: str = "overrides")
         spec = get_model(model)
     except KeyError as exc:
         raise CaseError(where, "model", str(exc.args[0])) from None
+    for key in ("title", "description"):
+        if doc.get(key) is not None and not isinstance(doc[key], str):
+            raise CaseError(where, key, "a text")
     case = Case(name=path.stem, model=model, title=str(doc.get("title") or path.stem), spec=spec, path=path)
     case.options = _read_options(spec, doc.get("options"), where)
     case.parameters = _read_parameters(spec, doc.get("parameters"), where)
@@ -269,6 +275,9 @@ def read_value(ps: ParamSpec, raw, where, key):
         value, written_unit = to_si(raw, ps.unit)
     except UnitError as exc:
         raise CaseError(where, key, f"{ps.expectation()}; got {exc}") from None
+    if value != 0 and not MIN_MAGNITUDE <= abs(value) <= MAX_MAGNITUDE:    # "1e308 g", "1e-320 g"
+        raise CaseError(where, key, f"{ps.expectation()}; got {raw!r}: a value of magnitude {MIN_MAGNITUDE:g} to "
+                        f"{MAX_MAGNITUDE:g} in SI units ({value:.3g} {ps.unit or ''})".rstrip())
     if ps.integer:
         if abs(value - round(value)) > 1e-12:
             raise CaseError(where, key, f"an integer, not {raw!r}")
@@ -293,6 +302,8 @@ def _read_leaf(ps, leaf, where, key):
     prov = leaf[kind]
     if not isinstance(prov, str) or not prov.strip():
         raise CaseError(where, f"{key}.{kind}", "a non-empty text")
+    if "note" in leaf and not isinstance(leaf["note"], str):
+        raise CaseError(where, f"{key}.note", "a text")
     value, written = read_value(ps, leaf["value"], where, f"{key}.value")
     rng = sd = None
     if "range" in leaf:
@@ -313,6 +324,12 @@ def _read_leaf(ps, leaf, where, key):
             raise CaseError(where, f"{key}.sd", "a positive standard deviation")
     if (rng or sd) and kind != "assumed":
         raise CaseError(where, key, "'range:'/'sd:' only beside 'assumed:' values")
+    if rng and not rng[0] <= value <= rng[1]:
+        raise CaseError(where, f"{key}.range", f"a plausible range that holds the value ({written} is outside "
+                        f"[{r[0]}, {r[1]}])")
+    if kind == "assumed" and rng is None and sd is None:   # an assumed number says how far off it may be
+        raise CaseError(where, key, "a 'range: [low, high]' (or an 'sd:') beside 'assumed:' (the plausible "
+                        "values of an assumed number)")
     return Param(ps.name, value, ps.unit, written, kind, prov.strip(), rng, sd)
 
 
@@ -365,11 +382,15 @@ def _read_numerics(block, where):
         elif isinstance(typ, str):                          # a quantity with a unit, e.g. "10 min"
             from .units import UnitError, to_si
             try:
-                v = float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else to_si(v, typ)[0]
+                if isinstance(v, (int, float)) and not isinstance(v, bool):   # "5": seconds or minutes?
+                    raise UnitError(f"a number with its unit, not the bare number {v!r}")
+                v = to_si(v, typ)[0]
             except UnitError as exc:
                 raise CaseError(where, f"numerics.{k}", f"a duration such as '10 min' or '600 s'; {exc}") from None
             if not v > 0 or math.isnan(v):
                 raise CaseError(where, f"numerics.{k}", "a positive duration")
+            if not 1e-3 <= v <= 30 * 86400:     # 1e-300 s stopped every solve at once; 1e300 s is none
+                raise CaseError(where, f"numerics.{k}", "a duration from 1 ms to 30 days")
         else:
             v = whole_number(v, where, 1, MAX_ITERATIONS, key=f"numerics.{k}")
         out[k] = v

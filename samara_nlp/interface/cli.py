@@ -4,8 +4,8 @@ equilibrium r(x, p) = 0: solve, continue, sweep, optimise, differentiate.
 
 Exit codes: 0 success (converged), 2 bad input (one line on stderr naming
 the file, the key and what was expected), 3 not converged or incomplete
-(the JSON, if asked for, is still printed), 130 interrupted (Ctrl-C; what
-was computed is kept).
+(the JSON, if asked for, is still printed) or an output that could not be
+written, 130 interrupted (Ctrl-C; what was computed is kept).
 """
 from __future__ import annotations
 
@@ -32,7 +32,8 @@ does, -vv everything (CasADi's own messages too), --quiet errors only.
 exit codes:
   0    success (converged)
   2    bad input: one line on stderr naming the file, the key and what was expected
-  3    not converged or incomplete (the JSON, if asked for, is still printed)
+  3    not converged or incomplete (the JSON, if asked for, is still printed), or an
+       output could not be written (a full disk, a file-size limit: one line naming it)
   130  interrupted (Ctrl-C): what was computed is kept, and the message says where
 """
 
@@ -74,6 +75,7 @@ class _Stdout:
 
     def __init__(self, stream, bar):
         self.stream, self.bar, self.broken = stream, bar, False
+        self.failed = None            # the OSError that stopped output (not a closed pipe)
 
     def write(self, text):
         if self.bar.active:
@@ -85,6 +87,9 @@ class _Stdout:
         except BrokenPipeError:
             self._broke()
             return len(text)
+        except OSError as exc:        # a full device (> /dev/full), a file-size limit
+            self._broke(exc)
+            return len(text)
 
     def flush(self):
         if self.broken:
@@ -93,11 +98,14 @@ class _Stdout:
             self.stream.flush()
         except BrokenPipeError:
             self._broke()
+        except OSError as exc:
+            self._broke(exc)
 
-    def _broke(self):
+    def _broke(self, exc=None):
         import os
 
         self.broken = True
+        self.failed = self.failed or exc
         try:   # the interpreter's last flush of stdout must not fail again
             fd = self.stream.fileno()
             devnull = os.open(os.devnull, os.O_WRONLY)
@@ -130,42 +138,85 @@ def main(argv=None) -> int:
     argv = _negative_values(sys.argv[1:] if argv is None else list(argv))
     ap = parser(argv[0] if argv else None)
     args = ap.parse_args(argv)
-    from contextlib import redirect_stdout
+    from contextlib import redirect_stderr, redirect_stdout
 
     from ..numerics.errors import SamaraError
     from ..numerics.interrupt import deferred_interrupt
-    from ..numerics import single_threaded_blas
-    from .progress import Bar
-
-    from contextlib import redirect_stderr
-
+    from .common import EXIT_NOT_CONVERGED, refuse_unicode_digits
     from .logs import CasadiToLog, configured
+    from .outputs import is_write_error, release, take_outputs
 
-    single_threaded_blas()
     verbose, quiet = getattr(args, "verbose", 0), getattr(args, "quiet", False)
     if quiet:
         args.no_progress = True
-    bar = Bar(args=args)
-    args.progress = bar
-    out = _Stdout(sys.stdout, bar)
+    locks, journals, outputs = [], [], []
+    out = _Stdout(sys.stdout, _NoBar())
     err = CasadiToLog(sys.stderr)
-    with redirect_stdout(out), redirect_stderr(err), configured(verbose, quiet, stream=sys.stderr, bar=bar), \
+    with redirect_stdout(out), redirect_stderr(err), configured(verbose, quiet, stream=sys.stderr) as logs, \
             deferred_interrupt():
         try:
+            refuse_unicode_digits(argv)
+            # outputs not inputs, writable, locked: before the start-up, so a second run waits for nothing
+            locks, journals, outputs = take_outputs(_subparser(ap, args.command), args)
+            from ..numerics import single_threaded_blas
+            from .progress import Bar
+
+            single_threaded_blas()
+            out.bar = logs.bar = args.progress = Bar(args=args)
             code = args.func(args)
-        except (SamaraError, InputError) as exc:     # the exit code by the error's class: EXIT_CODES
-            bar.close()
+        except (SamaraError, InputError) as exc:     # the exit code by the error's class (common.exit_code)
+            out.bar.close()
             code = exit_code(exc)
-            print(f"samara: {'error: ' if code == EXIT_INPUT else ''}{exc}", file=sys.stderr)
+            print(f"samara: {'error: ' if code == EXIT_INPUT else ''}{_one_line(exc)}", file=sys.stderr)
         except KeyboardInterrupt:
-            bar.close()
+            out.bar.close()
             print("samara: interrupted", file=sys.stderr)
             code = EXIT_INTERRUPTED
+        except OSError as exc:
+            if not is_write_error(exc):
+                raise
+            out.bar.close()
+            import shutil
+
+            for j in journals:             # a journal this run began is not left behind half-written
+                if j.is_dir() and not j.is_symlink():
+                    shutil.rmtree(j, ignore_errors=True)
+                elif j.is_file():
+                    j.unlink()
+            name = exc.filename or (" or ".join(outputs) if outputs else "an output file")
+            print(f"samara: error: could not write {name}: {exc.strerror or exc}; nothing was kept",
+                  file=sys.stderr)
+            code = EXIT_NOT_CONVERGED
         finally:
-            bar.close()
+            out.bar.close()
+            release(locks)
         out.flush()
         err.flush()
+        if out.failed is not None:
+            print(f"samara: error: could not write the standard output: {out.failed.strerror or out.failed}",
+                  file=sys.stderr)
+            code = code if code else EXIT_NOT_CONVERGED
     return code
+
+
+def _one_line(exc) -> str:
+    """The message on one line: a newline or a control character in a file name or a value is shown
+    escaped (a name like 'a<newline>b.csv' made a two-line refusal)."""
+    return "".join(ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii") for ch in str(exc))
+
+
+class _NoBar:
+    active = False
+
+    def close(self):
+        pass
+
+
+def _subparser(ap, command):
+    for a in ap._actions:
+        if isinstance(a, argparse._SubParsersAction):
+            return a.choices[command]
+    raise KeyError(command)
 
 
 if __name__ == "__main__":

@@ -71,6 +71,7 @@ def atomic_path(path):
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp", dir=parent)
     os.close(fd)
     try:
+        os.chmod(tmp, umask_mode())      # as open() would make it, not mkstemp's 0600
         yield Path(tmp)
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
@@ -155,22 +156,28 @@ def annotate_table(path, *, case=None, display_units=None, notes=()):
 class Journal:
     """One JSON line per finished piece of a long command (``OUT.parts/NAME``), flushed as it comes, so an
     interrupted run keeps what it did. With ``resume`` the records already there are read back into ``done``
-    (keyed by their ``key``; a line cut short by a kill is skipped); otherwise an old journal is removed.
+    (keyed by their ``key``; a line cut short by a kill, or one ``valid(rec)`` refuses, is skipped);
+    otherwise an old journal is removed.
     :meth:`remove` once the output is written."""
 
-    def __init__(self, out, name, resume):
+    def __init__(self, out, name, resume, valid=None):
         import shutil
 
         self.dir = Path(out).with_name(Path(out).name + ".parts")
         self.path = self.dir / name
         self.done = {}
         if resume and self.path.exists():
-            for line in self.path.read_text(encoding="utf-8").splitlines():
+            if not self.path.is_file():
+                raise CaseError("--resume", str(out), f"a readable journal ({self.path} is not a file); "
+                                "run without --resume to start again")
+            for line in self.path.read_text(encoding="utf-8", errors="replace").splitlines():
                 try:
                     rec = json.loads(line)
-                except json.JSONDecodeError:
+                except json.JSONDecodeError:   # a line cut short by a kill
                     continue
-                self.done[rec["key"]] = rec
+                # what this journal does not write (a damaged or foreign line) is computed again
+                if isinstance(rec, dict) and isinstance(rec.get("key"), str) and (valid is None or valid(rec)):
+                    self.done[rec["key"]] = rec
         elif self.dir.exists():
             shutil.rmtree(self.dir)
         self.dir.mkdir(parents=True, exist_ok=True)
@@ -190,3 +197,160 @@ class Journal:
         self._fh.close()
         shutil.rmtree(self.dir, ignore_errors=True)
 
+
+
+# ---------------------------------------------------------------------------- every command's files, before start-up
+OUTPUT_FLAGS = ("--out", "--series", "--table", "--nodes", "--samples-table", "--history", "--fold-out")
+INPUT_FLAGS = ("--meta", "--data", "--front", "--bottom")
+# the files a folder given as an input stands for: the ones the command reads from it
+FOLDER_INPUTS = {"validate": ("**/*.yaml",), "kinematics": ("*.csv",)}
+MAX_LISTED_INPUTS = 100_000       # files looked at in the folders and patterns given as inputs
+WRITE_ERRNOS = ("ENOSPC", "EFBIG", "EDQUOT", "EIO", "EROFS")
+
+
+def command_files(sub, args):
+    """([(flag, output path)], [(flag, input text)]) of a parsed command: the outputs are the
+    options in OUTPUT_FLAGS, the inputs its positional arguments and INPUT_FLAGS."""
+    outs, ins = [], []
+    for a in sub._actions:
+        v = getattr(args, a.dest, None)
+        vals = v if isinstance(v, list) else [v]
+        if not vals or not all(isinstance(x, str) for x in vals):
+            continue
+        flag = next((o for o in a.option_strings if o.startswith("--")), None)
+        if flag in OUTPUT_FLAGS:
+            outs += [(flag, x) for x in vals]
+        elif not a.option_strings or flag in INPUT_FLAGS:
+            ins += [(flag or a.dest, x) for x in vals]
+    return outs, ins
+
+
+def _identity(path):
+    """(device, inode) of an existing file (through symlinks), else None."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return (st.st_dev, st.st_ino)
+
+
+def _input_files(text, command=None):
+    """The files an input argument names: itself, the files the command reads from a folder, a pattern's
+    matches (bounded)."""
+    import glob
+    import itertools
+
+    p = Path(text)
+    if any(ch in text for ch in "*?[") and not p.exists():
+        found = (Path(f) for f in glob.iglob(text))
+    elif p.is_dir():
+        found = itertools.chain.from_iterable(p.glob(g) for g in FOLDER_INPUTS.get(command, ()))
+    else:
+        return [p]
+    return list(itertools.islice(found, MAX_LISTED_INPUTS))
+
+
+def refuse_outputs_over_inputs(outs, ins, command=None):
+    """No output is an input (the same file by resolved path or by device and inode, through
+    symlinks and hard links), nor another output of the same command: CaseError naming both."""
+    seen = {}
+    for flag, text in ins:
+        for f in _input_files(text, command):
+            seen.setdefault(os.path.realpath(f), (flag, str(f)))
+            ident = _identity(f)
+            if ident is not None:
+                seen.setdefault(ident, (flag, str(f)))
+    for flag, out in outs:
+        keys = [os.path.realpath(out), _identity(out)]
+        for key in keys:
+            if key is not None and key in seen:
+                what, name = seen[key]
+                raise CaseError(flag, out, f"a file that is not one of the command's inputs ({name}, "
+                                f"{'the ' + what if what.startswith('--') else 'an input'}, is the same file)")
+        for key in keys:
+            if key is not None:
+                seen[key] = (flag, out)
+
+
+def remove_stale_temporaries(path):
+    """Hidden temporaries of ``path`` (``.NAME.XXXXXXXX<suffix>``, :func:`atomic_path`; a sweep's
+    ``NAME.tmp``) left by a run that was killed while writing. Called with the output's lock held, so
+    none is in use."""
+    import re
+
+    path = Path(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    pattern = re.compile(re.escape(f".{path.name}.") + r"[a-z0-9_]{8}" + re.escape(path.suffix or ".tmp") + "$")
+    try:
+        names = [n for n in os.listdir(parent) if n.startswith(f".{path.name}.") and pattern.match(n)]
+    except OSError:
+        return
+    if os.path.lexists(parent / f"{path.name}.tmp"):       # the sweep's own temporary (studies/sweep)
+        names.append(f"{path.name}.tmp")
+    for n in names:
+        try:
+            if stat.S_ISREG(os.lstat(parent / n).st_mode):
+                os.unlink(parent / n)
+        except OSError:
+            pass
+
+
+def umask_mode(mode=0o666) -> int:
+    """``mode`` as the process's umask lets it be (mkstemp makes every file 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mode & ~mask
+
+
+def is_write_error(exc) -> bool:
+    """A full disk, a quota or a file-size limit, an I/O error or a read-only file system."""
+    import errno
+
+    codes = {getattr(errno, n) for n in WRITE_ERRNOS if hasattr(errno, n)}
+    if isinstance(exc, OSError) and exc.errno in codes:
+        return True
+    text = str(exc)    # pyarrow's OSError carries the errno only in its text
+    return isinstance(exc, OSError) and any(s in text for s in ("No space left", "File too large", "Disk quota"))
+
+
+def take_outputs(sub, args):
+    """Before a command starts: its outputs are not its inputs, can be written, and are locked
+    (``OUT.lock``, :class:`samara_nlp.core.lock.OutputLock`) so two runs cannot write one file;
+    stale hidden temporaries of a killed run are removed. Returns (locks, the ``OUT.parts``
+    journals this run would create: removed again if writing fails)."""
+    from ..core.lock import OutputLock
+
+    outs, ins = command_files(sub, args)
+    refuse_outputs_over_inputs(outs, ins, getattr(args, "command", None))
+    for flag, out in outs:
+        check_writable(out, flag)
+        # beside it, a journal folder and the sweep's temporary: what the run would empty, write or
+        # replace must be what it seems (a link there once made the sweep call rmtree on a symlink)
+        for end, kind, test in ((".parts", "folder", stat.S_ISDIR), (".tmp", "file", stat.S_ISREG)):
+            try:
+                st = os.lstat(f"{out}{end}")
+            except FileNotFoundError:
+                continue
+            except OSError as exc:
+                raise CaseError(flag, out, f"an output whose {out}{end} can be used ({exc.strerror or exc})") \
+                    from None
+            if not test(st.st_mode):
+                raise CaseError(flag, out, f"an output whose {out}{end} is a {kind} of this run, not a link or "
+                                "another kind of file (remove it)")
+    locks = []
+    try:
+        for flag, out in outs:
+            locks.append(OutputLock(out, flag, shared=True).acquire())
+            remove_stale_temporaries(out)
+    except BaseException:
+        release(locks)
+        raise
+    # what a failed write must not leave: the journals (OUT.parts) and the sweep's OUT.tmp this run begins
+    journals = [Path(f"{out}{end}") for _, out in outs for end in (".parts", ".tmp")
+                if not os.path.lexists(f"{out}{end}")]
+    return locks, journals, [out for _, out in outs]
+
+
+def release(locks):
+    for lock in reversed(locks):
+        lock.release()

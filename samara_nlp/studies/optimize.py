@@ -56,7 +56,7 @@ from ..core.case import Case, CaseError, load_case, read_value
 from ..core.progress import report
 from ..core.serialize import jsonable
 from ..core.limits import MAX_EXPRESSION_CHARS, MAX_EXPRESSION_TERMS
-from ..core.units import UnitError, parse_quantity, ureg
+from ..core.units import UnitError, magnitude_in, parse_quantity, ureg
 from ..solve.derivatives import SingularJacobianError, solution_derivative
 from .. import build
 from ..solve import solve
@@ -118,7 +118,11 @@ class Expression:
             raise CaseError(where, text, "an expression in output and parameter names with + - * / ^ "
                             "(e.g. spin_rate_hz, mass/span^2)") from None
         self.names = []
+        self._src = src
         self._check(self.tree, names)
+        if not self.names:        # "1e308": a constant has no optimum and is no constraint
+            raise CaseError(where, text, "an expression of at least one output or parameter name "
+                            "(e.g. sink_rate_m_s), not a constant")
 
     def _dotted(self, node):
         if isinstance(node, ast.Name):
@@ -140,6 +144,10 @@ class Expression:
                 self.names.append(n)
         elif isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) \
                 and not isinstance(node.value, bool):
+            written = ast.get_source_segment(self._src, node) or ""
+            if not re.fullmatch(r"(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", written) \
+                    or not math.isfinite(float(node.value)):   # 0x10, 1_000, 1e999 (inf)
+                raise CaseError(self.where, self.text, f"plain decimal numbers; {written!r} is not one")
             return
         elif isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow)):
             self._check(node.left, names)
@@ -255,7 +263,7 @@ def parse_constraint(text: str, system, case, where: str = "constraint") -> Cons
             raise CaseError(where, str(text), f"a bare number after {op}: an expression of outputs is in the "
                             "units their names give")
         try:
-            bound = float(q.to(target or "dimensionless").magnitude)
+            bound = magnitude_in(q, target or "dimensionless")   # Hz: revolutions per second
         except Exception:
             raise CaseError(where, str(text), f"a value convertible to {target or 'a pure number'} "
                             f"(the unit of {lhs.strip()}), not {rhs!r}") from None

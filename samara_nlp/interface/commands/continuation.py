@@ -145,7 +145,10 @@ def _more_branches(args, system, branch, unit):
 def branch_json(branch, name, unit, table, x_names=None):
     import numpy as np
 
-    recs = _records(table)
+    from ..common import jsonable
+
+    # every digit (pandas' to_json kept 10 decimals: 7 significant digits of a mass_kg), no pandas
+    recs = jsonable(_records(table))
     xs = np.asarray(branch.x, float)
     if x_names and xs.ndim == 2 and xs.shape[1] == len(x_names):
         for rec, x in zip(recs, xs):
@@ -317,22 +320,27 @@ def _step_options(args):
 
 
 def _user_unit(text, si_unit):
-    """(unit, factor from SI) of the value the user wrote (``"0.45 g"`` -> ("g", 1000)); from the
-    unit table pint wrote (``core/unit_table.json``) when it has both units, else from pint."""
+    """(unit, factor from SI) of the value the user wrote (``"0.45 g"`` -> ("g", 1000)): from the unit
+    table pint wrote (``core/unit_table.json``, no pint import) when it has both units, else from pint;
+    a rate in Hz, rpm or turns always through pint, which counts them as revolutions (docs/limits.md)."""
     from ...core import units as U
 
     try:
         _, written = U._split(str(text))
-        a, b = U._table().get(written), U._table().get(si_unit)
         if not written or not si_unit:
             return si_unit, 1.0
-        if a is not None and b is not None and a["root"] == b["root"]:
+        turns = any(w in written for w in ("Hz", "hz", "rpm", "turn", "rev"))
+        a, b = U._table().get(written), U._table().get(si_unit)
+        if not turns and a is not None and b is not None and a["root"] == b["root"]:
             return a["abbrev"], b["factor"] / a["factor"]
-    except Exception:       # left to pint
-        pass
-    from ..common import user_unit
+        from ...core.units import Quantity, magnitude_in, parse_quantity
 
-    return user_unit(text, si_unit)
+        q = parse_quantity(text)
+        if q.unitless:
+            return si_unit, 1.0
+        return f"{q.units:~}", magnitude_in(Quantity(1.0, si_unit), q.units)   # Hz: revolutions
+    except Exception:       # the value was read already; a unit pint cannot print is shown in SI
+        return si_unit, 1.0
 
 
 def _x_units(case, system):
@@ -400,7 +408,7 @@ def cmd_roots(args):
 
 def spin_range(text, flag="--range"):
     """``"LO:HI"`` spin rates -> (lo, hi) in rad/s. Units as everywhere ("1:300 rad/s",
-    "10 rpm:3000 rpm"); a unit after HI only applies to both; bare numbers are rad/s;
+    "10 rpm:3000 rpm"); a unit after HI only applies to both; bare numbers are refused;
     Hz (or 1/s) counts turns per second, as the outputs' ``spin_rate_hz`` do."""
     import math
 
@@ -421,8 +429,8 @@ def spin_range(text, flag="--range"):
         try:
             q = parse_quantity(t)
             root = ureg.get_root_units(q.units)[1]
-            if q.unitless:
-                v = float(q.magnitude)                                   # bare numbers: rad/s
+            if q.unitless:                       # "1:300" read as rad/s or Hz is a 2 pi guess: refused
+                raise CaseError(flag, text, f"{expect}; {t!r} has no unit")
             elif root == ureg.radian / ureg.second:                      # rad/s, rpm, deg/s, ...
                 v = float(q.to("rad/s").magnitude)
             elif root == 1 / ureg.second:                                # Hz, 1/s: turns per second
@@ -547,7 +555,7 @@ def register(sub):
     add_case_arguments(p)
     p.add_argument("--range", required=True, metavar="LO:HI",
                    help='spin-rate range with units, e.g. "1:300 rad/s", "10 rpm:2000 rpm" or "0.2:50 Hz" '
-                   "(Hz: turns per second); bare numbers are rad/s")
+                   "(Hz: turns per second); a unit is needed")
     p.add_argument("--out", metavar="F.csv|F.parquet", help="torque curve table (written also when the range is "
                    "not reached)")
     p.set_defaults(func=cmd_spin)

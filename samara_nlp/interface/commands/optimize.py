@@ -51,14 +51,10 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def _whole(text, flag):
-    try:
-        n = int(str(text))
-    except ValueError:
-        n = -1
-    if n < 0:
-        raise CaseError(flag, str(text), "a whole number >= 0")
-    return n
+def _whole(text, flag, low=0):
+    from ...core.limits import MAX_MULTISTART, whole_number
+
+    return whole_number(str(text), flag, low, 2**32 - 1 if flag == "--seed" else MAX_MULTISTART)
 
 
 def run(args) -> int:
@@ -71,7 +67,9 @@ def run(args) -> int:
         raise CaseError("--design", None, "at least one NAME=LOW:HIGH (e.g. span=30 mm:45 mm)")
     if not (args.minimize or args.maximize):
         raise CaseError("--minimize", None, "an output to minimise (or --maximize OUTPUT)")
-    multistart = _whole(args.multistart, "--multistart") if args.multistart is not None else None
+    # leaving the option out is the default global start; "--multistart 0" is a slip (no multistart is the
+    # case's design alone: say --multistart 1 for one sample)
+    multistart = _whole(args.multistart, "--multistart", 1) if args.multistart is not None else None
     fold_margin = None
     if args.fold_margin is not None:
         try:

@@ -28,11 +28,14 @@ def register(subparsers):
     p.add_argument("--lhs", action="append", metavar="NAME=LOW:HIGH",
                    help='a Latin-hypercube range with units, e.g. --lhs "span=30 mm:45 mm" (repeatable)')
     p.add_argument("--samples", metavar="N", help="number of Latin-hypercube samples (with --lhs)")
-    p.add_argument("--seed", metavar="S", default="0", help="seed of the Latin-hypercube samples (default 0)")
+    p.add_argument("--seed", metavar="S", help="seed of the Latin-hypercube samples (default 0)")
     p.add_argument("--out", metavar="FILE.parquet|FILE.csv", required=True,
                    help="results: one row per point (journal FILE.parquet.parts/ while running)")
     p.add_argument("--workers", metavar="N", default="1", help="local worker processes (default 1: in process)")
     p.add_argument("--dask", metavar="ADDRESS", help="a dask scheduler address, or local:N for a local cluster")
+    p.add_argument("--dask-dashboard", metavar="HOST:PORT", nargs="?", const="127.0.0.1:8787",
+                   help="with --dask local:N: serve Dask's dashboard (default off; plain HTTP without "
+                   "authentication, readable by every user of the machine; default address 127.0.0.1:8787)")
     p.add_argument("--resume", action="store_true", help="keep the points already in the journal; compute the rest")
     p.add_argument("--retry-failed", action="store_true",
                    help="like --resume, then solve every failed point of OUT again, cold, with the full fallback "
@@ -69,6 +72,15 @@ def run(args) -> int:
         from ...studies.sweep.executors import local_workers
 
         local_workers(args.dask, "--dask")
+    if args.dask_dashboard is not None:
+        if not str(args.dask or "").startswith("local:"):
+            raise CaseError("--dask-dashboard", args.dask_dashboard, "--dask local:N (a cluster of your own "
+                            "serves its dashboard as configured in Dask)")
+        host, _, port = str(args.dask_dashboard).rpartition(":")
+        if host not in ("127.0.0.1", "localhost", "::1", "[::1]") or not port.isascii() or not port.isdigit() \
+                or not 0 < int(port) < 65536:
+            raise CaseError("--dask-dashboard", args.dask_dashboard, "a loopback address HOST:PORT "
+                            "(127.0.0.1:8787; the dashboard has no authentication)")
     if args.dask is not None and workers > 1:
         raise CaseError("--workers", str(workers), "not together with --dask (the cluster's workers are used)")
     if args.grid and args.lhs:
@@ -79,6 +91,9 @@ def run(args) -> int:
         raise CaseError("--samples", None, "the number of Latin-hypercube samples (with --lhs)")
     if args.samples is not None and not args.lhs:
         raise CaseError("--samples", str(args.samples), "--lhs ranges to sample")
+    seed = _whole(args.seed, "--seed", 0, 2**32 - 1) if args.seed is not None else 0
+    if args.seed is not None and not args.lhs:           # a grid has nothing to seed: not silently ignored
+        raise CaseError("--seed", str(args.seed), "--lhs ranges to sample (a --grid takes no seed)")
     case = load_from_args(args)
     grid = samples = None
     if args.grid:
@@ -102,16 +117,26 @@ def run(args) -> int:
                 raise CaseError("--lhs", text, f"one range per parameter ({name} is given twice)")
             ranges[name] = rng
         samples = latin_hypercube(ranges, _whole(args.samples, "--samples", 1, MAX_GRID_POINTS),
-                                  _whole(args.seed, "--seed", 0, 2**32 - 1))
+                                  seed)
     if args.method:
         from ... import build
         from ...solve import check_method
 
         check_method(build(case), args.method, "--method")
+    from contextlib import nullcontext
+
+    dashboard = nullcontext()
+    if args.dask_dashboard is not None:
+        import dask
+
+        dashboard = dask.config.set({"samara.dashboard": args.dask_dashboard})
+        print(f"samara sweep: warning: the Dask dashboard at http://{args.dask_dashboard} is plain HTTP without "
+              "authentication: every user of this machine can read it", file=sys.stderr)
     try:
-        df = sweep(case, grid=grid, samples=samples, workers=workers, dask=args.dask, out=args.out,
-                   resume=args.resume, progress=args.progress, method=args.method, tol=tol, batch=batch,
-                   retry_failed=args.retry_failed, partial=True)
+        with dashboard:
+            df = sweep(case, grid=grid, samples=samples, workers=workers, dask=args.dask, out=args.out,
+                       resume=args.resume, progress=args.progress, method=args.method, tol=tol, batch=batch,
+                       retry_failed=args.retry_failed, partial=True)
     except KeyboardInterrupt:         # before any point was computed (the start-up)
         df = None
     if df is None or df.attrs.get("summary", {}).get("interrupted"):
@@ -125,6 +150,9 @@ def run(args) -> int:
 
             partial = str(args.out) + ".partial" + Path(str(args.out)).suffix
             write_table(df, partial, case=case)
+        if not Path(journal).exists() and not partial:     # stopped during the start-up: no journal to name
+            print("samara: interrupted before the first point; nothing written", file=sys.stderr)
+            return 130
         where = (f"; the rows so far are in {partial}" if partial else "")
         kept = f"{done} points kept in {journal}" if Path(journal).exists() else "nothing computed yet"
         print(f"samara: interrupted; {kept}{where}: run the same command with --resume to compute the rest",
