@@ -571,7 +571,7 @@ def test_solve_max_iter_is_honoured_by_the_ipopt_fallback():
 def test_continue_json_keeps_every_digit(capsys):
     mass = "0.351234567891 g"
     assert main(["continue", str(PRINTED), "--set", f"mass={mass}", "--param", "mass", "--to", "0.352 g",
-                 "--max-steps", "2", "--json"]) == 0
+                 "--max-steps", "50", "--json"]) == 0
     pts = json.loads(capsys.readouterr().out)["branches"][0]["points"]
     assert pts[0]["mass_kg"] == samara_nlp.load_case(PRINTED, {"mass": mass}).parameters["mass"].value
 

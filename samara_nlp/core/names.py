@@ -76,7 +76,7 @@ BOOKKEEPING = {
     "stability", "stability_criterion", "stability_value", "parent", "on_start_branch", "branch_reason",
     "branches", "n_stable", "n_unknown", "best_sample", "fold_distance", "directions", "direction", "distance",
     "fraction_of_box", "nearest", "accepted", "fold_margin", "sigma_min", "sigma_start", "fold_guard", "floor", "run", "constraint_violation",
-    "equilibrium_residual", "iteration",
+    "equilibrium_residual", "iteration", "fold_curves", "second", "cusps", "from_branch_point", "values", "x",
     # long tables (rule 5): values in the unit of the row's output (or response) and `unit`
     "computed", "reference_value", "value", "output_value", "mean", "sd", "measured", "sigma", "row",
 }
