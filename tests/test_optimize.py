@@ -311,3 +311,19 @@ def test_decelerator_four_parameter_optimum_converges_on_its_branch():
     assert res.best_sample["samples"] == 49
     assert res.objective <= res.best_sample["objective"]
     assert res.outputs["spin_rate_hz"] >= spin * (1 - 1e-7) and res.outputs["cone_angle_deg"] <= 30 + 1e-6
+
+
+@pytest.mark.slow
+def test_decelerator_cg_optimum_is_at_least_the_sweeps_best_feasible():
+    """Issue: tip c.g. 30-40 %, minimum sink with spin >= the median spin of a 24-point sweep: the optimiser
+    (default options) is at least as good as the sweep's best feasible point (both on the case's branch)."""
+    case = CASES / "decelerator" / "test6.yaml"
+    df = sweep(case, grid={"tip_mass.cg_chord_fraction": "30 percent:40 percent:24"}, progress=False)
+    ok = df[df["converged"]]
+    assert (ok["branch"] == "A").all() and len(ok) >= 19
+    med = float(np.median(ok["spin_rate_hz"]))
+    best = float(ok.loc[ok["spin_rate_hz"] >= med, "sink_rate_m_s"].min())
+    res = optimize(case, {"tip_mass.cg_chord_fraction": ("30 percent", "40 percent")}, objective="sink_rate_m_s",
+                   constraints=[f"spin_rate_hz>={med}"])
+    assert res.converged and res.on_start_branch is True, res.message
+    assert res.objective <= best + 1e-9
