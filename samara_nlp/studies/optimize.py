@@ -319,7 +319,7 @@ class OptimizationResult:
         """The JSON contract of ``samara optimize --json`` (keep field names stable)."""
         from ..core.names import SCHEMA_VERSION
 
-        return _jsonable({
+        return jsonable({
             "schema_version": SCHEMA_VERSION,
             "converged": bool(self.converged),
             "interrupted": bool(self.interrupted),
@@ -352,9 +352,6 @@ class OptimizationResult:
     def table(self) -> pd.DataFrame:
         return pd.DataFrame(self.sensitivities)
 
-
-def _jsonable(v):
-    return jsonable(v)
 
 
 # ============================================================================ the NLP

@@ -186,7 +186,7 @@ def cmd_continue(args):
     from ...continuation.systems import _si_unit, continue_parameter
     from ...numerics import interrupt
     from ...core.names import SCHEMA_VERSION
-    from ..common import jsonable as _jsonable, load_from_args
+    from ..common import jsonable, load_from_args
 
     from ...core.limits import MAX_STEPS, whole_number
     from ..outputs import TABLE_SUFFIXES, check_writable
@@ -243,7 +243,7 @@ def cmd_continue(args):
     if args.out:
         write_columns(pts, args.out, _records, _frame, **meta)   # interrupts are deferred: the file is whole or absent
     if args.json:
-        print(json.dumps(_jsonable({"schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name,
+        print(json.dumps(jsonable({"schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name,
                                     "tolerance": branch.meta.get("tolerance"), "x_units": _x_units(case, system),
                                     "branches": [branch_json(branch, args.param, unit, pts, system.x_names)]
                                     + extra_json["branches"], "fold_curves": extra_json["fold_curves"]}),
@@ -351,7 +351,7 @@ def _x_units(case, system):
 def cmd_roots(args):
     import numpy as np
     from ... import build
-    from ..common import jsonable as _jsonable, load_from_args
+    from ..common import jsonable, load_from_args
     from ...continuation.systems import roots, spin_slope, spin_spec
 
     from ...core.limits import MAX_ROOTS, whole_number
@@ -380,7 +380,7 @@ def cmd_roots(args):
                "tolerance": case_tolerance(system), "x_units": _x_units(case, system), "roots": rows}
         if search is not None:
             doc["search"] = dict(search.summary(), statement=search.statement(_units_of(case)))
-        print(json.dumps(_jsonable(doc), indent=2))
+        print(json.dumps(jsonable(doc), indent=2))
     else:
         names = args.outputs or [n for n in ("sink_rate_m_s", "spin_rate_hz", "cone_angle_deg") if n in
                                  system.y_names] or list(case.spec.shown_outputs)

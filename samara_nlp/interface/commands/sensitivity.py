@@ -59,11 +59,11 @@ def _header(case, sol):
 
 
 def _failed_json(case, sol, message, key):
-    from ..common import jsonable as _jsonable
+    from ..common import jsonable
 
     from ...core.names import SCHEMA_VERSION
 
-    return _jsonable({"schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name, "title": case.title,
+    return jsonable({"schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name, "title": case.title,
                       "path": str(case.path) if case.path else None, "converged": bool(sol.converged),
                       "message": message, "tolerance": sol.tolerance,
                       "worst_residuals": [{"name": n, "value": v, "scaled": s} for n, v, s in sol.worst],
@@ -73,7 +73,7 @@ def _failed_json(case, sol, message, key):
 # ----------------------------------------------------------------------------
 def cmd_sensitivity(args):
     from ... import build, solve
-    from ..common import jsonable as _jsonable, load_from_args
+    from ..common import jsonable, load_from_args
     from ...studies.sensitivity import SingularJacobianError, sensitivity, top
 
     top_n = None if args.top is None else _int(args.top, "--top", minimum=1)
@@ -105,7 +105,7 @@ def cmd_sensitivity(args):
                "elasticity": "d ln(output) / d ln(parameter); null where the output or the parameter is 0 "
                              "(then rank by 'scaled' = derivative * parameter)",
                "sensitivities": tab.to_dict(orient="records")}
-        print(json.dumps(_jsonable(doc), indent=2))
+        print(json.dumps(jsonable(doc), indent=2))
         return EXIT_OK
     if args.markdown:
         rows = [[r.output, r.rank, f"`{r.parameter}`", "assumed" if r.assumed else r.kind, fmt(r.elasticity, 3),
@@ -138,7 +138,7 @@ SAMPLE_LOSS_LIMIT = 0.05     # more samples than this share lost (not converged)
 
 def cmd_uncertainty(args):
     from ... import build, solve
-    from ..common import jsonable as _jsonable, load_from_args
+    from ..common import jsonable, load_from_args
     from ...studies.sensitivity import SingularJacobianError
     from ...studies.uncertainty import PERCENTILES, require_uncertain, uncertainty, with_uncertainty
 
@@ -210,7 +210,7 @@ def cmd_uncertainty(args):
                            "solver": res.backend, "branch": "A", "n_stable": n_stable, "n_unstable": n_unstable,
                            "complete": not (incomplete or lossy)},
                "outputs": outs}
-        print(json.dumps(_jsonable(doc), indent=2))
+        print(json.dumps(jsonable(doc), indent=2))
         return code
     _header(case, sol)
     print()

@@ -95,7 +95,7 @@ def run(args) -> int:
 
     from ... import build, solve
     from ...simulate import SimulationError, simulate
-    from ..common import jsonable as _jsonable, load_from_args
+    from ..common import jsonable, load_from_args
 
     t_end = _time(args.t_end)
     n_out = _positive(args.n_out, "--n-out", int)
@@ -156,7 +156,7 @@ def run(args) -> int:
         "stages": summary, "reference": {k: {"source": r.source, "values": r.values} for k, r in case.reference.items()},
     }
     if args.json:
-        print(json.dumps(_jsonable(result), indent=2))
+        print(json.dumps(jsonable(result), indent=2))
     else:
         print(f"{case.model}: {case.name}  ({case.title})")
         head = f"{status}: t = {attrs['t_reached_s']:.6g} s of {t_end:.6g} s, {len(traj)} points -> {out}"

@@ -46,9 +46,9 @@ class _Journal:
         self.path, self.done = self._j.path, self._j.done
 
     def add(self, rec):
-        from ..common import jsonable as _jsonable
+        from ..common import jsonable
 
-        self._j.add(_jsonable(rec))
+        self._j.add(jsonable(rec))
 
     def remove(self):
         self._j.remove()
@@ -235,16 +235,16 @@ def _print_table(rows, runs, markdown):
 
 
 def _write_json(out, doc):
-    from ..common import jsonable as _jsonable
+    from ..common import jsonable
     from ..outputs import write_json
 
-    write_json(out, _jsonable(doc))
+    write_json(out, jsonable(doc))
 
 
 def cmd_validate(args):
     from ...numerics import interrupt
     from ...core.case import parse_assignments
-    from ..common import InputError, jsonable as _jsonable
+    from ..common import InputError, jsonable
 
     if args.resume and not args.out:
         raise InputError("--resume: needs --out FILE.json (the journal is kept beside it)")
@@ -266,7 +266,7 @@ def cmd_validate(args):
         if journal is not None:
             _write_json(args.out, _document(rows, runs, False))
         if args.json:
-            print(json.dumps(_jsonable(_document(rows, runs, False)), indent=2))
+            print(json.dumps(jsonable(_document(rows, runs, False)), indent=2))
         elif rows:
             _print_table(rows, runs, args.markdown)
         kept = (f"; the {len(runs)} cases solved so far are in {args.out} (complete: false) and its journal "
@@ -279,7 +279,7 @@ def cmd_validate(args):
         _write_json(args.out, doc)
         journal.remove()
     if args.json:
-        print(json.dumps(_jsonable(doc), indent=2))
+        print(json.dumps(jsonable(doc), indent=2))
     else:
         _print_table(rows, runs, args.markdown)
         if args.score:
