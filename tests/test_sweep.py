@@ -402,3 +402,17 @@ def test_rows_are_identical_with_one_and_two_workers():
     pd.testing.assert_frame_equal(a, b)
     assert set(a.loc[a["converged"], "branch"]) == {"A"}
     assert (a.loc[a["converged"], "cone_angle_deg"] > 1).all()   # no near-non-spinning root on the branch
+
+
+def test_a_structural_parameter_the_case_leaves_to_its_default_is_swept_per_structure():
+    """A grid over a structural parameter (the controls model's quadrature panels, which the case leaves to
+    its default): each structure anchored at its own solve of the case, labelled A@panels=N, every row with
+    its stability (a KeyError before)."""
+    case = CASES / "samara_controls" / "A41.yaml"
+    df = sweep(case, grid={"panels": [4, 6], "mass": "0.1 g:0.2 g:3"}, progress=False)
+    assert df["converged"].all()
+    assert set(df["branch"]) == {"A@panels=4", "A@panels=6"}
+    assert df["stable"].notna().all()
+    for r in df.itertuples():      # each point equals the direct solve of its structure
+        sol = direct(case, panels=int(r.panels), mass=r.mass_kg)
+        assert r.sink_rate_m_s == pytest.approx(sol.outputs["sink_rate_m_s"], rel=1e-8)

@@ -429,7 +429,8 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
         if start_workers not in ("auto", "always"):
             raise CaseError("start_workers", str(start_workers), "'auto' or 'always'")
         execu = _Executors(workers, dask, batch, start_workers == "always")
-        base_struct = tuple(float(case[n]) for n in structural)
+        # the case's own structure (a structural parameter the case leaves to its default matches no grid value)
+        base_struct = tuple(float(case[n]) if n in case.parameters else float("nan") for n in structural)
         _run_rounds(execu, vals, keys, shape, pidx, sidx, span, names, structural, task_base, journal, done, bar,
                     rows_new, base_struct, latest)
         n_workers = execu.used
