@@ -95,7 +95,10 @@ def _more_branches(args, system, branch, unit):
 
     doc, lines = {"branches": [], "fold_curves": []}, []
     if getattr(args, "switch", False):
-        for sp, d, b in switched_branches(system, branch):
+        found = switched_branches(system, branch)
+        if not found:
+            lines.append("--switch: the branch has no located branch point")
+        for sp, d, b in found:
             if isinstance(b, Exception):
                 lines.append(f"branch point at {args.param} = {sp.p:.10g} {unit}: switching ({d:+d}) failed: {b}")
                 continue
@@ -208,6 +211,16 @@ def cmd_continue(args):
     if bad:
         from ...core.errors import CaseError
         raise CaseError("--outputs", bad[0], f"an output of model '{case.model}' (known: {', '.join(system.y_names)})")
+    if getattr(args, "fold_out", None) and not getattr(args, "fold_in", None):
+        from ...core.errors import CaseError
+        raise CaseError("--fold-out", args.fold_out, "--fold-in NAME=LO:HI: the fold curves to write")
+    if getattr(args, "fold_in", None):
+        from ...core.errors import CaseError
+        from ...studies.sweep.grid import parse_range
+
+        q, _ = parse_range(args.fold_in, case.spec, where="--fold-in")
+        if q == args.param:
+            raise CaseError("--fold-in", args.fold_in, f"a second parameter, not {args.param} (--param)")
     start = None
     if args.root is not None:
         from ...continuation.systems import roots
