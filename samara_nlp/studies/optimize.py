@@ -859,9 +859,7 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
         if best2.get("accepted") or not best.get("accepted"):
             best, (sol, feas) = best2, checked2
     converged = bool(best.get("accepted"))
-    if not sol.converged:
-        pass
-    elif sol.stability_criterion is None:
+    if sol.converged and sol.stability_criterion is None:      # a large system's stability, once
         from ..solve.newton import attach_stability
 
         attach_stability(sol, system)
