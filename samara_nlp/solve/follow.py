@@ -110,9 +110,9 @@ def _worst_at(system, x, p, n=3) -> str:
         f"{system.r_names[i]} = {r[i]:.3g} (scaled {sc[i]:.2g})" for i in order)
 
 
-def _arclength_rest(system, x, t0, ps, dp, tol, sign0):
+def _arclength_rest(system, x, t0, ps, dp, tol):
     """Pseudo-arclength along the rest of the segment, from (x, t0) to t = 1, refusing a turn back in t
-    (a fold) and a change of det(dr/dx)'s sign; (x at t = 1 or None, why, Jacobians)."""
+    (a fold; the caller then checks det(dr/dx)'s sign at the end); (x at t = 1 or None, why, Jacobians)."""
     import casadi as ca
 
     from ..numerics.arclength import Entry, PathError, PathOptions, first_tangent, problems
@@ -171,13 +171,16 @@ def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEF
     while t < 1.0:
         if steps >= opts.max_steps:
             # the natural-parameter steps stay tiny (a stiff or kinked branch): pseudo-arclength takes over
-            xa, why_a, na = _arclength_rest(system, x, t, ps_, dp, tol, sign0)
+            xa, why_a, na = _arclength_rest(system, x, t, ps_, dp, tol)
             njac += na
             if xa is None:
                 return FollowResult(None, False, t, f"{opts.max_steps} sub-steps did not reach the point and "
                                     f"pseudo-arclength from there did not either ({why_a})", steps, njac, sign0, x)
             x, t = xa, 1.0
-            f_end, last_lu = _linearize(system, x, p, rs1)
+            last_lu = _linearize(system, x, p, rs1)[1]
+            if last_lu is None:
+                return FollowResult(None, False, t, "the residual or its Jacobian is not finite where "
+                                    "pseudo-arclength ended", steps, njac, sign0, x)
             break
         h = min(h, 1.0 - t)
         tn = 1.0 if h >= 1.0 - t else t + h
