@@ -324,12 +324,13 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
     ``distributed.Client``. ``out``: the parquet file (journal beside it,
     and a lock: a second run on the same ``out`` is refused); ``resume``:
     keep the journal's rows and compute only the rest. A resumed sweep gives
-    the same rows as an uninterrupted one: every point starts from the
-    nearest converged point before it in its chain (or the case's own
-    equilibrium), and the chains are those the journal recorded.
+    the same rows as an uninterrupted one: a point's parents depend only on
+    the grid and on earlier rounds' outcomes (:mod:`.rounds`), and a journal
+    row is reused only where its parents are this run's.
     ``retry_failed``: like ``resume``, then every failed point solved again
-    cold with the full fallback chain (column ``tried`` says what was tried).
-    ``method``, ``tol``: for the cold solves and the tolerance (default: the
+    cold with the full fallback chain (rows ``branch: cold``; column ``tried``
+    says what was tried).
+    ``method``, ``tol``: for the anchors' and cold solves and the tolerance (default: the
     case's numerics). ``batch``: points per task (default 1 in process, 4
     with workers). ``with_x``: add a column ``x`` with each converged point's
     unknowns (an array; None for failures and for rows read back from a
@@ -523,9 +524,6 @@ class _Executors:
             return self.pool, int(self.batch) if self.batch else 4
         return self.serial, int(self.batch) if self.batch else 1
 
-    @property
-    def workers_or_one(self):
-        return self.pool.workers if self.pool is not None else 1
 
     def close(self, cancel=False):
         if self.pool is not None:

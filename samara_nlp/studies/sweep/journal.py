@@ -72,11 +72,6 @@ class Journal:
         fsync_file(tmp)
         os.replace(tmp, self.meta_path)
 
-    def set_meta(self, **items):
-        """Record facts of the run that a resume must reuse (e.g. the number of chains)."""
-        self.meta.update(items)
-        self._write_meta()
-
     def _load(self, meta):
         if self.meta_path.exists():
             try:
