@@ -250,9 +250,9 @@ def linearised(system, solution, params, *, outputs=None, seed=0):
 def solve_samples(case, samples: pd.DataFrame, *, workers: int = 1, params=None, system=None,
                   progress=None):
     """Solve one equilibrium per row of ``samples`` (columns: parameter names,
-    SI) with :func:`samara_nlp.studies.sweep.sweep`: each point warm-started from its
-    nearest converged neighbour (first-order predictor, Newton, continuation
-    along the segment if need be), the case's own equilibrium first.
+    SI) with :func:`samara_nlp.studies.sweep.sweep`: each sample reached on the case's
+    branch from its equilibrium by branch-true steps between neighbouring samples; a
+    sample beyond a fold is not converged (columns ``branch``, ``stable``).
 
     Returns ``(table, backend)``: one row per sample, ``sample`` (its
     index), each parameter in SI with its unit in the name (``mass_kg``),
