@@ -81,7 +81,7 @@ def test_a_held_system_evaluates_through_its_compiled_parent(cache):
 def test_a_damaged_library_is_ignored(cache, caplog):
     s = coupled()
     cache.mkdir(parents=True)
-    (cache / f"samara_{compiled.structure_key(s.residual)}.so").write_bytes(b"not a library")
+    (cache / compiled.library_name(s.residual)).write_bytes(b"not a library")
     assert coupled().graph.compiled is None
     assert "ignoring the compiled library" in caplog.text
     assert solve(coupled(), method="newton").converged

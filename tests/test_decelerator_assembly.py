@@ -47,10 +47,11 @@ def test_assembly_sums_shared_entries():
     k = ca.Function("spring", [u, d, p], [ca.vertcat(1, -1) * d[0] * p[0] * (u[1] - u[0]) ** 3])
     g = ElementGroup(k, np.array([[0, 1], [1, 2]]), np.array([[0, 1], [1, 2]]), np.array([[2.0], [3.0]]))
     x, pp = ca.MX.sym("x", 3), ca.MX.sym("p", 1)
-    r, J = assemble(x, pp, [g], 3)
-    f = ca.Function("f", [x, pp], [r, J])
+    r, J, r_j = assemble(x, pp, [g], 3)
+    f = ca.Function("f", [x, pp], [r, J, r_j])
     xv = np.array([0.1, 0.4, 1.0])
-    rv, Jv = (np.asarray(ca.DM(v)) for v in f(xv, 1.5))
+    rv, Jv, rjv = (np.asarray(ca.DM(v)) for v in f(xv, 1.5))
+    np.testing.assert_array_equal(rjv, rv)          # the residual from the kernels' one pass with J
     e1, e2 = 2.0 * 1.5 * 0.3 ** 3, 3.0 * 1.5 * 0.6 ** 3
     np.testing.assert_allclose(rv.ravel(), [e1, -e1 + e2, -e2], rtol=1e-14)
     k1, k2 = 3 * 2.0 * 1.5 * 0.3 ** 2, 3 * 3.0 * 1.5 * 0.6 ** 2

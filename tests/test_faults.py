@@ -789,3 +789,32 @@ def test_a_non_utf8_terminal_shows_a_non_ascii_case_name(tmp_path):
                          env=dict(os.environ, PYTHONPATH=str(ROOT), PYTHONIOENCODING="ascii"))
     assert res.returncode == 0, res.stderr.decode("ascii", "replace")
     assert b"seed \\xe9" in res.stdout.splitlines()[0]
+
+
+def test_compile_names_the_default_cache_folder_by_what_chose_it(tmp_path, monkeypatch, capsys):
+    """With SAMARA_NLP_CACHE unset, an unwritable default folder was reported as SAMARA_NLP_CACHE: the line
+    names XDG_CACHE_HOME, else HOME, which chose it."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    monkeypatch.delenv("SAMARA_NLP_CACHE", raising=False)
+    for env, head in (({"XDG_CACHE_HOME": str(blocker)}, "XDG_CACHE_HOME:"), ({"HOME": str(blocker)}, "HOME ")):
+        monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+        for k, v in env.items():
+            monkeypatch.setenv(k, v)
+        assert main(["compile", str(PRINTED)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"samara: error: {head}") and str(blocker) in err[0], err
+    assert blocker.read_text() == "x"
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+@pytest.mark.parametrize("args", [["-h"], ["--version"], ["fit", "-h"], ["solve", "-h"]])
+def test_help_that_cannot_be_written_is_an_error(args):
+    """argparse ignores a failed write of its help: `samara fit -h > /dev/full` printed nothing and exited 0."""
+    with open("/dev/full", "w") as full:
+        run = subprocess.run(_samara() + args, stdout=full, stderr=subprocess.PIPE, text=True, timeout=60)
+    assert run.returncode == 3
+    assert run.stderr.strip().splitlines() == ["samara: error: could not write the standard output: "
+                                               "No space left on device"]
+    ok = subprocess.run(_samara() + args, capture_output=True, text=True, timeout=60)
+    assert ok.returncode == 0 and ok.stdout.strip() and not ok.stderr

@@ -301,7 +301,7 @@ def template(Nc: int, Ns: int, cp_law: str = "tn3361", outer: str = "omega_compo
     nf, nx = st.nf, st.nx
     x = ca.MX.sym("q", nx)
     p = ca.MX.sym("p", len(names))
-    r, J = assemble(x, p, element_groups(st), nx)
+    r, J, r_J = assemble(x, p, element_groups(st), nx)
 
     # outputs: the strips' table rows and resultants, the strain extremes, the node sums per chord node
     rows = [(g, g.evaluate(x, p)) for g in strip_table_groups(st)]
@@ -324,7 +324,7 @@ def template(Nc: int, Ns: int, cp_law: str = "tn3361", outer: str = "omega_compo
     node_table = ca.horzcat(ca.DM(jk), Nmat.T)
     node_columns = ["strip", "chord_node", "x1_m", "y1_m", "z1_m"]     # centerbody axes
     return EquilibriumSystem(
-        st.name(), x, p, r, jacobian=J,
+        st.name(), x, p, r, jacobian=J, jacobian_residual=r_J,
         x_names=unknown_names(st), p_names=names, r_names=residual_names(st), y=y, y_names=OUTPUTS,
         x_scale=xsc, r_scale=rsc, x0=np.zeros(nx), p0=np.zeros(len(names)),
         profiles=prof, profile_columns=STRIP_COLUMNS, tables={"nodes": (node_table, node_columns)},

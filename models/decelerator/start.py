@@ -137,29 +137,27 @@ def estimate(case, omega=None, sink_rate=None, flap=None, twist=None, stiffness_
     xi = np.linspace(0.0, 1.0, Ns)
     xcg = case["tip_mass.cg_chord_fraction"]
     a_rod = case["tip_mass.rod_radius"]
-    q = []
     tw_axis = e_s
 
     def rotate(v, axis, ang):   # Rodrigues
         return v * np.cos(ang) + np.cross(axis, v) * np.sin(ang) + axis * (axis @ v) * (1 - np.cos(ang))
 
-    nodes = []
-    for j in range(Nc):
-        sj = (j + 0.5) * s / Nc * (1 + strain)
-        tj = twist * (j + 0.5) / Nc
-        for k in range(Ns):
-            chord_off = np.array([-c / 2 + xi[k] * c, 0.0, 0.0])
-            # twist about the local spanwise axis through mid-chord, LE up
-            off = rotate(chord_off, tw_axis, -tj)
-            nodes.append(np.array([0.0, yw, zw]) + sj * e_s + off)
+    # each node's chord offset (a, 0, 0) turned about the spanwise axis e_s = (0, e_y, e_z) by the strip's
+    # twist, LE up: Rodrigues' formula with axis . offset = 0, (a cos t, e_z a sin t, -e_y a sin t)
+    jj = np.arange(Nc)
+    sj = (jj + 0.5) * s / Nc * (1 + strain)
+    ang = -(twist * (jj + 0.5) / Nc)
+    a = -c / 2 + xi * c
+    cos_t, sin_t = np.cos(ang)[:, None], np.sin(ang)[:, None]
+    base = np.array([0.0, yw, zw])[None, :] + sj[:, None] * e_s[None, :]          # (Nc, 3)
+    nodes = np.empty((Nc, Ns, 3))
+    nodes[:, :, 0] = base[:, 0:1] + a[None, :] * cos_t
+    nodes[:, :, 1] = base[:, 1:2] + (tw_axis[2] * a)[None, :] * sin_t
+    nodes[:, :, 2] = base[:, 2:3] + (-(tw_axis[1] * a))[None, :] * sin_t
     tip_att_cg = np.array([-c / 2 + xcg * c, yw, zw]) + s * (1 + strain) * e_s
     off = rotate(np.array([0.0, a_rod, 0.0]), np.array([1.0, 0.0, 0.0]), flap)
     tip = tip_att_cg + off
-    q = list(tip) + [flap, twist, 0.0]
-    for nvec in nodes:
-        q += list(nvec)
-    q += [dX, dY, sink_rate, omega[0], omega[1], omega[2]]
-    return np.array(q, float)
+    return np.concatenate([tip, [flap, twist, 0.0], nodes.reshape(-1), [dX, dY, sink_rate, *omega]]).astype(float)
 
 
 def _coarser(Nc, Ns):
@@ -262,7 +260,7 @@ def interpolate_start(coarse, x_coarse, fine):
 
     Nc, Ns = coarse.info["Nc"], coarse.info["Ns"]
     Nf, Mf = fine.info["Nc"], fine.info["Ns"]
-    nodes = coarse.table("nodes", x_coarse, coarse.p0).to_numpy(float)[:, 2:5].reshape(Nc, Ns, 3)
+    nodes = np.asarray(x_coarse, float)[6:6 + 3 * Nc * Ns].reshape(Nc, Ns, 3)    # the unknowns' order: model.py
     P = dict(zip(coarse.p_names, coarse.p0))
     c, yw, zw = P["wing.chord"], P["wing.attachment_radius"], P["wing.attachment_height"]
     xi = np.linspace(0, 1, Ns)

@@ -62,10 +62,12 @@ class _Graph:
     _DERIVED = ("jacobian", "jacobian_p", "outputs_jacobians", "newton_data", "fast_newton", "residual_p_direction",
                 "jacobian_direction_derivatives")
 
-    def __init__(self, name, x, p, r, y, prof, x_scale, r_scale, tables=None, block=None, jac=None):
+    def __init__(self, name, x, p, r, y, prof, x_scale, r_scale, tables=None, block=None, jac=None, r_jac=None):
         self.name = name
-        # dr/dx given by the model (assembled from element Jacobians, core/assembly.py), else formed here
+        # dr/dx given by the model (assembled from element Jacobians, core/assembly.py), else formed here;
+        # r_jac: r from the same kernel calls as dr/dx, for newton_data (one pass over the elements for both)
         self._jac = jac
+        self._r_jac = r_jac
         self.cse = False
         # a held system's Jacobian is a block of its parent's: (parent graph, full x, parent p, rows, columns,
         # the held unknowns in the order of the held system's extra parameters)
@@ -159,7 +161,8 @@ class _Graph:
 
     def _newton_data_vm(self):
         x, p = self.x_sym, self.p_sym
-        return ca.Function("newton_data", [x, p], [ca.densify(self.r_expr), self._dr_dx],
+        r = self.r_expr if self._r_jac is None else self._r_jac
+        return ca.Function("newton_data", [x, p], [ca.densify(r), self._dr_dx],
                            ["x", "p"], ["r", "J"], self._options())
 
     def compile(self, x, p):
@@ -259,14 +262,15 @@ class EquilibriumSystem(NamedParameters):
     ``profiles`` is an optional matrix expression (one row per station, one
     column per ``profile_columns`` name) for spanwise or per-strip tables.
     ``jacobian`` is an optional expression of dr/dx (a model that assembles it
-    from element Jacobians, :mod:`samara_nlp.core.assembly`); by default it is
+    from element Jacobians, :mod:`samara_nlp.core.assembly`), ``jacobian_residual``
+    ``r`` from the same element calls (evaluated with it in one pass); by default it is
     formed from ``r``.
     """
 
     def __init__(self, name, x, p, r, *, x_names, p_names, r_names, x0, p0,
                  y=None, y_names=(), x_scale=None, r_scale=None, x_lb=None, x_ub=None,
                  profiles=None, profile_columns=(), tables=None, case=None, info=None, hints=None,
-                 dynamics=None, jacobian=None, _graph=None):
+                 dynamics=None, jacobian=None, jacobian_residual=None, _graph=None):
         x_names, p_names, r_names, y_names = map(list, (x_names, p_names, r_names, y_names))
         if _graph is None:
             sym = type(x)
@@ -284,7 +288,8 @@ class EquilibriumSystem(NamedParameters):
             if jacobian is not None and jacobian.shape != (r.numel(), x.numel()):
                 raise ValueError(f"{name}: a Jacobian of shape {jacobian.shape} for {r.numel()} residuals and "
                                  f"{x.numel()} unknowns")
-            _graph = _Graph(name, x, p, r, y, profiles, x_scale, r_scale, tables, jac=jacobian)
+            _graph = _Graph(name, x, p, r, y, profiles, x_scale, r_scale, tables, jac=jacobian,
+                            r_jac=jacobian_residual)
         self._graph = _graph
         self.name = name
         self.x_names, self.p_names, self.r_names, self.y_names = x_names, p_names, r_names, y_names

@@ -38,12 +38,27 @@ exit codes:
 """
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, except that help or a version that cannot be written is an error (argparse
+    ignores the failed write and exits 0: ``samara fit -h > /dev/full`` said nothing and succeeded)."""
+
+    def _print_message(self, message, file=None):
+        if not message:
+            return
+        file = file or sys.stderr
+        if file is sys.stderr:
+            super()._print_message(message, file)
+            return
+        file.write(message)
+        file.flush()
+
+
 def parser(command: str | None = None) -> argparse.ArgumentParser:
     """The whole command line; for a known ``command`` only its own module is imported and registered
     (importing every command's module is a tenth of a seed-001 solve)."""
     from .. import __version__
 
-    ap = argparse.ArgumentParser(prog="samara", description=__doc__.split("\n\n")[0], epilog=EPILOG,
+    ap = _Parser(prog="samara", description=__doc__.split("\n\n")[0], epilog=EPILOG,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--version", action="version", version=f"samara {__version__}")
     _log_options(ap, argparse.SUPPRESS)
@@ -143,7 +158,18 @@ def _negative_values(argv):
 def main(argv=None) -> int:
     argv = _negative_values(sys.argv[1:] if argv is None else list(argv))
     ap = parser(argv[0] if argv else None)
-    args = ap.parse_args(argv)
+    try:
+        args = ap.parse_args(argv)
+    except SystemExit as exc:          # -h, --version or a usage error: argparse has written and exits
+        if exc.code not in (0, None):
+            raise
+        try:
+            sys.stdout.flush()
+        except OSError as write_error:  # help to a full device or a closed pipe said nothing
+            return _stdout_failed(write_error)
+        raise
+    except OSError as write_error:
+        return _stdout_failed(write_error)
     from contextlib import redirect_stderr, redirect_stdout
 
     from ..numerics.errors import SamaraError
@@ -215,6 +241,18 @@ def main(argv=None) -> int:
                   file=sys.stderr)
             code = code if code else EXIT_NOT_CONVERGED
     return code
+
+
+def _stdout_failed(exc) -> int:
+    """The standard output could not be written before a command ran (its help, to a full device)."""
+    from .common import EXIT_NOT_CONVERGED
+
+    try:
+        sys.stdout = open(__import__("os").devnull, "w")      # nothing more is tried at exit
+    except OSError:
+        pass
+    print(f"samara: error: could not write the standard output: {exc.strerror or exc}", file=sys.stderr)
+    return EXIT_NOT_CONVERGED
 
 
 def _one_line(exc) -> str:

@@ -72,19 +72,29 @@ def structure_key(residual: ca.Function) -> str:
     return h.hexdigest()[:32]
 
 
+def _size_prefix(residual: ca.Function) -> str:
+    return f"samara_{residual.nnz_in(0)}_{residual.nnz_in(1)}_"
+
+
+def library_name(residual: ca.Function) -> str:
+    """The compiled library's file name: the unknowns' and parameters' counts, then the structure key
+    (so a lookup hashes the graph only where a library of that size exists: 0.3 s at 80 x 40)."""
+    return f"{_size_prefix(residual)}{structure_key(residual)}.so"
+
+
 def lookup(residual: ca.Function) -> dict | None:
     """The compiled Functions for this residual's structure, if ``samara compile`` made them."""
     folder = cache_dir()
     if folder is None:
         return None
     try:
-        if not any(folder.glob("*.so")):    # nothing compiled: no key to compute
+        if not any(folder.glob(_size_prefix(residual) + "*.so")):    # none of this size: no key to compute
             return None
     except OSError:
         return None
     if too_large(residual):
         return None
-    path = folder / f"samara_{structure_key(residual)}.so"
+    path = folder / library_name(residual)
     if not path.is_file():
         return None
     try:
@@ -152,7 +162,7 @@ def compile_functions(residual: ca.Function, build, x, p) -> tuple[Path, dict]:
             gen.add(functions[name])
         src = gen.generate(tmp + os.sep)
         timings["generate_s"] = time.perf_counter() - t0
-        lib = Path(tmp) / f"samara_{key}.so"
+        lib = Path(tmp) / f"{_size_prefix(residual)}{key}.so"
         t0 = time.perf_counter()
         run = subprocess.run([cc, *FLAGS, src, "-o", str(lib)], capture_output=True, text=True)
         timings["compile_s"] = time.perf_counter() - t0
@@ -191,5 +201,5 @@ def _check(name, vm, compiled, x, p):
             raise CompileError(f"the compiled {name} differs from CasADi's at the start point")
 
 
-__all__ = ["cache_dir", "structure_key", "lookup", "too_large", "compiler", "compile_functions", "CompileError",
+__all__ = ["cache_dir", "structure_key", "library_name", "lookup", "too_large", "compiler", "compile_functions", "CompileError",
            "FUNCTIONS"]

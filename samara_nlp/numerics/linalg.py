@@ -60,7 +60,38 @@ def _sparse():
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
 
+    if not _HEAP_KEPT:
+        _keep_heap()
     return sp, spla
+
+
+_HEAP_KEPT = []
+HEAP_KEEP_BYTES = 256 * 2 ** 20
+
+
+def _keep_heap():
+    """Large blocks stay in the C heap once freed (glibc only; elsewhere nothing is changed).
+
+    A Newton iteration on a large mesh frees the last LU's factors (tens of MB) and allocates the next's.
+    By default glibc maps blocks of this size on their own and unmaps them when freed, so every
+    factorisation faults its pages in afresh: at the decelerator's 80 x 40, 1.2 s of system time in a
+    12 s solve, 0.4 s with the blocks kept (peak memory 399 -> 483 MB; docs/benchmarks.md)."""
+    _HEAP_KEPT.append(True)
+    import ctypes
+    import ctypes.util
+    import os
+    import sys
+
+    if not sys.platform.startswith("linux") or os.environ.get("MALLOC_MMAP_THRESHOLD_"):
+        return                      # not glibc, or the user has chosen
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+    mallopt(M_MMAP_THRESHOLD, HEAP_KEEP_BYTES)
+    mallopt(M_TRIM_THRESHOLD, 2 * HEAP_KEEP_BYTES)
 
 
 def _perm_parity(perm: np.ndarray) -> int:

@@ -34,7 +34,7 @@ LABELS = {"newton": "newton", "scan": "scan", "inner_outer": "inner/outer", "hom
 
 
 def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, raise_on_failure=False,
-          warm=False, verbose=False, progress=None, time_budget=None) -> Solution:
+          warm=False, verbose=False, progress=None, time_budget=None, stability=True) -> Solution:
     """Solve the equilibrium; an unconverged point is never marked converged.
 
     ``method``: ``"newton"`` (the full system at once), ``"homotopy"`` (the
@@ -50,6 +50,7 @@ def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, rais
     ``time_budget`` (seconds; default the case's ``numerics: time_budget``,
     else none): once spent, the chain stops between (or inside) methods and
     returns the unconverged result, saying so in its message.
+    ``stability=False``: the solution is not assessed (a coarser mesh solved only as a start).
     ``progress``: a callback ``(stage, done, total, note)`` told which method
     runs (:mod:`samara_nlp.core.progress`).
     """
@@ -85,7 +86,7 @@ def solve(system, x0=None, p=None, *, method=None, tol=None, max_iter=None, rais
         log.info("%s: %s after %.1f s", system.name, spent, time.perf_counter() - t0)
     if raise_on_failure and not sol.converged:
         raise SolverError(sol)
-    return attach_stability(sol, system)
+    return attach_stability(sol, system) if stability else sol
 
 
 def check_method(system, method, where: str = "method", key: str | None = None):

@@ -106,7 +106,7 @@ def _sequenced(system, p, ref, solve):
     coarse = coarse_case.spec.build(coarse_case)
     coarse = coarse.replace(p0=np.array([p[system.p_index(n)] for n in coarse.p_names]),
                             x0=ref.coarse_start(coarse, system))
-    sol = solve(coarse)
+    sol = solve(coarse, stability=False)        # only a start: its stability is not asked
     log.debug("coarser mesh %s: %s", coarse.name, sol.message)
     if not sol.converged:
         return None
