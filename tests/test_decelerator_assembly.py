@@ -39,6 +39,11 @@ def test_assembled_jacobian_is_the_derivative_of_the_assembled_residual(Nc, Ns, 
         assert J0.sparsity() == J1.sparsity()
         assert _rel(J0.full(), J1.full()) < 1e-12
         assert _rel(np.asarray(flat(x, s.p0)).ravel(), s.eval_residual(x)) < 1e-12
+        # a Newton iteration's residual comes from the kernels' one pass with J: the same bits as r alone
+        r_j, nz = s.graph.fast_newton(x, s.p0)
+        np.testing.assert_array_equal(r_j, s.eval_residual(x))
+        J2 = s.graph.fast_newton.patterns[1].csc(nz)
+        np.testing.assert_array_equal(J2.toarray(), J1.full())
 
 
 def test_assembly_sums_shared_entries():
