@@ -818,3 +818,17 @@ def test_help_that_cannot_be_written_is_an_error(args):
                                                "No space left on device"]
     ok = subprocess.run(_samara() + args, capture_output=True, text=True, timeout=60)
     assert ok.returncode == 0 and ok.stdout.strip() and not ok.stderr
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs a folder that cannot be made (/proc/...)")
+def test_an_unusable_mplconfigdir_is_one_warning_and_the_figure_is_drawn(tmp_path):
+    """MPLCONFIGDIR naming a folder that cannot be made printed matplotlib's 'mkdir -p failed' and a two-line
+    notice; now one warning line, and the figure."""
+    out = tmp_path / "f.png"
+    env = dict(os.environ, MPLCONFIGDIR="/proc/no_such_folder")
+    run = subprocess.run(_samara() + ["plot", str(PRINTED), "--out", str(out), "--no-progress"], env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    err = run.stderr.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("samara: warning: MPLCONFIGDIR=/proc/no_such_folder:"), err
+    assert out.stat().st_size > 1000

@@ -19,7 +19,38 @@ import warnings
 from contextlib import contextmanager
 from pathlib import Path
 
-import matplotlib
+
+def _usable_mplconfigdir():
+    """MPLCONFIGDIR set to a folder that cannot be made or written: one warning line, and matplotlib's cache
+    in a temporary folder removed at exit (matplotlib's own two-line notice, and a 'mkdir -p failed', said
+    the same at import)."""
+    import os
+
+    d = os.environ.get("MPLCONFIGDIR")
+    if not d:
+        return
+    try:
+        Path(d).mkdir(parents=True, exist_ok=True)
+        if os.access(d, os.W_OK | os.X_OK):
+            return
+        why = "not writable"
+    except OSError as exc:
+        why = exc.strerror or str(exc)
+    import atexit
+    import logging
+    import shutil
+    import tempfile
+
+    tmp = tempfile.mkdtemp(prefix="samara-matplotlib-")
+    atexit.register(shutil.rmtree, tmp, True)
+    os.environ["MPLCONFIGDIR"] = tmp
+    logging.getLogger("samara_nlp").warning("MPLCONFIGDIR=%s: %s; matplotlib's cache is a temporary folder "
+                                            "for this run", d, why)
+
+
+_usable_mplconfigdir()
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.figure  # noqa: E402
