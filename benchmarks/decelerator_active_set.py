@@ -178,7 +178,7 @@ def basin(coarse, xc, fine, cache):
     starts["inner problem at 1e-4"], _ = SS.run_start(fine, p, S.REFINED_START[:1], x)
     n1 = sparse() - m0
     m0 = sparse()
-    starts["full system at 3e-5"], _ = SS.run_start(fine, p, S.REFINED_START[:2], x)
+    starts["full system at 3e-5"], _ = SS.run_start(fine, p, S.REFINED_START[:3], x)
     print(f"refined start steps: {n1} LUs to the first, {sparse() - m0} to the second")
     xw = starts["full system at 3e-5"]
     for t in (0.3, 0.1, 0.03, 0.01):
@@ -227,7 +227,7 @@ def main():
     held, E, n = active_set_functions(fine)
     p = fine.p0
     t_build = time.process_time() - t0
-    pre = {"none": 0, "wide-inner": 1, "wide-io": 2}[a_.pre]
+    pre = {"none": 0, "wide-inner": 1, "wide-io": 3}[a_.pre]
     m0 = sparse()
     if pre:
         x, done = SS.run_start(fine, p, S.REFINED_START[:pre], x)

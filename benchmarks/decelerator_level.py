@@ -106,9 +106,9 @@ def main():
             logging.getLogger(n).setLevel(logging.INFO)
     steps = S.REFINED_START
     if a.narrowing_steps or a.narrowing_iterations:
-        nar = steps[2]
+        nar = steps[3]
         st = dataclasses.replace(nar.stages[0], steps=a.narrowing_steps or nar.stages[0].steps)
-        steps = steps[:2] + (dataclasses.replace(nar, stages=(st,), max_iter=a.narrowing_iterations or nar.max_iter),)
+        steps = steps[:3] + (dataclasses.replace(nar, stages=(st,), max_iter=a.narrowing_iterations or nar.max_iter),)
     counts = []
     for name in ("newton", "inner_outer", "homotopy"):       # count each start step's factorisations
         def counted(*args, _f=getattr(SS, name), _n=name, **kw):

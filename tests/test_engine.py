@@ -205,3 +205,36 @@ def test_homotopy_solves_its_points_before_the_end_to_tol_between():
     *between, end = loose.trail
     assert all(r <= 1e-3 for *_, r in between) and any(r > 1e-10 for *_, r in between) and end[4] <= 1e-10
     assert sum(it for _, _, _, it, _ in loose.trail) < sum(it for _, _, _, it, _ in tight.trail)
+
+
+def test_homotopy_stage_gives_up_after_its_max_failures():
+    """A stage with ``max_failures`` stops after that many failed steps (a stage with a cheaper way round
+    it, StartStep.otherwise) instead of halving down to the minimum fraction."""
+    from samara_nlp.core import Stage
+    from samara_nlp.solve import homotopy
+
+    s = quadratic(p0=(1.0,), x0=(1.0,))
+    far = {"a": (1.0, 1e6)}
+    halving = homotopy(s, [Stage(far, steps=1, geometric=True)], tol=1e-10, max_iter=2)
+    capped = homotopy(s, [Stage(far, steps=1, geometric=True, max_failures=1)], tol=1e-10, max_iter=2)
+    assert halving.converged and sum(1 for _, t, ok, *_ in halving.trail if not ok) > 2
+    assert not capped.converged and sum(1 for _, t, ok, *_ in capped.trail if not ok) == 2
+    assert not capped.trail[-1][2]
+
+
+def test_a_failed_start_step_is_replaced_by_its_otherwise_steps():
+    """``StartStep.otherwise``: run from the point before the failed step, in its place; the recipe goes on
+    after them, or stops where they fail."""
+    from samara_nlp.core import StartStep
+    from samara_nlp.solve.start import run_start
+
+    s = quadratic(p0=(9.0,), x0=(100.0,))
+    short = StartStep("newton", max_iter=1)
+    x, done = run_start(s, s.p0, (short,))
+    assert done == 0 and x[0] == 100.0
+    rescued = StartStep("newton", max_iter=1, otherwise=(StartStep("newton", max_iter=60),))
+    x, done = run_start(s, s.p0, (rescued, StartStep("newton", max_iter=5)))
+    assert done == 2 and x[0] == pytest.approx(3.0, rel=1e-9)
+    hopeless = StartStep("newton", max_iter=1, otherwise=(StartStep("newton", max_iter=2),))
+    x, done = run_start(s, s.p0, (hopeless,))
+    assert done == 0 and x[0] == 100.0

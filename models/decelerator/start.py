@@ -24,9 +24,12 @@ solved by Newton from there.
 
 A mesh finer than the seed's 10 x 5 is started from the solution on the
 mesh halved in each direction (recursively, down to 10 x 5): node
-positions interpolated (``refined``), then the inner problem and the full
-system solved with the tension-only switch smoothed over a strain of 1e-4,
-then the switch narrowed to the case's width on the full system.
+positions interpolated (``refined``), then the inner problem solved with
+the tension-only switch smoothed over a strain of 1e-4 and narrowed to
+3e-5, the full system solved there, then the switch narrowed to the case's
+width on the full system (or, where the full system's Newton crawls, as at
+160 x 80, on the inner problem, the rates then settled by the inner/outer
+iteration at the case's width).
 """
 from __future__ import annotations
 
@@ -210,11 +213,28 @@ def _middle(P):
 REFINED_START = (
     StartStep("newton", problem="inner", set={"fabric.slack_strain_width": _wide}, max_iter=30,
               label="inner problem, wide switch"),
+    # the inner problem brought to the full system's width in two steps: at 160 x 80 the jump from 1e-4 to
+    # 3e-5 in one Newton solve crawled (0.83 -> 0.10 in 40 iterations); at 80 x 40 the two steps take 14
+    # iterations where the jump took 17 (docs/benchmarks.md, sixth pass)
+    StartStep("homotopy", problem="inner", label="inner problem, middle switch", max_iter=30, stages=(
+        Stage({"fabric.slack_strain_width": (None, _middle)}, steps=2, geometric=True, tol_between=START_TOL,
+              label="inner problem to the middle switch"),)),
     StartStep("inner_outer", set={"fabric.slack_strain_width": _middle}, max_iter=40, tol=START_TOL,
               label="full system, wide switch"),
     StartStep("homotopy", label="narrowing the switch", max_iter=NARROWING_ITERATIONS, stages=(
         Stage({"fabric.slack_strain_width": (None, lambda P: P["fabric.slack_strain_width"])},
-              steps=NARROWING_STEPS, geometric=True, tol_between=START_TOL, label="narrowing the switch"),)),
+              steps=NARROWING_STEPS, geometric=True, tol_between=START_TOL, max_failures=1,
+              label="narrowing the switch"),),
+              # where the full system's Newton crawls at the narrowed switches (160 x 80: its held rates
+              # nearly singular, steps cut to a few per cent), the inner problem is narrowed with the rates
+              # held, and the inner/outer iteration then settles them at the case's switch
+              otherwise=(
+                  StartStep("homotopy", problem="inner", label="inner problem, narrowing the switch",
+                            max_iter=NARROWING_ITERATIONS, stages=(
+                      Stage({"fabric.slack_strain_width": (None, lambda P: P["fabric.slack_strain_width"])},
+                            steps=NARROWING_STEPS, geometric=True, tol_between=START_TOL,
+                            label="narrowing the inner problem's switch"),)),
+                  StartStep("inner_outer", max_iter=40, label="full system at the case's switch"))),
 )
 
 

@@ -111,13 +111,17 @@ class Stage:
     parameters ``{name: SI value}`` of the problem being solved
     (``lambda P: P["fabric.slack_strain_width"]``: the case's own value).
     ``tol_between``: the residual tolerance of its points before the end (its start and the
-    intermediate steps: only a start for the next step); ``None``: the homotopy's own."""
+    intermediate steps: only a start for the next step); ``None``: the homotopy's own.
+    ``max_failures``: the stage gives up after this many failed steps (``None``: it halves a failed step
+    down to the homotopy's minimum fraction), for a stage with a cheaper way round it
+    (:attr:`StartStep.otherwise`)."""
 
     values: dict
     steps: int = 4
     geometric: bool = False
     label: str = ""
     tol_between: float | None = None
+    max_failures: int | None = None
 
 
 @dataclass(frozen=True)
@@ -183,8 +187,9 @@ class StartStep:
     unknowns fixed at the start values). ``set``: parameters changed from this
     step on (numbers or functions of the target parameters; a later homotopy
     stage moves them back). ``start(system)``: the start to use instead of the current point
-    (a pure estimate). If a step fails, the recipe stops with the best point
-    reached; if ``required`` and the first step fails, with the original start.
+    (a pure estimate). If a step fails, its ``otherwise`` steps run from the point before it, in its
+    place; if those fail too (or there are none), the recipe stops with the best point reached; if
+    ``required`` and the first step fails, with the original start.
     """
 
     method: str
@@ -197,6 +202,7 @@ class StartStep:
     tol: float | None = None
     max_iter: int = 30
     label: str = ""
+    otherwise: tuple = ()
 
 
 @dataclass(frozen=True)

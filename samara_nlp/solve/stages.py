@@ -79,6 +79,7 @@ def homotopy(system, stages, x0=None, p=None, *, tol=TOLERANCE, max_iter=30, min
         values = resolve(stage, current, current if target is None else target)
         t, dt = 0.0, 1.0 / max(stage.steps, 1)
         first = True
+        failures = 0
         while t < 1.0 or first:
             t_new = 0.0 if first else min(1.0, t + dt)
             pt = p.copy()
@@ -104,7 +105,9 @@ def homotopy(system, stages, x0=None, p=None, *, tol=TOLERANCE, max_iter=30, min
                 dt = min(dt, 1.0 - t) if t < 1 else dt
                 first = False
             else:
-                if first or dt / 2 < min_fraction:
+                failures += 1
+                if first or dt / 2 < min_fraction or (stage.max_failures is not None
+                                                      and failures > stage.max_failures):
                     return HomotopyResult(sol, False, trail, f"{label} failed at t = {t_new:.4g}: {sol.message}")
                 dt /= 2
         for n, v in _point(stage, values, 1.0).items():

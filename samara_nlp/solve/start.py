@@ -34,14 +34,14 @@ def initial_point(system, p, solve):
     return system.x0
 
 
-def run_start(system, p, steps, x=None, *, solve=None):
+def run_start(system, p, steps, x=None, *, solve=None, _pc=None):
     """Carry out ``steps`` from ``x`` (default ``system.x0``) at parameters ``p``; ``solve`` (the whole
     chain) is needed by a step that solves a variant.
 
     Returns ``(x, completed)``: the point reached and how many steps succeeded.
     """
     p = np.asarray(p, float)
-    pc = p.copy()
+    pc = p.copy() if _pc is None else np.asarray(_pc, float).copy()     # ``otherwise`` steps: where it stood
     target = dict(zip(system.p_names, p))
     x = (system.x0 if x is None else np.asarray(x, float)).copy()
     for k, step in enumerate(steps):
@@ -92,6 +92,11 @@ def run_start(system, p, steps, x=None, *, solve=None):
         else:
             raise ValueError(f"{system.name}: unknown start step {step.method!r}")
         log.debug("start step %s: %s", label, "ok" if x_new is not None else "failed")
+        if x_new is None and step.otherwise:
+            x_alt, done = run_start(system, p, step.otherwise, x, solve=solve, _pc=pc)
+            log.debug("start step %s otherwise: %d of %d steps", label, done, len(step.otherwise))
+            if done == len(step.otherwise):
+                x_new = x_alt
         if x_new is None:
             return x, k
         x = x_new
