@@ -46,7 +46,7 @@ def plain_float(value) -> float:
 
     global _PLAIN_DECIMAL
     if _PLAIN_DECIMAL is None:
-        _PLAIN_DECIMAL = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+        _PLAIN_DECIMAL = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)   # \d: 0-9 only
     if isinstance(value, bool):
         return float("nan")
     if isinstance(value, (int, float)):

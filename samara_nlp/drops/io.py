@@ -82,7 +82,7 @@ def regular_file(path, what: str, where: str | None = None):
     return st
 
 
-def _check_csv_shape(path, where):
+def check_csv_shape(path, where):
     """Rows (lines) at most MAX_TRAJECTORY_ROWS + comments, and no column named twice (pandas would
     rename the second ``x_mm`` to ``x_mm.1`` silently): read before pandas parses the table."""
     import csv
@@ -103,6 +103,15 @@ def _check_csv_shape(path, where):
         if c in seen and c:
             raise DropDataError(where, c, "column names given once (this one is given twice)")
         seen.add(c)
+    # a row with fewer cells than the header: pandas fills the rest with NaN, so a file cut off mid-line
+    # (a copy that stopped, a full disk) lost its last values without a word
+    rows = (ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#"))
+    for i, cells in enumerate(csv.reader(rows)):
+        if len(cells) < len(names):
+            state = "the last row: the file may be cut off" if i and not text.endswith(("\n", "\r")) else \
+                "a short row"
+            raise DropDataError(where, None, f"row {i} has {len(cells)} of the header's {len(names)} cells "
+                                f"({state}); every row gives every column (an empty cell for a missing value)")
 
 
 def read_table(path) -> pd.DataFrame:
@@ -120,7 +129,7 @@ def read_table(path) -> pd.DataFrame:
         raise DropDataError(str(path), None, "a table file (CSV or Parquet), not a directory or special file")
     regular_file(path, "table")
     if path.suffix != ".parquet":
-        _check_csv_shape(path, str(path))
+        check_csv_shape(path, str(path))
     try:
         if path.suffix == ".parquet":
             df = pd.read_parquet(path)
@@ -320,7 +329,7 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
     path = Path(path)
     where = str(path)
     regular_file(path, "trajectory table")
-    _check_csv_shape(path, where)
+    check_csv_shape(path, where)
     try:
         df = pd.read_csv(path, comment="#", skip_blank_lines=True)
     except pd.errors.EmptyDataError:

@@ -122,8 +122,8 @@ class Data:
     def factor(self, name):
         if name not in self.df.columns:
             raise DropDataError(self.where, name, f"a factor column; columns: {', '.join(self.df.columns)}")
-        x = pd.to_numeric(self.df[name], errors="coerce").to_numpy(float)
-        return x
+        # a factor's text cell ('heavy' among masses) was left out of the tests silently, like its row
+        return _numbers(self.df[name], self.where, name)
 
     def groups(self, factor: str, mode: str, *, max_levels=12, bins=3) -> Groups:
         x = self.factor(factor)

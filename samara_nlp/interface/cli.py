@@ -53,6 +53,19 @@ class _Parser(argparse.ArgumentParser):
         file.flush()
 
 
+class _StoreOnce(argparse._StoreAction):
+    """An option that takes one value, refused when it is given twice: ``--tol 1e-8 --tol 1e-9``,
+    ``--out a.csv --out b.csv`` or ``--mass "0.4 g" --mass "0.5 g"`` ran with the last (exit 0), the
+    first silently dropped. Repeatable options (``--set``, ``--grid``, ...) append and are not these."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        seen = self.__dict__.setdefault("_seen", {})
+        if id(namespace) in seen:
+            parser.error(f"{option_string}: one value; it is given twice ({seen[id(namespace)]!r} and {values!r})")
+        seen[id(namespace)] = values
+        super().__call__(parser, namespace, values, option_string)
+
+
 def parser(command: str | None = None) -> argparse.ArgumentParser:
     """The whole command line; for a known ``command`` only its own module is imported and registered
     (importing every command's module is a tenth of a seed-001 solve)."""
@@ -68,6 +81,9 @@ def parser(command: str | None = None) -> argparse.ArgumentParser:
     from .commands import register
     register(sub, command)
     for p in sub.choices.values():       # every command: progress on a terminal unless told not to
+        for a in p._actions:             # an option of one value given twice: argparse kept the last silently
+            if type(a) is argparse._StoreAction and a.option_strings:
+                a.__class__ = _StoreOnce
         if not any("--no-progress" in a.option_strings for a in p._actions):
             p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
         _log_options(p, argparse.SUPPRESS)

@@ -59,6 +59,8 @@ import numpy as np  # noqa: E402
 
 from ..core.names import label as name_label  # noqa: E402
 from ..core.names import unit_of  # noqa: E402
+from ..core.case import MAX_MAGNITUDE  # noqa: E402
+from ..core.errors import CaseError  # noqa: E402
 
 FORMATS = (".png", ".pdf", ".svg")
 # what a reader looks for first in a table of drops or solutions
@@ -290,7 +292,8 @@ def read_table(path):
     path = Path(path)
     if not path.is_file():          # a FIFO or a folder was "no such file"
         raise PlotError(f"{path}: " + ("a table that is a regular file, not a folder, FIFO or device"
-                                       if path.exists() else "no such file"))
+                                       if path.exists() else "a symbolic link to a table; it leads nowhere (a "
+                                       "loop, or its target is missing)" if path.is_symlink() else "no such file"))
     df = _read_rows(path)
     if df.empty:
         raise PlotError(f"{path}: a table with rows to plot (it has none)")
@@ -308,9 +311,12 @@ def _read_rows(path):
         if suffix == ".parquet":
             return pd.read_parquet(path)
         if suffix == ".csv":
+            from ..drops.io import check_csv_shape
+
+            check_csv_shape(path, str(path))       # a column named twice, a row cut off
             with open(path, encoding="utf-8") as fh:
                 first = fh.readline()
-            return pd.read_csv(path, comment="#" if first.startswith("#") else None)
+            return _numbers_checked(pd.read_csv(path, comment="#" if first.startswith("#") else None), path)
         if suffix == ".json":
             doc = json.loads(path.read_text(encoding="utf-8"))
             rows = doc if isinstance(doc, list) else next(
@@ -319,11 +325,37 @@ def _read_rows(path):
             if not rows or not all(isinstance(r, dict) for r in rows):
                 raise PlotError(f"{path}: a JSON document with rows to plot (e.g. samara validate --out)")
             return pd.json_normalize(rows)
-    except PlotError:
+    except (PlotError, CaseError):
         raise
     except Exception as exc:   # pandas and pyarrow raise many kinds for a file that is not a table
         raise PlotError(f"{path}: not a readable table ({type(exc).__name__}: {str(exc)[:120]})") from None
     raise PlotError(f"{path}: a table (.csv, .parquet) or a JSON document the project wrote")
+
+
+def _numbers_checked(df, path):
+    """A CSV table's columns of numbers hold numbers: a cell of text among them (``fast``, ``1,2``) made
+    the column text, drawn as bars or left out (exit 0); a value beyond 1e30 (the project's magnitudes,
+    docs/limits.md) was a traceback of matplotlib's transforms."""
+    import pandas as pd
+
+    for c in df.columns:
+        col = df[c]
+        if col.dtype.kind == "O":
+            cells = col.dropna().astype(str).str.strip()
+            cells = cells[cells != ""]
+            num = pd.to_numeric(cells, errors="coerce")
+            if num.notna().any() and num.isna().any():
+                row = int(num.index[num.isna()][0]) + 1
+                raise CaseError(str(path), f"{c} row {row}", f"a number like the column's others, not "
+                                f"{cells[num.isna()].iloc[0]!r}")
+        elif col.dtype.kind == "f":
+            v = col.to_numpy(float)
+            big = np.isfinite(v) & (np.abs(v) > MAX_MAGNITUDE)
+            if big.any():
+                row = int(np.flatnonzero(big)[0]) + 1
+                raise CaseError(str(path), f"{c} row {row}", "a number of magnitude at most 1e30, "
+                                f"not {v[big][0]:g}")
+    return df
 
 
 def kind_of(df) -> str:
@@ -377,6 +409,9 @@ def _plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, ti
     ys = [c.strip() for c in y.split(",") if c.strip()] if isinstance(y, str) else (list(y) if y else None)
     if isinstance(y, str) and not ys:          # "--y ," drew the default columns
         raise PlotError(f"--y: {y!r}: one or more column names separated by commas")
+    if ys and (len(set(ys)) < len(ys) or x in ys):      # a panel drawn twice, a column against itself
+        raise PlotError(f"--y: {y}: each column once, and not the --x column" if x in ys else
+                        f"--y: {y}: each column once")
     for c in ([x] if x else []) + (ys or []):
         if c not in df.columns:
             raise PlotError(f"no column {c!r} (columns: {', '.join(map(str, df.columns))})")

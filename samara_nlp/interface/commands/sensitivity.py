@@ -20,11 +20,13 @@ from __future__ import annotations
 import os
 
 import json
+import math
 import sys
 from pathlib import Path
 
 
 from ...core.errors import CaseError
+from ...core.limits import plain_float
 from ..common import add_case_arguments
 from ..tables import fmt, table, write_frame
 
@@ -85,13 +87,12 @@ def parse_near(text):
         if not part.strip():
             continue
         name, eq, val = part.partition("=")
-        try:
-            v = float(val)
-        except ValueError:
-            v = None
-        if not eq or not name.strip() or v is None or v != v or v in (float("inf"), float("-inf")):
+        v = plain_float(val)                 # not float(): "1_0" was 10
+        if not eq or not name.strip() or not math.isfinite(v):
             raise CaseError("--near", str(text), "NAME=NUMBER pairs separated by commas, names of outputs or "
                             "unknowns in the unit the name carries, e.g. \"alpha_deg=50, reduced_spin_rate=0.33\"")
+        if name.strip() in out:              # "sink_rate_m_s=1,sink_rate_m_s=2" kept the second silently
+            raise CaseError("--near", str(text), f"each name once; {name.strip()} is given twice")
         out[name.strip()] = v
     if not out:
         raise CaseError("--near", str(text), "at least one NAME=NUMBER")
