@@ -209,6 +209,8 @@ def grid_values(text, flag, unit):
         raise CaseError(flag, text, f"a whole number of points N >= 1 after the second ':', not {parts[2]!r}")
     if n == 1 and lo != hi:
         raise CaseError(flag, text, "N >= 2 when START and STOP differ")
+    if n > 1 and lo == hi:                    # "40 deg:40 deg:3": one point computed and written N times
+        raise CaseError(flag, text, f"START and STOP that differ for N = {n} points (START = STOP is one point: N = 1)")
     from ..core.limits import MAX_GRID_POINTS
 
     if n > MAX_GRID_POINTS:

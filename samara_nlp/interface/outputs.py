@@ -52,6 +52,9 @@ def check_writable(path, flag: str, suffixes=None) -> Path:
             raise CaseError(flag, str(path), f"a file in a folder ({up} is not a folder)")
     if not parent.exists():
         raise CaseError(flag, str(path), f"a file in an existing folder ({parent} does not exist)")
+    bad = next((ch for ch in path.name if ord(ch) < 32 or 127 <= ord(ch) < 160), None)
+    if bad is not None:      # 'a<newline>b.csv' was written, and named on two lines ("points written to a")
+        raise CaseError(flag, str(path), f"a file name without control characters (it has U+{ord(bad):04X})")
     try:
         fd, probe = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".probe", dir=parent)
     except OSError as exc:
@@ -166,6 +169,7 @@ class Journal:
         self.dir = Path(out).with_name(Path(out).name + ".parts")
         self.path = self.dir / name
         self.done = {}
+        self.began = not (resume and self.path.exists())     # this run made it (not one it resumes)
         if resume and self.path.exists():
             if not self.path.is_file():
                 raise CaseError("--resume", str(out), f"a readable journal ({self.path} is not a file); "
@@ -196,6 +200,14 @@ class Journal:
 
         self._fh.close()
         shutil.rmtree(self.dir, ignore_errors=True)
+
+    def refused(self):
+        """Bad input found after the journal was opened: a journal this run began goes (a refused run
+        writes nothing), one it resumes stays as it was."""
+        if self.began:
+            self.remove()
+        else:
+            self.close()
 
 
 

@@ -27,6 +27,15 @@ def _units_of(case):
     return {u.name: u.unit for u in case.spec.unknowns}
 
 
+def _outputs_once(outputs):
+    """Each --outputs name once (a name given twice was a column twice in the table), as sensitivity's."""
+    from ...core.errors import CaseError
+
+    twice = next((o for i, o in enumerate(outputs) if o in outputs[:i]), None)
+    if twice is not None:
+        raise CaseError("--outputs", twice, "each output once; this one is named twice")
+
+
 def points_table(branch, name, unit, outputs, units=None):
     """A branch's points as written (``samara continue --out``): the parameter's value in
     its SI unit (``mass_kg``), the outputs, the spin-torque slope and stability, the
@@ -217,6 +226,7 @@ def cmd_continue(args):
     if bad:
         from ...core.errors import CaseError
         raise CaseError("--outputs", bad[0], f"an output of model '{case.model}' (known: {', '.join(system.y_names)})")
+    _outputs_once(outputs)
     if getattr(args, "fold_out", None) and not getattr(args, "fold_in", None):
         from ...core.errors import CaseError
         raise CaseError("--fold-out", args.fold_out, "--fold-in NAME=LO:HI: the fold curves to write")
@@ -386,6 +396,7 @@ def cmd_roots(args):
     if bad:
         from ...core.errors import CaseError
         raise CaseError("--outputs", bad[0], f"an output of model '{case.model}' (known: {', '.join(system.y_names)})")
+    _outputs_once(args.outputs or [])
     found = roots(system, max_roots=max_roots, progress=args.progress)
     rows = []
     for k, s in enumerate(found):

@@ -297,6 +297,9 @@ class _DropJournal:
     def close(self):
         self._j.close()
 
+    def refused(self):
+        self._j.refused()
+
     def remove(self):
         self._j.remove()
 
@@ -352,6 +355,10 @@ def run_kinematics(args) -> int:
             rows.append({**k.values, **extra})
             if journal is not None:
                 journal.add(f, extra, rows[-1])
+    except CaseError:                   # a drop refused: OUT.parts this run began was left beside OUT
+        if journal is not None:
+            journal.refused()
+        raise
     except KeyboardInterrupt:
         interrupt.consume()
         if journal is not None:

@@ -160,6 +160,8 @@ def cmd_sensitivity(args):
         raise CaseError("--by-range", None, f"parameters with a 'range: [low, high]' in {case.where}; it gives none")
     if args.assumed:
         tab = tab[tab["assumed"]]
+        if tab.empty:                        # an empty ranking, exit 0, as --by-range was before
+            raise CaseError("--assumed", None, f"parameters marked 'assumed:' in {case.where}; it marks none")
     tab = top(tab, top_n)
     if args.json:
         from ...core.names import SCHEMA_VERSION

@@ -62,6 +62,9 @@ class _Journal:
     def remove(self):
         self._j.remove()
 
+    def refused(self):
+        self._j.refused()
+
 
 SCORE_REFERENCE = "measured"
 AS_WRITTEN = "case files"
@@ -95,6 +98,10 @@ def validate(paths, overrides=None, method=None, journal=None, progress=None, do
         raise CaseError(" ".join(map(str, paths)), None, "a case file or a directory holding case files")
     cases = [(f, load_case(f, overrides=overrides, origin="--set"), "") for f in files]
     cases = [(f, c, v) for f, c, v in cases if c.reference]
+    if not cases:                  # an empty comparison, exit 0: nothing was validated
+        raise CaseError(" ".join(map(str, paths)), None, "cases with published values to compare with (a "
+                        "'reference:' section); " + ("it has none" if len(files) == 1 else
+                                                    f"none of its {len(files)} cases has one"))
     if score:
         for f, case, _ in list(cases):
             if case.score and SCORE_REFERENCE in case.reference:
@@ -253,6 +260,7 @@ def _write_json(out, doc):
 def cmd_validate(args):
     from ...numerics import interrupt
     from ...core.case import parse_assignments
+    from ...core.errors import CaseError
     from ..common import InputError, jsonable
 
     if args.resume and not args.out:
@@ -270,6 +278,10 @@ def cmd_validate(args):
         rows, runs = validate(args.paths, parse_assignments(args.set), args.method, journal, progress=args.progress,
                               done=done, score=args.score)
         complete = not interrupt.interrupted()
+    except (CaseError, InputError):        # a case refused after the journal was begun: v.json.parts was left
+        if journal is not None:
+            journal.refused()
+        raise
     except KeyboardInterrupt:
         rows = [r for rs, _ in done for r in rs]
         runs = [run for _, run in done]

@@ -42,6 +42,9 @@ def parse_grid(text: str, spec, where: str = "grid"):
         hi, _ = read_value(ps, parts[1], where, f"{name} STOP")
         if n == 1 and lo != hi:
             raise CaseError(where, text, "N >= 2 when START and STOP differ (N = 1 gives one point: START = STOP)")
+        if n > 1 and lo == hi:                # "0.3 g:300 mg:3": one point solved and written N times
+            raise CaseError(where, text, f"START and STOP that differ for N = {n} points (START = STOP is one "
+                            "point: N = 1)")
         values = np.linspace(lo, hi, n)
     else:
         items = [s.strip() for s in body.split(",")]
