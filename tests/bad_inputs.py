@@ -1055,21 +1055,102 @@ CORPUS += [   # pint holds angles dimensionless: an angle unit on a number witho
 # ---------------------------------------------------------------- hostile3: videos and image folders
 # OpenCV's and FFmpeg's own messages were more lines on stderr beside the refusal (seen in a subprocess)
 _WHITE_HALF = __import__("cv2").imencode(".png", __import__("numpy").full((24, 32), 255, "uint8"))[1].tobytes()
-_TRACK_F = ["track", "--front", "{tmp}/f", "--bottom", "{tmp}/f", "--fps", "30", "--scale", "0.1 mm", "--out",
+# two folders of the same images: one recording given as both views is refused before it is read (hostile4)
+_TRACK_F = ["track", "--front", "{tmp}/f", "--bottom", "{tmp}/g", "--fps", "30", "--scale", "0.1 mm", "--out",
             "{tmp}/o.csv"]
+
+
+def _both_views(images: dict) -> dict:
+    return {f"{view}/{name}": data for view in ("f", "g") for name, data in images.items()}
+
+
 _TRACK_V = ["track", "--front", "{tmp}/v.mp4", "--bottom", "{tmp}/v.mp4", "--fps", "30", "--scale", "0.1 mm",
             "--out", "{tmp}/o.csv"]
 CORPUS += [
     E("track-empty-mp4", _TRACK_V, "a video file OpenCV can read", files={"v.mp4": b""}),
     E("track-text-named-mp4", _TRACK_V, "a video file OpenCV can read", files={"v.mp4": "not a video\n"}),
     E("track-folder-one-corrupt-png", _TRACK_F, "an image file OpenCV can read",
-      files={"f/a.png": _WHITE, "f/b.png": b"\x89PNG\r\n\x1a\n garbage", "f/c.png": _WHITE}),
+      files=_both_views({"a.png": _WHITE, "b.png": b"\x89PNG\r\n\x1a\n garbage", "c.png": _WHITE})),
     E("track-folder-empty-png", _TRACK_F, "an image file OpenCV can read",
-      files={"f/a.png": _WHITE, "f/b.png": b"", "f/c.png": _WHITE}),
+      files=_both_views({"a.png": _WHITE, "b.png": b"", "c.png": _WHITE})),
     E("track-folder-mixed-sizes", _TRACK_F, "frames of one size",
-      files={"f/a.png": _WHITE, "f/b.png": _WHITE_HALF, "f/c.png": _WHITE}),
+      files=_both_views({"a.png": _WHITE, "b.png": _WHITE_HALF, "c.png": _WHITE})),
 ]
 CORPUS += [
     E("spin-range-1e30-hz", ["spin", str(CONTROLS), "--range", "1:1e30 Hz"], "magnitude"),
     E("spin-range-1e-40-rad-s", ["spin", str(CONTROLS), "--range", "1e-40:8 rad/s"], "magnitude"),
+]
+
+# ---------------------------------------------------------------- hostile4: repetitions, conflicts, tables, outputs
+_VIDEO = ROOT / "cases" / "seed002" / "rendered_drop"
+_SUMMARY_ROWS = "".join(ln + "\n" for ln in SUMMARY.read_text(encoding="utf-8").splitlines() if not ln.startswith("#"))
+_TRAJ_ROWS = TRAJ.read_text(encoding="utf-8")
+_PLOT = ["plot", "{tmp}/t.csv", "--out", "{tmp}/p.png"]
+_TWO_ROWS = "mass_kg,sink_rate_m_s\n0.0003,1\n0.0004,1.2\n"
+_NO_REFERENCE = SEED_TEXT[:SEED_TEXT.index("\nreference:")] + "\n"
+_BAD_MASS = mass("0.35 q")
+CORPUS += [   # an option of one value given twice: argparse kept the last, the first was dropped (exit 0)
+    E("option-twice-tol", ["solve", str(SEED), "--tol", "1e-8", "--tol", "1e-9"], "given twice", misread=True),
+    E("option-twice-table", ["solve", str(SEED), "--table", "{tmp}/a.csv", "--table", "{tmp}/b.csv"], "given twice",
+      misread=True),
+    E("option-twice-continue-to", ["continue", str(SEED), "--param", "mass", "--to", "0.4 g", "--to", "0.36 g"],
+      "given twice", misread=True),
+    E("option-twice-spin-range", ["spin", str(SEED), "--range", "1:100 rad/s", "--range", "1:50 rad/s"],
+      "given twice", misread=True),
+    E("option-twice-kinematics-mass", ["kinematics", "{traj}", "--mass", "0.4 g", "--mass", "0.5 g"], "given twice",
+      misread=True),
+    E("option-twice-stats-response", ["stats", "{summary}", "--response", "u", "--response", "f", "--by", "mass_g"],
+      "given twice", misread=True),
+    E("option-twice-coefficients-omega", ["coefficients", str(AIRPLANE), "--alpha", "40 deg", "--omega", "0.3",
+                                          "--omega", "0.4"], "given twice", misread=True),
+    E("option-twice-sensitivity-top", ["sensitivity", str(SEED), "--top", "2", "--top", "3"], "given twice",
+      misread=True),
+    E("option-twice-sweep-samples", ["sweep", str(SEED), "--lhs", "mass=0.3 g:0.4 g", "--samples", "2", "--samples",
+                                     "3", "--out", "{tmp}/s.csv", "--no-progress"], "given twice", misread=True),
+    E("option-twice-track-fps", ["track", "--front", str(_VIDEO / "front.avi"), "--bottom", str(_VIDEO / "bottom.avi"),
+                                 "--fps", "30", "--fps", "60", "--scale", "0.1 mm", "--out", "{tmp}/t.csv"],
+      "given twice", misread=True),
+    E("outputs-twice-roots", ["roots", str(SEED), "--outputs", "sink_rate_m_s", "sink_rate_m_s"], "each output once",
+      misread=True),
+    E("outputs-twice-continue", ["continue", str(SEED), "--param", "mass", "--to", "0.36 g", "--outputs",
+                                 "sink_rate_m_s", "sink_rate_m_s"], "each output once", misread=True),
+    E("near-name-twice", ["sensitivity", str(SEED), "--near", "sink_rate_m_s=1,sink_rate_m_s=2"], "given twice",
+      misread=True),
+    E("near-underscore", ["sensitivity", str(SEED), "--near", "sink_rate_m_s=1_0"], "NAME=NUMBER", misread=True),
+    E("sensitivity-assumed-none-marked", ["sensitivity", str(SEED), "--assumed"], "marks none", misread=True),
+    E("sweep-grid-start-equals-stop", ["sweep", str(SEED), "--grid", "mass=0.3 g:300 mg:3", "--out", "{tmp}/s.csv",
+                                       "--no-progress"], "START and STOP that differ", misread=True),
+    E("coefficients-grid-start-equals-stop", ["coefficients", str(AIRPLANE), "--alpha", "40 deg:40 deg:3",
+                                              "--omega", "0.3"], "START and STOP that differ", misread=True),
+    E("validate-case-without-reference", ["validate", "{case}"], "it has none", case=_NO_REFERENCE, misread=True),
+    E("validate-bad-case-leaves-no-journal", ["validate", "{case}", "--out", "{tmp}/v.json"], "parameters.mass",
+      case=_BAD_MASS),
+    E("kinematics-bad-second-drop-leaves-no-journal", ["kinematics", "{tmp}/a.csv", "{tmp}/b.csv", "--out",
+                                                       "{tmp}/k.csv"], "b.csv",
+      files={"a.csv": _TRAJ_ROWS, "b.csv": "t_s,x_seed_px\n0,1\n"}),
+    E("track-one-recording-as-both-views", ["track", "--front", str(_VIDEO / "front.avi"), "--bottom",
+                                            str(_VIDEO / "front.avi"), "--fps", "30", "--scale", "0.1 mm", "--out",
+                                            "{tmp}/t.csv"], "the same file", misread=True),
+    E("out-name-newline", ["continue", str(SEED), "--param", "mass", "--to", "0.36 g", "--out", "{tmp}/a\nb.csv"],
+      "control characters", misread=True),
+    E("table-name-tab", ["solve", str(SEED), "--table", "{tmp}/a\tb.csv"], "control characters", misread=True),
+    # tables: a row cut off, text among numbers, a column twice, a magnitude beyond 1e30
+    E("stats-table-cut-off-mid-line", ["stats", "{tmp}/s.csv", "--response", "u", "--by", "mass_g"], "cut off",
+      files={"s.csv": _SUMMARY_ROWS[:500]}, misread=True),
+    E("fit-data-short-row", ["fit", str(_AP), "--data", "{tmp}/d.csv", "--free", "lift_slope_2d"], "a short row",
+      files={"d.csv": "mass_g,sink_rate_m_s\n0.32,1.2\n0.38\n0.35,1.25\n"}),
+    E("kinematics-trajectory-cut-off", ["kinematics", "{tmp}/k.csv"], "cut off", files={"k.csv": _TRAJ_ROWS[:1500]}),
+    E("stats-factor-text", ["stats", "{tmp}/s.csv", "--response", "u", "--by", "mass_g"], "mass_g row 2",
+      files={"s.csv": _SUMMARY_ROWS.replace(",1.08,", ",heavy,", 1)}, misread=True),
+    E("plot-text-among-numbers", _PLOT, "sink_rate_m_s row 1",
+      files={"t.csv": "mass_kg,sink_rate_m_s\n0.0003,fast\n0.0004,1.2\n0.0005,1.3\n"}, misread=True),
+    E("plot-column-twice", _PLOT, "given twice",
+      files={"t.csv": "mass_kg,sink_rate_m_s,sink_rate_m_s\n0.0003,1,2\n0.0004,1.2,3\n"}, misread=True),
+    E("plot-1e308", _PLOT, "magnitude", files={"t.csv": "mass_kg,sink_rate_m_s\n0.0003,1e308\n0.0004,-1e308\n"}),
+    E("plot-y-twice", _PLOT + ["--y", "sink_rate_m_s,sink_rate_m_s"], "each column once", files={"t.csv": _TWO_ROWS},
+      misread=True),
+    E("plot-x-among-y", _PLOT + ["--x", "sink_rate_m_s", "--y", "sink_rate_m_s"], "not the --x column",
+      files={"t.csv": _TWO_ROWS}, misread=True),
+    E("plot-symlink-loop", ["plot", "{tmp}/a.csv", "--out", "{tmp}/p.png"], "leads nowhere",
+      links={"a.csv": "b.csv", "b.csv": "a.csv"}),
 ]

@@ -45,6 +45,10 @@ class _Parser(argparse.ArgumentParser):
     def _print_message(self, message, file=None):
         if not message:
             return
+        if file is None:      # argparse's sys.stdout, closed (samara --help >&-): an AttributeError traceback
+            import errno
+
+            raise OSError(errno.EBADF, "it is closed")
         file = file or sys.stderr
         if file is sys.stderr:
             super()._print_message(message, file)
@@ -227,7 +231,10 @@ def main(argv=None) -> int:
         except (SamaraError, InputError) as exc:     # the exit code by the error's class (common.exit_code)
             out.bar.close()
             code = exit_code(exc)
-            print(f"samara: {'error: ' if code == EXIT_INPUT else ''}{_one_line(exc)}", file=sys.stderr)
+            try:
+                print(f"samara: {'error: ' if code == EXIT_INPUT else ''}{_one_line(exc)}", file=sys.stderr)
+            except OSError:            # stderr to a full device: the exit code still says it (it was 1)
+                pass
         except KeyboardInterrupt:
             out.bar.close()
             print("samara: interrupted", file=sys.stderr)

@@ -145,13 +145,13 @@ def run_track(args) -> int:
     from ..outputs import check_writable
 
     check_writable(args.out, "--out", (".csv",))
+    front = FrameSource(args.front, what="--front")
+    bottom = FrameSource(args.bottom, what="--bottom")
     same = [os.stat(v) for v in (args.front, args.bottom) if os.path.exists(v)]
     if len(same) == 2 and (same[0].st_dev, same[0].st_ino) == (same[1].st_dev, same[1].st_ino):
         # one recording read as both views gave a trajectory whose height is its own sideways motion (exit 0)
         raise CaseError("--bottom", str(args.bottom), f"the bottom view: another recording than the --front "
                         f"{args.front} (the same file is given for both views)")
-    front = FrameSource(args.front, what="--front")
-    bottom = FrameSource(args.bottom, what="--bottom")
     df = track(front, bottom, fps=fps, scale=scale, progress=args.progress,
                opts=TrackOptions(background=args.background))
     header = [f"samara track: front {args.front}, bottom {args.bottom}; {fps:g} frames/s; one pixel = {scale:g} m",
