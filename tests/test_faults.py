@@ -832,3 +832,23 @@ def test_an_unusable_mplconfigdir_is_one_warning_and_the_figure_is_drawn(tmp_pat
     err = run.stderr.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("samara: warning: MPLCONFIGDIR=/proc/no_such_folder:"), err
     assert out.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("args", [["--help"], ["--version"], ["solve", "--help"]])
+def test_help_with_stdout_closed_is_one_line_exit_3(args):
+    """`samara --help >&-`: argparse wrote the help to stderr (its sys.stdout is None), then the flush of
+    the closed stdout was an AttributeError traceback, exit 1 (hostile4)."""
+    res = subprocess.run(_samara() + args, stderr=subprocess.PIPE, text=True, timeout=60,
+                         env=dict(os.environ, PYTHONPATH=str(ROOT)), preexec_fn=lambda: os.close(1))
+    assert res.returncode == 3 and res.stderr.strip().splitlines() == [
+        "samara: error: could not write the standard output: it is closed"], res.stderr
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+def test_a_refusal_with_stderr_to_a_full_device_keeps_exit_2(tmp_path):
+    """With stderr on a full device the refusal's own line failed to be written: an OSError, exit 1, so a
+    script saw neither the line nor the bad-input code (hostile4)."""
+    with open("/dev/full", "w") as full:
+        res = subprocess.run(_samara() + ["solve", str(PRINTED), "--tol", "5"], stdout=subprocess.PIPE,
+                             stderr=full, timeout=120, env=dict(os.environ, PYTHONPATH=str(ROOT)), cwd=tmp_path)
+    assert res.returncode == 2 and not list(tmp_path.iterdir())
