@@ -1154,3 +1154,26 @@ CORPUS += [   # an option of one value given twice: argparse kept the last, the 
     E("plot-symlink-loop", ["plot", "{tmp}/a.csv", "--out", "{tmp}/p.png"], "leads nowhere",
       links={"a.csv": "b.csv", "b.csv": "a.csv"}),
 ]
+
+
+def _parquet(columns: dict) -> bytes:
+    import io
+
+    import pandas as pd
+
+    buf = io.BytesIO()
+    pd.DataFrame(columns).to_parquet(buf)
+    return buf.getvalue()
+
+
+CORPUS += [   # Parquet tables: a true/false column read as 1 and 0, text and 1e308 in plot's tables
+    E("fit-parquet-true-false", ["fit", str(_AP), "--data", "{tmp}/d.parquet", "--free", "lift_slope_2d"],
+      "true/false column", files={"d.parquet": _parquet({"mass_g": [0.32, 0.38], "sink_rate_m_s": [True, False]})}),
+    E("stats-parquet-true-false", ["stats", "{tmp}/s.parquet", "--response", "u", "--by", "mass_g"],
+      "true/false column", files={"s.parquet": _parquet({"mass_g": [1, 2, 1, 2], "u": [True, False, True, True]})},
+      misread=True),
+    E("plot-parquet-1e308", ["plot", "{tmp}/t.parquet", "--out", "{tmp}/p.png"], "magnitude",
+      files={"t.parquet": _parquet({"mass_kg": [3e-4, 4e-4], "sink_rate_m_s": [1e308, 1.0]})}, misread=True),
+    E("plot-parquet-text-among-numbers", ["plot", "{tmp}/t.parquet", "--out", "{tmp}/p.png"], "sink_rate_m_s row 2",
+      files={"t.parquet": _parquet({"mass_kg": [3e-4, 4e-4], "sink_rate_m_s": ["1", "x"]})}, misread=True),
+]

@@ -66,6 +66,9 @@ def _numbers(col, where, name, kind="value"):
     """A table column as floats, empty cells NaN (the row is left out and counted); text, infinities,
     magnitudes beyond 1e30, a negative standard deviation, a count that is not a whole number from 1 to 1e9
     are refused by row (text was left out silently; a negative std or 2.5 drops entered the tests)."""
+    if col.dtype.kind == "b":       # a Parquet true/false column was read as 1 and 0
+        raise DropDataError(where, f"{name} row 1", f"a finite number or an empty cell, not "
+                            f"{str(col.iloc[0])!r} (a true/false column)")
     vals = pd.to_numeric(col, errors="coerce").to_numpy(float)
     text = col.astype(str).str.strip().str.lower()
     junk = col.notna().to_numpy() & ~np.isfinite(vals) & (text != "nan").to_numpy()

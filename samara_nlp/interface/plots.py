@@ -309,7 +309,7 @@ def _read_rows(path):
     suffix = path.suffix.lower()
     try:
         if suffix == ".parquet":
-            return pd.read_parquet(path)
+            return _numbers_checked(pd.read_parquet(path), path)
         if suffix == ".csv":
             from ..drops.io import check_csv_shape
 

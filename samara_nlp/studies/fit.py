@@ -196,6 +196,9 @@ def _measured(col, where, name, sd=False):
     """A measured column (or its standard deviations) as floats: empty cells are NaN (not measured); text
     ("fast", fullwidth digits), infinities and magnitudes beyond 1e30 are refused (they were dropped as NaN,
     silently, or fitted); a standard deviation is positive."""
+    if col.dtype.kind == "b":       # a Parquet true/false column was read as 1 and 0
+        raise CaseError(where, f"{name} row 1", f"a finite number or an empty cell, not "
+                            f"{str(col.iloc[0])!r} (a true/false column)")
     vals = pd.to_numeric(col, errors="coerce").to_numpy(float)
     text = col.astype(str).str.strip()
     junk = col.notna().to_numpy() & ~np.isfinite(vals) & (text.str.lower() != "nan").to_numpy()
