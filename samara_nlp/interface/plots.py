@@ -333,14 +333,15 @@ def _read_rows(path):
 
 
 def _numbers_checked(df, path):
-    """A CSV table's columns of numbers hold numbers: a cell of text among them (``fast``, ``1,2``) made
+    """A table's columns of quantities hold numbers: a cell of text among them (``fast``, ``1,2``) made
     the column text, drawn as bars or left out (exit 0); a value beyond 1e30 (the project's magnitudes,
     docs/limits.md) was a traceback of matplotlib's transforms."""
     import pandas as pd
 
     for c in df.columns:
         col = df[c]
-        if col.dtype.kind == "O":
+        if col.dtype.kind == "O" and unit_of(str(c)):    # a quantity (its name carries a unit); stats' df
+            # column holds a number for a t-test and a pair for an ANOVA
             cells = col.dropna().astype(str).str.strip()
             cells = cells[cells != ""]
             num = pd.to_numeric(cells, errors="coerce")
