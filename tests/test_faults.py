@@ -25,6 +25,7 @@ from samara_nlp.studies.sweep.lock import OutputLock
 from conftest import CASES, ROOT
 
 PRINTED = CASES / "seed001" / "acer_palmatum_printed.yaml"
+SUMMARY = CASES / "seed002" / "rabault_double_wing_seed_drops_summary.csv"
 
 
 def _samara():
@@ -852,3 +853,26 @@ def test_a_refusal_with_stderr_to_a_full_device_keeps_exit_2(tmp_path):
         res = subprocess.run(_samara() + ["solve", str(PRINTED), "--tol", "5"], stdout=subprocess.PIPE,
                              stderr=full, timeout=120, env=dict(os.environ, PYTHONPATH=str(ROOT)), cwd=tmp_path)
     assert res.returncode == 2 and not list(tmp_path.iterdir())
+
+
+def test_stats_says_how_many_rows_an_empty_factor_cell_leaves_out(tmp_path, capsys):
+    """Rows with a response but an empty factor cell were left out of that factor's tests without a word
+    (hostile4): now counted in the JSON and said in one warning line."""
+    rows = [ln for ln in SUMMARY.read_text(encoding="utf-8").splitlines() if not ln.startswith("#")]
+    mass = rows[0].split(",").index("mass_g")
+    blanked = 0
+    for i in range(1, len(rows)):
+        cells = rows[i].split(",")
+        if cells[mass] == "0.54":
+            cells[mass] = ""
+            blanked += 1
+        rows[i] = ",".join(cells)
+    table = tmp_path / "s.csv"
+    table.write_text("\n".join(rows) + "\n", encoding="utf-8")
+    assert blanked > 0
+    assert main(["stats", str(table), "--response", "u", "--by", "mass_g,psi_deg", "--json"]) == 0
+    out, err = capsys.readouterr()
+    tests = json.loads(out)["tests"]
+    assert {t["factor"]: t["rows_without_factor"] for t in tests} == {"mass_g": blanked, "psi_deg": 0}
+    assert err.strip().splitlines() == [f"samara: warning: {table}: mass_g: {blanked} row(s) with an empty cell are "
+                                        "left out of its tests"]

@@ -67,7 +67,7 @@ BOOKKEEPING = {
     "acceptable", "problems", "misfit_test", "done", "rate_outputs", "chi2_limit", "residual_limit", "stop_reason", "seed", "design", "solver",
     "requested", "not_converged", "outside_bounds", "complete", "dask", "workers", "points", "failed", "computed",
     "failures", "reused", "inside_bounds", "interrupted", "fit", "free", "region", "summary_input",
-    "rows_without_response", "lost_front", "lost_bottom", "stage", "wake_state", "windmill_brake",
+    "rows_without_response", "rows_without_factor", "lost_front", "lost_bottom", "stage", "wake_state", "windmill_brake",
     "cd0_bound_violated", "jacobian", "jacobian_evaluations", "rhs_evaluations", "residual_evaluations", "steps",
 
     "criterion", "settled", "tried", "retried", "recovered", "variant",

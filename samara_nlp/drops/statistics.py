@@ -29,6 +29,8 @@ Two kinds of input:
 """
 from __future__ import annotations
 
+import logging
+
 import math
 import re
 from dataclasses import dataclass
@@ -236,8 +238,14 @@ def compare(df: pd.DataFrame, response: str, factors, *, where="table", std_kind
         data.factor(f)                      # a missing column is bad input, not a failed test
     rows = []
     for f in factors:
+        # rows with a response but an empty factor cell are left out of that factor's tests: counted and said
+        # (they were left out without a word)
+        blank = int((data.keep & ~np.isfinite(data.factor(f))).sum())
+        if blank:
+            logging.getLogger(__name__).warning("%s: %s: %d row(s) with an empty cell are left out of its tests",
+                                                where, f, blank)
         base = {"response": data.response, "factor": f, "summary_input": data.summary,
-                "rows_without_response": data.dropped}
+                "rows_without_response": data.dropped, "rows_without_factor": blank}
         try:
             rows.append({**base, **t_test(data.groups(f, "two", max_levels=max_levels), equal_var=equal_var)})
         except ValueError as exc:
