@@ -25,6 +25,7 @@ from samara_nlp.studies.sweep.lock import OutputLock
 from conftest import CASES, ROOT
 
 PRINTED = CASES / "seed001" / "acer_palmatum_printed.yaml"
+SUMMARY = CASES / "seed002" / "rabault_double_wing_seed_drops_summary.csv"
 
 
 def _samara():
@@ -832,3 +833,46 @@ def test_an_unusable_mplconfigdir_is_one_warning_and_the_figure_is_drawn(tmp_pat
     err = run.stderr.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("samara: warning: MPLCONFIGDIR=/proc/no_such_folder:"), err
     assert out.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("args", [["--help"], ["--version"], ["solve", "--help"]])
+def test_help_with_stdout_closed_is_one_line_exit_3(args):
+    """`samara --help >&-`: argparse wrote the help to stderr (its sys.stdout is None), then the flush of
+    the closed stdout was an AttributeError traceback, exit 1 (hostile4)."""
+    res = subprocess.run(_samara() + args, stderr=subprocess.PIPE, text=True, timeout=60,
+                         env=dict(os.environ, PYTHONPATH=str(ROOT)), preexec_fn=lambda: os.close(1))
+    assert res.returncode == 3 and res.stderr.strip().splitlines() == [
+        "samara: error: could not write the standard output: it is closed"], res.stderr
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+def test_a_refusal_with_stderr_to_a_full_device_keeps_exit_2(tmp_path):
+    """With stderr on a full device the refusal's own line failed to be written: an OSError, exit 1, so a
+    script saw neither the line nor the bad-input code (hostile4)."""
+    with open("/dev/full", "w") as full:
+        res = subprocess.run(_samara() + ["solve", str(PRINTED), "--tol", "5"], stdout=subprocess.PIPE,
+                             stderr=full, timeout=120, env=dict(os.environ, PYTHONPATH=str(ROOT)), cwd=tmp_path)
+    assert res.returncode == 2 and not list(tmp_path.iterdir())
+
+
+def test_stats_says_how_many_rows_an_empty_factor_cell_leaves_out(tmp_path, capsys):
+    """Rows with a response but an empty factor cell were left out of that factor's tests without a word
+    (hostile4): now counted in the JSON and said in one warning line."""
+    rows = [ln for ln in SUMMARY.read_text(encoding="utf-8").splitlines() if not ln.startswith("#")]
+    mass = rows[0].split(",").index("mass_g")
+    blanked = 0
+    for i in range(1, len(rows)):
+        cells = rows[i].split(",")
+        if cells[mass] == "0.54":
+            cells[mass] = ""
+            blanked += 1
+        rows[i] = ",".join(cells)
+    table = tmp_path / "s.csv"
+    table.write_text("\n".join(rows) + "\n", encoding="utf-8")
+    assert blanked > 0
+    assert main(["stats", str(table), "--response", "u", "--by", "mass_g,psi_deg", "--json"]) == 0
+    out, err = capsys.readouterr()
+    tests = json.loads(out)["tests"]
+    assert {t["factor"]: t["rows_without_factor"] for t in tests} == {"mass_g": blanked, "psi_deg": 0}
+    assert err.strip().splitlines() == [f"samara: warning: {table}: mass_g: {blanked} row(s) with an empty cell are "
+                                        "left out of its tests"]

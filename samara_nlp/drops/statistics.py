@@ -29,6 +29,8 @@ Two kinds of input:
 """
 from __future__ import annotations
 
+import logging
+
 import math
 import re
 from dataclasses import dataclass
@@ -66,6 +68,9 @@ def _numbers(col, where, name, kind="value"):
     """A table column as floats, empty cells NaN (the row is left out and counted); text, infinities,
     magnitudes beyond 1e30, a negative standard deviation, a count that is not a whole number from 1 to 1e9
     are refused by row (text was left out silently; a negative std or 2.5 drops entered the tests)."""
+    if col.dtype.kind == "b":       # a Parquet true/false column was read as 1 and 0
+        raise DropDataError(where, f"{name} row 1", f"a finite number or an empty cell, not "
+                            f"{str(col.iloc[0])!r} (a true/false column)")
     vals = pd.to_numeric(col, errors="coerce").to_numpy(float)
     text = col.astype(str).str.strip().str.lower()
     junk = col.notna().to_numpy() & ~np.isfinite(vals) & (text != "nan").to_numpy()
@@ -122,8 +127,8 @@ class Data:
     def factor(self, name):
         if name not in self.df.columns:
             raise DropDataError(self.where, name, f"a factor column; columns: {', '.join(self.df.columns)}")
-        x = pd.to_numeric(self.df[name], errors="coerce").to_numpy(float)
-        return x
+        # a factor's text cell ('heavy' among masses) was left out of the tests silently, like its row
+        return _numbers(self.df[name], self.where, name)
 
     def groups(self, factor: str, mode: str, *, max_levels=12, bins=3) -> Groups:
         x = self.factor(factor)
@@ -233,8 +238,14 @@ def compare(df: pd.DataFrame, response: str, factors, *, where="table", std_kind
         data.factor(f)                      # a missing column is bad input, not a failed test
     rows = []
     for f in factors:
+        # rows with a response but an empty factor cell are left out of that factor's tests: counted and said
+        # (they were left out without a word)
+        blank = int((data.keep & ~np.isfinite(data.factor(f))).sum())
+        if blank:
+            logging.getLogger(__name__).warning("%s: %s: %d row(s) with an empty cell are left out of its tests",
+                                                where, f, blank)
         base = {"response": data.response, "factor": f, "summary_input": data.summary,
-                "rows_without_response": data.dropped}
+                "rows_without_response": data.dropped, "rows_without_factor": blank}
         try:
             rows.append({**base, **t_test(data.groups(f, "two", max_levels=max_levels), equal_var=equal_var)})
         except ValueError as exc:

@@ -45,12 +45,29 @@ class _Parser(argparse.ArgumentParser):
     def _print_message(self, message, file=None):
         if not message:
             return
+        if file is None:      # argparse's sys.stdout, closed (samara --help >&-): an AttributeError traceback
+            import errno
+
+            raise OSError(errno.EBADF, "it is closed")
         file = file or sys.stderr
         if file is sys.stderr:
             super()._print_message(message, file)
             return
         file.write(message)
         file.flush()
+
+
+class _StoreOnce(argparse._StoreAction):
+    """An option that takes one value, refused when it is given twice: ``--tol 1e-8 --tol 1e-9``,
+    ``--out a.csv --out b.csv`` or ``--mass "0.4 g" --mass "0.5 g"`` ran with the last (exit 0), the
+    first silently dropped. Repeatable options (``--set``, ``--grid``, ...) append and are not these."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        seen = self.__dict__.setdefault("_seen", {})
+        if id(namespace) in seen:
+            parser.error(f"{option_string}: one value; it is given twice ({seen[id(namespace)]!r} and {values!r})")
+        seen[id(namespace)] = values
+        super().__call__(parser, namespace, values, option_string)
 
 
 def parser(command: str | None = None) -> argparse.ArgumentParser:
@@ -68,6 +85,9 @@ def parser(command: str | None = None) -> argparse.ArgumentParser:
     from .commands import register
     register(sub, command)
     for p in sub.choices.values():       # every command: progress on a terminal unless told not to
+        for a in p._actions:             # an option of one value given twice: argparse kept the last silently
+            if type(a) is argparse._StoreAction and a.option_strings:
+                a.__class__ = _StoreOnce
         if not any("--no-progress" in a.option_strings for a in p._actions):
             p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
         _log_options(p, argparse.SUPPRESS)
@@ -211,7 +231,10 @@ def main(argv=None) -> int:
         except (SamaraError, InputError) as exc:     # the exit code by the error's class (common.exit_code)
             out.bar.close()
             code = exit_code(exc)
-            print(f"samara: {'error: ' if code == EXIT_INPUT else ''}{_one_line(exc)}", file=sys.stderr)
+            try:
+                print(f"samara: {'error: ' if code == EXIT_INPUT else ''}{_one_line(exc)}", file=sys.stderr)
+            except OSError:            # stderr to a full device: the exit code still says it (it was 1)
+                pass
         except KeyboardInterrupt:
             out.bar.close()
             print("samara: interrupted", file=sys.stderr)

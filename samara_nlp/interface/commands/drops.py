@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import sys
 import math
+import os
 from pathlib import Path
 
 
@@ -146,6 +147,11 @@ def run_track(args) -> int:
     check_writable(args.out, "--out", (".csv",))
     front = FrameSource(args.front, what="--front")
     bottom = FrameSource(args.bottom, what="--bottom")
+    same = [os.stat(v) for v in (args.front, args.bottom) if os.path.exists(v)]
+    if len(same) == 2 and (same[0].st_dev, same[0].st_ino) == (same[1].st_dev, same[1].st_ino):
+        # one recording read as both views gave a trajectory whose height is its own sideways motion (exit 0)
+        raise CaseError("--bottom", str(args.bottom), f"the bottom view: another recording than the --front "
+                        f"{args.front} (the same file is given for both views)")
     df = track(front, bottom, fps=fps, scale=scale, progress=args.progress,
                opts=TrackOptions(background=args.background))
     header = [f"samara track: front {args.front}, bottom {args.bottom}; {fps:g} frames/s; one pixel = {scale:g} m",
@@ -291,6 +297,9 @@ class _DropJournal:
     def close(self):
         self._j.close()
 
+    def refused(self):
+        self._j.refused()
+
     def remove(self):
         self._j.remove()
 
@@ -346,6 +355,10 @@ def run_kinematics(args) -> int:
             rows.append({**k.values, **extra})
             if journal is not None:
                 journal.add(f, extra, rows[-1])
+    except CaseError:                   # a drop refused: OUT.parts this run began was left beside OUT
+        if journal is not None:
+            journal.refused()
+        raise
     except KeyboardInterrupt:
         interrupt.consume()
         if journal is not None:
