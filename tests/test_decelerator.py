@@ -377,6 +377,20 @@ def test_mesh_refinement_40x20():
     assert fine.outputs["sink_rate_ft_s"] / half.outputs["sink_rate_ft_s"] - 1 > 0.02
 
 
+@pytest.mark.slow
+def test_mesh_refinement_160x80():
+    """160 x 80 (38 412 unknowns) from the case alone converges (it stalled and ended at exit 3 after 687 s:
+    the full system's narrowing crawls there and the inner problem's replaces it), within the issue's
+    measured mesh convergence of 80 x 40: 0.05 % spin, 0.3 % sink (0.30 % measured), 0.4 deg cone. About
+    5 minutes and 2 GB."""
+    fine = _mesh_solution(160, 80, {})
+    coarse = _mesh_solution(80, 40, {})
+    assert fine.converged and coarse.converged, fine.message
+    assert abs(fine.outputs["spin_rate_hz"] / coarse.outputs["spin_rate_hz"] - 1) < 5e-4
+    assert abs(fine.outputs["sink_rate_ft_s"] / coarse.outputs["sink_rate_ft_s"] - 1) < 3.5e-3
+    assert abs(fine.outputs["cone_angle_deg"] - coarse.outputs["cone_angle_deg"]) < 0.4
+
+
 def _sparse_factorisations(run):
     from samara_nlp.numerics.linalg import factorizations
 
@@ -387,7 +401,8 @@ def _sparse_factorisations(run):
 
 def test_refined_start_factorisations_20x10():
     """Mesh sequencing's cost, counted, not timed (issue 30): test 6 at 20 x 10 from the case alone takes at
-    most 200 sparse LU factorisations (all at 20 x 10: 10 x 5 is dense; 181 measured); the refined start
+    most 200 sparse LU factorisations (all at 20 x 10: 10 x 5 is dense; 185 measured, 181 before the inner
+    problem was narrowed to 3e-5 in two steps for 160 x 80); the refined start
     before the cut (the full system at a 1e-4 switch, six narrowing steps of up to 30 iterations) took 363,
     250 with the homotopy's step doubling after its start and after hard steps, 217 with the points before
     the case's switch width solved to 1e-9. And it lands on the root that recipe reaches from the same
