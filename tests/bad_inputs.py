@@ -491,7 +491,7 @@ CORPUS += [
                                     "pitch_angle=1:2"], "--fold-in"),
     E("stats-bins-huge", ["stats", "{summary}", "--response", "u", "--by", "mass_g", "--bins", "1000000000"],
       "--bins"),
-    E("out-name-with-newline", ["solve", str(SEED), "--table", "{tmp}/no\nsuch/x.csv"], "does not exist"),
+    E("out-name-with-newline", ["solve", str(SEED), "--table", "{tmp}/no\nsuch/x.csv"], "control characters"),
     E("case-name-with-escape", ["show", "{tmp}/\x1b[2Jx.yaml"], "no such file"),
     E("plot-case-with-x", ["plot", str(SEED), "--x", "nosuch", "--out", "{tmp}/p.png"], "--x", misread=True),
     E("plot-case-with-y-unit", ["plot", str(SEED), "--y-unit", "mN", "--out", "{tmp}/p.png"], "--y-unit",

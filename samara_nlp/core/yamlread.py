@@ -112,9 +112,33 @@ def _expanded_size(node, memo, limit):
     return n
 
 
+def refuse_name_not_utf8(path, where: str | None = None) -> None:
+    """A file name that is not UTF-8 (Python holds its bytes as lone surrogates): CaseError. Every
+    table, JSON and figure of the run would carry it (pyarrow and matplotlib raised a traceback on it)."""
+    text = str(path)
+    k = next((i for i, ch in enumerate(text) if "\udc80" <= ch <= "\udcff"), None)
+    if k is not None:
+        raise CaseError(where or text, None, f"a file name in UTF-8 (byte 0x{ord(text[k]) - 0xdc00:02x} at "
+                        f"position {k + 1} is not; rename the file)")
+
+
+def shown(value, limit: int = 60) -> str:
+    """``repr(value)`` cut to ``limit`` characters for a message (a 2 MB cell was a 2 MB error line)."""
+    text = repr(value) if isinstance(value, str) else str(value)
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(str(value))} characters)"
+
+
+def listed(names, limit: int = 20) -> str:
+    """Names for a message, the first ``limit`` of them (20 000 column names were a 149 kB line)."""
+    names = [str(n) for n in names]
+    more = f", ... ({len(names) - limit} more)" if len(names) > limit else ""
+    return ", ".join(names[:limit]) + more
+
+
 def read_text(path, where: str | None = None, *, max_bytes: int = MAX_FILE_BYTES, what: str = "file") -> str:
     """The UTF-8 text of a regular file of at most ``max_bytes``; CaseError otherwise."""
     where = str(path) if where is None else where
+    refuse_name_not_utf8(path, where)
     try:
         st = os.stat(path)
     except FileNotFoundError:

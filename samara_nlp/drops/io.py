@@ -34,6 +34,7 @@ import pandas as pd
 
 from ..core.case import CaseError
 from ..core.units import to_si
+from ..core.yamlread import listed, refuse_name_not_utf8, shown
 
 log = logging.getLogger(__name__)
 
@@ -67,6 +68,7 @@ def regular_file(path, what: str, where: str | None = None):
     import stat
 
     where = str(path) if where is None else where
+    refuse_name_not_utf8(path, where)
     try:
         st = Path(path).stat()
     except FileNotFoundError:
@@ -98,8 +100,16 @@ def _check_csv_shape(path, where):
     if lines - comments > MAX_TRAJECTORY_ROWS + 1:
         raise DropDataError(where, None, f"a table of at most {MAX_TRAJECTORY_ROWS} rows, not {lines - comments - 1}")
     names = [c.strip() for c in next(csv.reader([header]))]
+    if len(names) == 1 and (";" in names[0] or "\t" in names[0]):     # pandas read one column, named by the header
+        sep = "';'" if ";" in names[0] else "tabs"
+        raise DropDataError(where, None, f"a table with comma-separated columns (its header is separated by {sep})")
     seen = set()
-    for c in names:
+    for i, c in enumerate(names):
+        # a NUL or another control character in a name: the column was ignored silently (a tip lost)
+        bad = next((ch for ch in c if ch < " " or "\x7f" <= ch <= "\x9f"), None)
+        if bad is not None:
+            raise DropDataError(where, f"column {i + 1}", f"a column name without control characters (U+{ord(bad):04X} "
+                                f"in {shown(c)})")
         if c in seen and c:
             raise DropDataError(where, c, "column names given once (this one is given twice)")
         seen.add(c)
@@ -353,7 +363,7 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
         t = frames / float(fps)
     else:
         raise DropDataError(where, None, "a time column named t_<unit> (e.g. t_s) or a frame column; "
-                            f"columns are {', '.join(df.columns)}")
+                            f"columns are {listed(df.columns)}")
     if t.size == 0:
         raise DropDataError(where, None, "at least one row of data; the table has none")
     bad = np.flatnonzero(~np.isfinite(t))
@@ -382,7 +392,7 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
         odd = ~flags.isin(("1", "1.0", "true", "yes", "0", "0.0", "false", "no", "nan", ""))
         if odd.any():                  # "maybe" was read as not lost
             k = int(np.flatnonzero(odd.to_numpy())[0])
-            raise DropDataError(where, "lost", f"0/1 flags; row {k + 1} holds {str(raw.iloc[k])!r}")
+            raise DropDataError(where, "lost", f"0/1 flags; row {k + 1} holds {shown(str(raw.iloc[k]))}")
         lost = flags.isin(("1", "1.0", "true", "yes")).to_numpy(bool)
     # positions ----------------------------------------------------------
     pos, named = {}, {}
@@ -423,7 +433,7 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
         vertical = "z" if "z" in seed_axes else "y"
     if ("seed", vertical) not in pos:
         raise DropDataError(where, None, f"a vertical seed position column {vertical}_<unit> or {vertical}_seed_<unit> "
-                            f"(columns: {', '.join(df.columns)})")
+                            f"(columns: {listed(df.columns)})")
     hv, hu = pos[("seed", vertical)]
     if hu == "px":
         raise DropDataError(where, f"{vertical} (vertical)", "a calibrated length unit (e.g. _mm), or the image scale "
@@ -460,7 +470,7 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
             big = np.flatnonzero(np.abs(ang[m.group("name")]) > MAX_ANGLE_RAD)
             if big.size:
                 raise DropDataError(where, c, f"angles of at most {MAX_ANGLE_RAD:g} rad (an unwrapped record of "
-                                    f"1.6 million turns); row {big[0] + 1} holds {df[c].iloc[big[0]]!r}")
+                                    f"1.6 million turns); row {big[0] + 1} holds {shown(df[c].iloc[big[0]])}")
     return Trajectory(path=where, t=t, height=hv, horizontal=horizontal, tips=tips, alpha=ang.get("alpha"),
                       beta=ang.get("beta"), lost=lost, vertical_axis=vertical, notes=notes)
 
@@ -485,7 +495,7 @@ def _numeric(series, where, column) -> np.ndarray:
     junk = series.notna().to_numpy() & ~np.isfinite(vals) & (series.astype(str).str.strip().str.lower() != "nan").to_numpy()
     if np.any(junk):
         k = int(np.flatnonzero(junk)[0])
-        raise DropDataError(where, column, f"numbers; row {k + 1} holds {str(series.iloc[k])!r}")
+        raise DropDataError(where, column, f"numbers; row {k + 1} holds {shown(str(series.iloc[k]))}")
     return vals
 
 

@@ -37,6 +37,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from ..core.yamlread import listed, shown
 from .io import DropDataError
 
 _MEAN = re.compile(r"^(?P<r>.+)_mean(?P<unit>_.+)?$")
@@ -79,7 +80,7 @@ def _numbers(col, where, name, kind="value"):
     for mask, what in checks:
         if mask.any():
             k = int(np.flatnonzero(mask)[0])
-            raise DropDataError(where, f"{name} row {k + 1}", f"{what}, not {str(col.iloc[k])!r}")
+            raise DropDataError(where, f"{name} row {k + 1}", f"{what}, not {shown(str(col.iloc[k]))}")
     return vals
 
 
@@ -102,7 +103,7 @@ class Data:
             if mean_col is None:
                 names = sorted(set(c for c in cols if not _MEAN.match(c) and "_std" not in c) |
                                {m.group("r") for c in cols if (m := _MEAN.match(c))})
-                raise DropDataError(where, response, f"a response column; known: {', '.join(names)}")
+                raise DropDataError(where, response, f"a response column; known: {listed(names)}")
             std_col = mean_col.replace("_mean", "_std", 1)
             n_col = next((c for c in ("n_drops", "n", "count") if c in cols), None)
             if std_col not in cols or n_col is None:
@@ -112,6 +113,13 @@ class Data:
             self.y = _numbers(df[mean_col], where, mean_col)
             self.n = _numbers(df[n_col], where, n_col, kind="count")
             s = _numbers(df[std_col], where, std_col, kind="std")
+            # a mean of several drops without its std (an empty cell, a row cut short) made every test NaN, exit 0
+            gap = np.isfinite(self.y) & np.isfinite(self.n) & (self.n > 1) & ~np.isfinite(s)
+            if gap.any():
+                k = int(np.flatnonzero(gap)[0])
+                raise DropDataError(where, f"{std_col} row {k + 1}", f"the standard deviation of the row's "
+                                    f"{self.n[k]:g} drops (its mean is given, its std is empty)")
+            s = np.where(self.n == 1, np.nan_to_num(s), s)     # one drop has no spread
             if std_kind == "population":
                 s = s * np.sqrt(self.n / np.maximum(self.n - 1, 1))
             self.s = s
@@ -121,7 +129,7 @@ class Data:
 
     def factor(self, name):
         if name not in self.df.columns:
-            raise DropDataError(self.where, name, f"a factor column; columns: {', '.join(self.df.columns)}")
+            raise DropDataError(self.where, name, f"a factor column; columns: {listed(self.df.columns)}")
         x = pd.to_numeric(self.df[name], errors="coerce").to_numpy(float)
         return x
 
@@ -217,7 +225,7 @@ def filter_rows(df: pd.DataFrame, where: dict, *, source="table") -> pd.DataFram
     out = df
     for k, v in where.items():
         if k not in df.columns:
-            raise DropDataError(source, k, f"a column to filter on; columns: {', '.join(df.columns)}")
+            raise DropDataError(source, k, f"a column to filter on; columns: {listed(df.columns)}")
         col = pd.to_numeric(df[k], errors="coerce")
         out = out[np.isclose(col.loc[out.index], v)]
     if out.empty:

@@ -45,6 +45,10 @@ class _Parser(argparse.ArgumentParser):
     def _print_message(self, message, file=None):
         if not message:
             return
+        if file is None and sys.stdout is None:     # help or a version to a closed stdout (``>&-``)
+            import errno
+
+            raise OSError(errno.EBADF, "it is closed")
         file = file or sys.stderr
         if file is sys.stderr:
             super()._print_message(message, file)
@@ -211,6 +215,8 @@ def main(argv=None) -> int:
         except (SamaraError, InputError) as exc:     # the exit code by the error's class (common.exit_code)
             out.bar.close()
             code = exit_code(exc)
+            if code == EXIT_INPUT:     # a bad drop after good ones left the journal of a refused run
+                _remove_journals(journals)
             print(f"samara: {'error: ' if code == EXIT_INPUT else ''}{_one_line(exc)}", file=sys.stderr)
         except KeyboardInterrupt:
             out.bar.close()
@@ -220,13 +226,7 @@ def main(argv=None) -> int:
             if not is_write_error(exc):
                 raise
             out.bar.close()
-            import shutil
-
-            for j in journals:             # a journal this run began is not left behind half-written
-                if j.is_dir() and not j.is_symlink():
-                    shutil.rmtree(j, ignore_errors=True)
-                elif j.is_file():
-                    j.unlink()
+            _remove_journals(journals)     # a journal this run began is not left behind half-written
             name = exc.filename or (" or ".join(outputs) if outputs else "an output file")
             print(f"samara: error: could not write {name}: {exc.strerror or exc}; nothing was kept",
                   file=sys.stderr)
@@ -241,6 +241,17 @@ def main(argv=None) -> int:
                   file=sys.stderr)
             code = code if code else EXIT_NOT_CONVERGED
     return code
+
+
+def _remove_journals(journals):
+    """The journals (``OUT.parts``, ``OUT.tmp``) this run began: what a refused or failed run must not leave."""
+    import shutil
+
+    for j in journals:
+        if j.is_dir() and not j.is_symlink():
+            shutil.rmtree(j, ignore_errors=True)
+        elif j.is_file():
+            j.unlink()
 
 
 def _stdout_failed(exc) -> int:

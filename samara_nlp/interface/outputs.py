@@ -30,6 +30,7 @@ def check_writable(path, flag: str, suffixes=None) -> Path:
     and accepts a new file (tried, then removed). CaseError naming ``flag`` if not."""
     if path is None or str(path).strip() == "":
         raise CaseError(flag, None, "a file name")
+    _refuse_odd_name(str(path), flag)
     path = Path(path)
     if suffixes is not None and path.suffix.lower() not in suffixes:
         raise CaseError(flag, str(path), f"a file name ending in {' or '.join(suffixes)}")
@@ -59,6 +60,23 @@ def check_writable(path, flag: str, suffixes=None) -> Path:
     os.close(fd)
     os.unlink(probe)
     return path
+
+
+def _refuse_odd_name(text, flag):
+    """A name the run would write as something else than typed: a trailing '/' (a folder; pathlib drops
+    it and wrote the file), a control character (a newline or an escape, likely pasted by accident:
+    the file was written under that name), a name that is not UTF-8 (tables and figures carry it)."""
+    import unicodedata
+
+    from ..core.yamlread import refuse_name_not_utf8
+
+    if text.endswith(("/", os.sep)) or text.endswith(("/.", "/..")) or text in (".", ".."):
+        raise CaseError(flag, text, "a file name, not a folder (it ends in '/')")
+    refuse_name_not_utf8(text, f"{flag}: {text}")
+    k = next((i for i, ch in enumerate(text) if unicodedata.category(ch) in ("Cc", "Zl", "Zp")), None)
+    if k is not None:
+        raise CaseError(flag, text, f"a file name without control characters (U+{ord(text[k]):04X} at position "
+                        f"{k + 1})")
 
 
 @contextmanager
@@ -329,6 +347,8 @@ def take_outputs(sub, args):
     from ..core.lock import OutputLock
 
     outs, ins = command_files(sub, args)
+    for flag, out in outs:         # the name as typed, before its metadata file's is looked at
+        _refuse_odd_name(out, flag)
     # a CSV table's metadata F.csv.json is written too (write_table): `simulate d.csv.json --out d.csv` once
     # overwrote its case with it, and a folder there was a traceback after the table was written
     sidecars = metadata_files(outs)

@@ -21,31 +21,41 @@ from pathlib import Path
 
 
 def _usable_mplconfigdir():
-    """MPLCONFIGDIR set to a folder that cannot be made or written: one warning line, and matplotlib's cache
-    in a temporary folder removed at exit (matplotlib's own two-line notice, and a 'mkdir -p failed', said
-    the same at import)."""
+    """MPLCONFIGDIR, or the folders matplotlib uses without it (``$XDG_CONFIG_HOME`` or ``~/.config``, and
+    ``$XDG_CACHE_HOME`` or ``~/.cache``, + ``/matplotlib``: HOME a file or read-only), that cannot be made or
+    written: one warning line, and matplotlib's cache in a temporary folder removed at exit (matplotlib's own
+    two-line notice, and a 'mkdir -p failed', said the same at import)."""
     import os
+    import sys
 
     d = os.environ.get("MPLCONFIGDIR")
-    if not d:
+    if d:
+        folders = [("MPLCONFIGDIR", d)]
+    elif sys.platform.startswith(("linux", "freebsd")):
+        folders = [(v, str(Path(os.environ.get(v) or Path.home() / sub) / "matplotlib"))
+                   for v, sub in (("XDG_CONFIG_HOME", ".config"), ("XDG_CACHE_HOME", ".cache"))]
+    else:
         return
-    try:
-        Path(d).mkdir(parents=True, exist_ok=True)
-        if os.access(d, os.W_OK | os.X_OK):
-            return
-        why = "not writable"
-    except OSError as exc:
-        why = exc.strerror or str(exc)
-    import atexit
-    import logging
-    import shutil
-    import tempfile
+    for var, d in folders:
+        try:
+            Path(d).mkdir(parents=True, exist_ok=True)
+            if os.access(d, os.W_OK | os.X_OK):
+                continue
+            why = "not writable"
+        except OSError as exc:
+            why = exc.strerror or str(exc)
+        import atexit
+        import logging
+        import shutil
+        import tempfile
 
-    tmp = tempfile.mkdtemp(prefix="samara-matplotlib-")
-    atexit.register(shutil.rmtree, tmp, True)
-    os.environ["MPLCONFIGDIR"] = tmp
-    logging.getLogger("samara_nlp").warning("MPLCONFIGDIR=%s: %s; matplotlib's cache is a temporary folder "
-                                            "for this run", d, why)
+        tmp = tempfile.mkdtemp(prefix="samara-matplotlib-")
+        atexit.register(shutil.rmtree, tmp, True)
+        os.environ["MPLCONFIGDIR"] = tmp
+        shown = f"MPLCONFIGDIR={d}" if var == "MPLCONFIGDIR" else f"matplotlib's folder {d} ({var} or HOME)"
+        logging.getLogger("samara_nlp").warning("%s: %s; matplotlib's cache is a temporary folder for this run",
+                                                shown, why)
+        return
 
 
 _usable_mplconfigdir()
@@ -59,6 +69,7 @@ import numpy as np  # noqa: E402
 
 from ..core.names import label as name_label  # noqa: E402
 from ..core.names import unit_of  # noqa: E402
+from ..core.yamlread import listed, shown  # noqa: E402
 
 FORMATS = (".png", ".pdf", ".svg")
 # what a reader looks for first in a table of drops or solutions
@@ -379,7 +390,7 @@ def _plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, ti
         raise PlotError(f"--y: {y!r}: one or more column names separated by commas")
     for c in ([x] if x else []) + (ys or []):
         if c not in df.columns:
-            raise PlotError(f"no column {c!r} (columns: {', '.join(map(str, df.columns))})")
+            raise PlotError(f"no column {shown(c)} (columns: {listed(df.columns)})")
     if kind == "branch":
         xcol = x or _parameter_column(df)
         return plot_branches(df, xcol, ys or _key_columns(df, 3, exclude=(xcol,)), out, dpi=dpi,

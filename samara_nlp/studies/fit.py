@@ -59,6 +59,7 @@ from scipy import stats
 
 from ..core.case import CaseError
 from ..core.units import UnitError, to_si, ureg
+from ..core.yamlread import listed, shown
 from ..solve import case_tolerance, solve
 from ..solve.follow import follow
 from ..solve.derivatives import solution_derivative
@@ -140,7 +141,7 @@ def read_points(system, case, df: pd.DataFrame, outputs=None, *, where="data"):
                             f"(model outputs: {', '.join(y_names)})")
     if not measured:
         raise CaseError(where, None, f"columns of measured model outputs (e.g. sink_rate_m_s, spin_rate_hz; "
-                        f"columns: {', '.join(df.columns)})")
+                        f"columns: {listed(df.columns)})")
     cond, cond_col = {}, {}
     for c in df.columns:
         for pn in system.p_names:
@@ -205,7 +206,7 @@ def _measured(col, where, name, sd=False):
                        (bad, "a positive standard deviation")):
         if mask.any():
             k = int(np.flatnonzero(mask)[0])
-            raise CaseError(where, f"{name} row {k + 1}", f"{what}, not {str(col.iloc[k])!r}")
+            raise CaseError(where, f"{name} row {k + 1}", f"{what}, not {shown(str(col.iloc[k]))}")
     return vals
 
 
