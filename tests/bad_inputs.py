@@ -932,6 +932,62 @@ CORPUS += [        # the frame-count warning was a second line beside the refusa
 ]
 
 
+# ---------------------------------------------------------------- hostile5: file names, table headers, summaries
+_TRAJ_TEXT = TRAJ.read_text(encoding="utf-8")
+_TRAJ_BODY = "".join(ln for ln in _TRAJ_TEXT.splitlines(keepends=True) if not ln.startswith("#"))
+_SUMMARY_HEAD = "psi_deg,radius_curvature_mm,mass_g,n_drops,u_mean_m_s,u_std_m_s,f_mean_Hz,f_std_Hz\n"
+_SUMMARY_ROWS = ("0,20,0.54,10,0.08,0.003,0.9,0.02\n0,20,1.2,10,0.1,0.004,0.9,0.02\n"
+                 "0,20,1.2,10,0.11,0.004,0.9,0.02\n0,20,0.54,10,0.09,0.003,0.9,0.02\n")
+_NOT_UTF8 = b"\xff".decode("utf-8", "surrogateescape")       # how Python holds the byte 0xff of a file name
+CORPUS += [   # output names written as typed, control characters and all (exit 0)
+    E("out-name-with-soh", ["solve", str(SEED), "--table", "{tmp}/a\x01b.csv"], "control characters", misread=True),
+    E("out-name-with-tab", ["sweep", str(SEED), *GRID, "--out", "{tmp}/a\tb.csv"], "control characters",
+      misread=True),
+    E("plot-out-with-escape", ["plot", str(SEED), "--out", "{tmp}/a\x1b[2Jb.png"], "control characters",
+      misread=True),
+    E("out-name-with-line-separator", ["validate", str(SEED), "--out", "{tmp}/a\u2028b.json"],
+      "control characters", misread=True),
+    E("out-name-with-newline-in-folder", ["continue", str(SEED), "--param", "mass", "--to", "0.36 g", "--out",
+                                          "{tmp}/d\n/b.csv"], "control characters", files={"d\n/x": ""}),
+    E("out-trailing-slash", ["solve", str(SEED), "--table", "{tmp}/o.csv/"], "not a folder", misread=True),
+    E("out-dot", ["stats", "{summary}", "--response", "u", "--by", "mass_g", "--out", "."], "not a folder"),
+    E("out-name-not-utf8", ["kinematics", "{traj}", "--out", "{tmp}/k" + _NOT_UTF8 + ".csv"], "UTF-8",
+      misread=True),
+    # an input named in another code page: a traceback in matplotlib (plot) and in pyarrow (kinematics --out)
+    E("case-name-not-utf8", ["plot", "{tmp}/s" + _NOT_UTF8 + ".yaml", "--out", "{tmp}/p.png"], "UTF-8",
+      files={"s" + _NOT_UTF8 + ".yaml": SEED_TEXT}),
+    E("trajectory-name-not-utf8", ["kinematics", "{tmp}/t" + _NOT_UTF8 + ".csv", "--out", "{tmp}/k.csv"], "UTF-8",
+      files={"t" + _NOT_UTF8 + ".csv": _TRAJ_TEXT}),
+    E("trajectory-folder-name-not-utf8", ["kinematics", "{tmp}/d", "--out", "{tmp}/k.csv"], "UTF-8",
+      files={"d/a.csv": _TRAJ_TEXT, "d/b" + _NOT_UTF8 + ".csv": _TRAJ_TEXT}),
+    # a refused drop after good ones left OUT.parts/drops.jsonl behind
+    E("kinematics-bad-drop-after-good-one", ["kinematics", "{tmp}/a.csv", "{tmp}/b.csv", "--out", "{tmp}/k.csv"],
+      "one row of data", files={"a.csv": _TRAJ_TEXT, "b.csv": "t_s,y_mm\n"}),
+    # a NUL in a column name: the column was ignored, one wing tip of two read (rotation 3.77 Hz, not 1.87)
+    E("kinematics-nul-in-column-name", ["kinematics", "{tmp}/t.csv"], "control characters", misread=True,
+      files={"t.csv": _TRAJ_BODY.replace("x_tip2_px", "x_tip2\x00_px", 1)}),
+    E("kinematics-tab-separated", ["kinematics", "{tmp}/t.csv"], "separated by tabs",
+      files={"t.csv": _TRAJ_BODY.replace(",", "\t")}),
+    E("stats-semicolon-decimal-comma", ["stats", "{tmp}/s.csv", "--response", "u", "--by", "mass_g"],
+      "separated by ';'", files={"s.csv": (_SUMMARY_HEAD + _SUMMARY_ROWS).replace(",", ";").replace(".", ",")}),
+    E("fit-data-semicolons", ["fit", str(_AP), "--data", "{tmp}/d.csv", "--free", "lift_slope_2d"],
+      "separated by ';'", files={"d.csv": "mass_g;sink_rate_m_s\n0,32;1,2\n0,38;1,3\n"}),
+    # a configuration's mean without its std (an empty cell, a row cut short): every test NaN, exit 0
+    E("stats-summary-std-empty", ["stats", "{tmp}/s.csv", "--response", "u", "--by", "mass_g"], "its std is empty",
+      misread=True, files={"s.csv": _SUMMARY_HEAD + _SUMMARY_ROWS + "0,20,0.54,10,0.5,,0.9,0.02\n"}),
+    E("stats-summary-row-cut-short", ["stats", "{tmp}/s.csv", "--response", "u", "--by", "mass_g"],
+      "its std is empty", misread=True, files={"s.csv": _SUMMARY_HEAD + _SUMMARY_ROWS + "0,20,0.54,10,0.5"}),
+    # the refusal quoted the whole cell and every column name: one line of 2 MB, one of 149 kB
+    E("kinematics-cell-of-2-mb", ["kinematics", "{tmp}/t.csv"], "(2000000 characters)",
+      files={"t.csv": "t_s,y_mm\n" + "1" * 2_000_000 + ",1\n"}),
+    E("stats-20000-columns", ["stats", "{tmp}/s.csv", "--response", "u", "--by", "mass_g"], "more)",
+      files={"s.csv": ",".join(f"c{i}" for i in range(20000)) + "\n" + ",".join(["1"] * 20000) + "\n"}),
+    E("plot-x-among-20000-columns", ["plot", "{tmp}/s.csv", "--x", "zz", "--out", "{tmp}/p.png"], "more)",
+      files={"s.csv": ",".join(f"c{i}" for i in range(20000)) + "\n" + ",".join(["12"] * 20000) + "\n"
+             + ",".join(["34"] * 20000) + "\n"}),
+]
+
+
 # ---------------------------------------------------------------- running an entry
 def prepare(entry: Entry, tmp: Path) -> list:
     """Write the entry's files into ``tmp`` and return its argv with placeholders filled."""

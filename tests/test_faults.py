@@ -832,3 +832,30 @@ def test_an_unusable_mplconfigdir_is_one_warning_and_the_figure_is_drawn(tmp_pat
     err = run.stderr.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("samara: warning: MPLCONFIGDIR=/proc/no_such_folder:"), err
     assert out.stat().st_size > 1000
+
+
+def test_matplotlib_default_folders_unusable_is_one_warning(tmp_path):
+    """HOME a file (or XDG_CACHE_HOME one) without MPLCONFIGDIR: matplotlib's 'mkdir -p failed' and its two-line
+    notice came beside the figure; now one warning line naming the folder and what chose it."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    for var in ("HOME", "XDG_CACHE_HOME"):
+        out = tmp_path / f"{var}.png"
+        env = {k: v for k, v in os.environ.items() if k not in ("MPLCONFIGDIR", "XDG_CONFIG_HOME", "XDG_CACHE_HOME")}
+        env[var] = str(blocker)
+        run = subprocess.run(_samara() + ["plot", str(PRINTED), "--out", str(out), "--no-progress"], env=env,
+                             capture_output=True, text=True, timeout=300)
+        assert run.returncode == 0, run.stderr
+        err = run.stderr.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"samara: warning: matplotlib's folder {blocker}/"), err
+        assert f"({'XDG_CONFIG_HOME' if var == 'HOME' else var} or HOME)" in err[0], err
+        assert out.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("argv", [["--version"], ["solve", "--help"]])
+def test_help_and_version_to_a_closed_stdout_are_one_line_exit_3(argv):
+    # samara --version >&- and samara solve --help >&- were AttributeError tracebacks (sys.stdout is None), exit 1
+    res = subprocess.run(_samara() + argv, stderr=subprocess.PIPE, text=True, timeout=120,
+                         env=dict(os.environ, PYTHONPATH=str(ROOT)), preexec_fn=lambda: os.close(1))
+    assert res.returncode == 3 and res.stderr.strip().splitlines() == [
+        "samara: error: could not write the standard output: it is closed"], res.stderr
