@@ -988,6 +988,29 @@ CORPUS += [   # output names written as typed, control characters and all (exit 
 ]
 
 
+# ---------------------------------------------------------------- hostile5: an option given twice (argparse keeps the last)
+CORPUS += [
+    E("tol-twice", ["solve", str(SEED), "--tol", "1e-12", "--tol", "1e-6"], "given twice", misread=True),
+    E("continue-to-twice", ["continue", str(SEED), "--param", "mass", "--to", "0.36 g", "--to", "0.4 g"],
+      "given twice", misread=True),
+    E("continue-max-steps-twice-abbreviated", ["continue", str(SEED), "--param", "mass", "--to", "0.36 g",
+                                               "--max-st", "3", "--max-steps", "400"], "given twice", misread=True),
+    E("sweep-out-twice", ["sweep", str(SEED), *GRID, "--out", "{tmp}/a.csv", "--out", "{tmp}/b.csv"], "given twice",
+      misread=True),
+    E("optimize-minimize-twice", ["optimize", str(SEED), "--design", "mass=0.3 g:0.4 g", "--minimize",
+                                  "sink_rate_m_s", "--minimize", "spin_rate_hz"], "given twice", misread=True),
+    E("simulate-t-end-twice", ["simulate", str(DROP), "--t-end", "1 s", "--t-end=0.01 s", "--out", "{tmp}/s.csv"],
+      "given twice", misread=True),
+    E("kinematics-mass-twice", ["kinematics", "{traj}", "--mass", "2.16 g", "--mass", "3 g"], "given twice",
+      misread=True),
+    # a denormal reduced spin rate or sideslip was shown as 9.99989e-321
+    E("coefficients-omega-denormal", ["coefficients", str(AIRPLANE), "--alpha", "30 deg", "--omega", "1e-320"],
+      "magnitude", misread=True),
+    E("coefficients-beta-denormal", ["coefficients", str(AIRPLANE), "--alpha", "30 deg", "--omega", "0.1", "--beta",
+                                     "1e-320 deg"], "magnitude", misread=True),
+]
+
+
 # ---------------------------------------------------------------- running an entry
 def prepare(entry: Entry, tmp: Path) -> list:
     """Write the entry's files into ``tmp`` and return its argv with placeholders filled."""

@@ -204,6 +204,7 @@ def main(argv=None) -> int:
             deferred_interrupt():
         try:
             refuse_unicode_digits(argv)
+            _refuse_repeated_options(_subparser(ap, args.command), argv)
             # outputs not inputs, writable, locked: before the start-up, so a second run waits for nothing
             locks, journals, outputs = take_outputs(_subparser(ap, args.command), args)
             from ..numerics import single_threaded_blas
@@ -241,6 +242,29 @@ def main(argv=None) -> int:
                   file=sys.stderr)
             code = code if code else EXIT_NOT_CONVERGED
     return code
+
+
+def _refuse_repeated_options(sub, argv):
+    """An option that takes one value given twice: argparse keeps the last silently (``--tol 1e-12 --tol
+    1e-6`` solved to 1e-6, exit 0). Repeatable options (``--set``, ``--design``, ...) and flags are left alone."""
+    seen = {}
+    longs = [o for o in sub._option_string_actions if o.startswith("--")]
+    for a in argv:
+        if a == "--":
+            break
+        if not a.startswith("-") or re.match(r"^-(\d|\.\d)", a):
+            continue
+        name = a.split("=", 1)[0]
+        act = sub._option_string_actions.get(name)
+        if act is None and name.startswith("--"):       # argparse's abbreviations: --max for --max-steps
+            hits = [o for o in longs if o.startswith(name)]
+            act = sub._option_string_actions[hits[0]] if len(hits) == 1 else None
+        if act is None or act.nargs == 0 or isinstance(act, (argparse._AppendAction, argparse._ExtendAction)):
+            continue
+        if act.dest in seen:
+            also = f" (as {seen[act.dest]} and {name})" if seen[act.dest] != name else ""
+            raise InputError(f"{name}: given twice{also}; give it once (the last one would be used silently)")
+        seen[act.dest] = name
 
 
 def _remove_journals(journals):

@@ -193,12 +193,20 @@ def grid_values(text, flag, unit):
     kind = "an angle with its unit, e.g. '60 deg'" if unit else "a number, e.g. 0.3"
     body = str(text).strip()
     parts = [s.strip() for s in body.split(":")]
+    from ..core.case import MAX_MAGNITUDE, MIN_MAGNITUDE
+
+    def value(piece):       # 0 or of magnitude 1e-30 ... 1e30, as a case's numbers ('1e-320' was shown as 1e-320)
+        v = to_si(piece, unit)[0]
+        if v != 0 and not MIN_MAGNITUDE <= abs(v) <= MAX_MAGNITUDE:
+            raise CaseError(flag, text, f"{kind}: 0 or of magnitude {MIN_MAGNITUDE:g} to {MAX_MAGNITUDE:g}, not {v:.3g}")
+        return v
+
     try:
         if len(parts) == 1:
-            return np.array([to_si(parts[0], unit)[0]])
+            return np.array([value(parts[0])])
         if len(parts) != 3 or not all(parts):
             raise CaseError(flag, text, f"START:STOP:N (e.g. {'30 deg:90 deg:13' if unit else '-0.9:0.9:19'}) or {kind}")
-        lo, hi = to_si(parts[0], unit)[0], to_si(parts[1], unit)[0]
+        lo, hi = value(parts[0]), value(parts[1])
     except UnitError as exc:
         raise CaseError(flag, text, f"{kind}; got {exc}") from None
     try:
