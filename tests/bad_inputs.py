@@ -1003,6 +1003,9 @@ CORPUS += [
       "given twice", misread=True),
     E("kinematics-mass-twice", ["kinematics", "{traj}", "--mass", "2.16 g", "--mass", "3 g"], "given twice",
       misread=True),
+    # pandas renamed the second column 'mass_g.1' and it was plotted as another quantity
+    E("plot-duplicate-columns", ["plot", "{tmp}/b.csv", "--out", "{tmp}/p.png"], "given twice", misread=True,
+      files={"b.csv": "parameter,mass,sink_rate_m_s,sink_rate_m_s\nmass,0.0003,1.3,1.2\nmass,0.00031,1.31,1.1\n"}),
     # a denormal reduced spin rate or sideslip was shown as 9.99989e-321
     E("coefficients-omega-denormal", ["coefficients", str(AIRPLANE), "--alpha", "30 deg", "--omega", "1e-320"],
       "magnitude", misread=True),

@@ -321,7 +321,13 @@ def _read_rows(path):
         if suffix == ".csv":
             with open(path, encoding="utf-8") as fh:
                 first = fh.readline()
-            return pd.read_csv(path, comment="#" if first.startswith("#") else None)
+            comment = "#" if first.startswith("#") else None
+            # pandas renames a second 'mass_g' to 'mass_g.1' silently: a table samara wrote names each once
+            head = [str(c).strip() for c in pd.read_csv(path, comment=comment, header=None, nrows=1).iloc[0]]
+            twice = next((c for i, c in enumerate(head) if c in head[:i]), None)
+            if twice is not None:
+                raise PlotError(f"{path}: {shown(twice)}: column names given once (this one is given twice)")
+            return pd.read_csv(path, comment=comment)
         if suffix == ".json":
             doc = json.loads(path.read_text(encoding="utf-8"))
             rows = doc if isinstance(doc, list) else next(
