@@ -1003,6 +1003,8 @@ CORPUS += [
       "given twice", misread=True),
     E("kinematics-mass-twice", ["kinematics", "{traj}", "--mass", "2.16 g", "--mass", "3 g"], "given twice",
       misread=True),
+    E("quiet-and-verbose", ["solve", str(SEED), "-q", "-v"], "one log level", misread=True),
+    E("quiet-before-verbose-after", ["-q", "show", str(SEED), "--verbose"], "one log level", misread=True),
     # pandas renamed the second column 'mass_g.1' and it was plotted as another quantity
     E("plot-duplicate-columns", ["plot", "{tmp}/b.csv", "--out", "{tmp}/p.png"], "given twice", misread=True,
       files={"b.csv": "parameter,mass,sink_rate_m_s,sink_rate_m_s\nmass,0.0003,1.3,1.2\nmass,0.00031,1.31,1.1\n"}),

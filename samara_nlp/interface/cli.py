@@ -205,6 +205,8 @@ def main(argv=None) -> int:
         try:
             refuse_unicode_digits(argv)
             _refuse_repeated_options(_subparser(ap, args.command), argv)
+            if quiet and verbose:          # errors only, and more messages: quiet won silently
+                raise InputError("--quiet and --verbose: one log level, not both")
             # outputs not inputs, writable, locked: before the start-up, so a second run waits for nothing
             locks, journals, outputs = take_outputs(_subparser(ap, args.command), args)
             from ..numerics import single_threaded_blas
