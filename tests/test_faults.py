@@ -876,3 +876,21 @@ def test_stats_says_how_many_rows_an_empty_factor_cell_leaves_out(tmp_path, caps
     assert {t["factor"]: t["rows_without_factor"] for t in tests} == {"mass_g": blanked, "psi_deg": 0}
     assert err.strip().splitlines() == [f"samara: warning: {table}: mass_g: {blanked} row(s) with an empty cell are "
                                         "left out of its tests"]
+
+
+def test_matplotlib_default_folders_unusable_is_one_warning(tmp_path):
+    """HOME a file (or XDG_CACHE_HOME one) without MPLCONFIGDIR: matplotlib's 'mkdir -p failed' and its two-line
+    notice came beside the figure; now one warning line naming the folder and what chose it."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    for var in ("HOME", "XDG_CACHE_HOME"):
+        out = tmp_path / f"{var}.png"
+        env = {k: v for k, v in os.environ.items() if k not in ("MPLCONFIGDIR", "XDG_CONFIG_HOME", "XDG_CACHE_HOME")}
+        env[var] = str(blocker)
+        run = subprocess.run(_samara() + ["plot", str(PRINTED), "--out", str(out), "--no-progress"], env=env,
+                             capture_output=True, text=True, timeout=300)
+        assert run.returncode == 0, run.stderr
+        err = run.stderr.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"samara: warning: matplotlib's folder {blocker}/"), err
+        assert f"({'XDG_CONFIG_HOME' if var == 'HOME' else var} or HOME)" in err[0], err
+        assert out.stat().st_size > 1000
