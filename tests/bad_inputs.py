@@ -976,7 +976,7 @@ CORPUS += [   # output names written as typed, control characters and all (exit 
     E("stats-summary-std-empty", ["stats", "{tmp}/s.csv", "--response", "u", "--by", "mass_g"], "its std is empty",
       misread=True, files={"s.csv": _SUMMARY_HEAD + _SUMMARY_ROWS + "0,20,0.54,10,0.5,,0.9,0.02\n"}),
     E("stats-summary-row-cut-short", ["stats", "{tmp}/s.csv", "--response", "u", "--by", "mass_g"],
-      "its std is empty", misread=True, files={"s.csv": _SUMMARY_HEAD + _SUMMARY_ROWS + "0,20,0.54,10,0.5"}),
+      "the file may be cut off", misread=True, files={"s.csv": _SUMMARY_HEAD + _SUMMARY_ROWS + "0,20,0.54,10,0.5"}),
     # the refusal quoted the whole cell and every column name: one line of 2 MB, one of 149 kB
     E("kinematics-cell-of-2-mb", ["kinematics", "{tmp}/t.csv"], "(2000000 characters)",
       files={"t.csv": "t_s,y_mm\n" + "1" * 2_000_000 + ",1\n"}),

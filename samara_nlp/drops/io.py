@@ -99,7 +99,11 @@ def check_csv_shape(path, where):
     comments = sum(1 for ln in text.splitlines() if ln.lstrip().startswith("#"))
     if lines - comments > MAX_TRAJECTORY_ROWS + 1:
         raise DropDataError(where, None, f"a table of at most {MAX_TRAJECTORY_ROWS} rows, not {lines - comments - 1}")
-    names = [c.strip() for c in next(csv.reader([header]))]
+    try:
+        names = [c.strip() for c in next(csv.reader([header]))]
+    except csv.Error:           # a name beyond the csv module's field limit (131072 characters)
+        raise DropDataError(where, None, f"column names of at most 131072 characters (the header is "
+                            f"{len(header)} characters)") from None
     if len(names) == 1 and (";" in names[0] or "\t" in names[0]):     # pandas read one column, named by the header
         sep = "';'" if ";" in names[0] else "tabs"
         raise DropDataError(where, None, f"a table with comma-separated columns (its header is separated by {sep})")
@@ -116,12 +120,15 @@ def check_csv_shape(path, where):
     # a row with fewer cells than the header: pandas fills the rest with NaN, so a file cut off mid-line
     # (a copy that stopped, a full disk) lost its last values without a word
     rows = (ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#"))
-    for i, cells in enumerate(csv.reader(rows)):
-        if len(cells) < len(names):
-            state = "the last row: the file may be cut off" if i and not text.endswith(("\n", "\r")) else \
-                "a short row"
-            raise DropDataError(where, None, f"row {i} has {len(cells)} of the header's {len(names)} cells "
-                                f"({state}); every row gives every column (an empty cell for a missing value)")
+    try:
+        for i, cells in enumerate(csv.reader(rows)):
+            if len(cells) < len(names):
+                state = "the last row: the file may be cut off" if i and not text.endswith(("\n", "\r")) else \
+                    "a short row"
+                raise DropDataError(where, None, f"row {i} has {len(cells)} of the header's {len(names)} cells "
+                                    f"({state}); every row gives every column (an empty cell for a missing value)")
+    except csv.Error:       # a cell beyond the csv module's field limit: the table reader's own check says which
+        pass
 
 
 def read_table(path) -> pd.DataFrame:
