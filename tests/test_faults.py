@@ -849,10 +849,15 @@ def test_help_with_stdout_closed_is_one_line_exit_3(args):
 def test_a_refusal_with_stderr_to_a_full_device_keeps_exit_2(tmp_path):
     """With stderr on a full device the refusal's own line failed to be written: an OSError, exit 1, so a
     script saw neither the line nor the bad-input code (hostile4)."""
-    with open("/dev/full", "w") as full:
-        res = subprocess.run(_samara() + ["solve", str(PRINTED), "--tol", "5"], stdout=subprocess.PIPE,
-                             stderr=full, timeout=120, env=dict(os.environ, PYTHONPATH=str(ROOT)), cwd=tmp_path)
-    assert res.returncode == 2 and not list(tmp_path.iterdir())
+    # with stderr line-buffered (a clean environment) and unbuffered (PYTHONUNBUFFERED=1): the flush at the
+    # end failed too, and Python's own at exit made the code 120 (a fresh clone's CI, measured)
+    for unbuffered in (None, "1"):
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+        env.update(PYTHONPATH=str(ROOT), **({"PYTHONUNBUFFERED": unbuffered} if unbuffered else {}))
+        with open("/dev/full", "w") as full:
+            res = subprocess.run(_samara() + ["solve", str(PRINTED), "--tol", "5"], stdout=subprocess.PIPE,
+                                 stderr=full, timeout=120, env=env, cwd=tmp_path)
+        assert res.returncode == 2 and not list(tmp_path.iterdir()), unbuffered
 
 
 def test_stats_says_how_many_rows_an_empty_factor_cell_leaves_out(tmp_path, capsys):

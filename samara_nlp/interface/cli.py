@@ -256,11 +256,18 @@ def main(argv=None) -> int:
             out.bar.close()
             release(locks)
         out.flush()
-        err.flush()
+        try:
+            err.flush()
+        except OSError:                # stderr on a full device (line-buffered, not PYTHONUNBUFFERED): its
+            pass                       # lines are lost; the exit code still says what happened
         if out.failed is not None:
             print(f"samara: error: could not write the standard output: {out.failed.strerror or out.failed}",
                   file=sys.stderr)
             code = code if code else EXIT_NOT_CONVERGED
+    try:
+        sys.stderr.flush()
+    except (OSError, ValueError):   # stderr on a full device: Python's own flush at exit made the code 120
+        sys.stderr = open(os.devnull, "w")
     return code
 
 
