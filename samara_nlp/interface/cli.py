@@ -284,10 +284,12 @@ def _remove_journals(journals):
 
 def _stdout_failed(exc) -> int:
     """The standard output could not be written before a command ran (its help, to a full device)."""
+    import os
+
     from .common import EXIT_NOT_CONVERGED
 
     try:
-        sys.stdout = open(__import__("os").devnull, "w")      # nothing more is tried at exit
+        sys.stdout = open(os.devnull, "w")      # nothing more is tried at exit
     except OSError:
         pass
     print(f"samara: error: could not write the standard output: {exc.strerror or exc}", file=sys.stderr)
