@@ -501,3 +501,35 @@ def test_validate_journal_survives_an_interrupt(tmp_path):
     assert not journal.parent.exists()
     res = subprocess.run(cmd[:-2] + ["--resume"], capture_output=True, text=True)
     assert res.returncode == 2 and "needs --out" in res.stderr
+
+
+@pytest.mark.parametrize("fine_mesh", [(20, 10), (13, 7)])
+def test_mesh_transfer_is_scipys_bilinear_interpolation(test6, fine_mesh):
+    """The finer mesh's start (node positions bilinear in span and chord fraction between the attachments
+    and the coarse nodes) against scipy's RegularGridInterpolator on the same grid, also for a mesh that is
+    not the coarse one halved."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    from samara_nlp.models.decelerator import start as dstart
+
+    _, coarse, sol = test6
+    Nf, Mf = fine_mesh
+    fine = samara_nlp.build(samara_nlp.load_case(TEST6, overrides={"mesh.strips": Nf, "mesh.chord_nodes": Mf}))
+    x = np.asarray(sol.x_vec, float)
+    got = dstart.interpolate_start(coarse, x, fine)
+    Nc, Ns = coarse.info["Nc"], coarse.info["Ns"]
+    P = dict(zip(coarse.p_names, coarse.p0))
+    c = P["wing.chord"]
+    xi = np.linspace(0, 1, Ns)
+    root = np.array([[-c / 2 + t * c, P["wing.attachment_radius"], P["wing.attachment_height"]] for t in xi])
+    R2 = dstart._rot(x[3], x[4], x[5])
+    xcg, a = P["tip_mass.cg_chord_fraction"], P["tip_mass.rod_radius"]
+    tip_att = np.array([x[:3] + R2 @ np.array([(t - xcg) * c, -a, 0.0]) for t in xi])
+    grid = np.concatenate([root[None], x[6:6 + 3 * Nc * Ns].reshape(Nc, Ns, 3), tip_att[None]])
+    span = np.concatenate([[0.0], (np.arange(Nc) + 0.5) / Nc, [1.0]])
+    pts = np.array([[(j + 0.5) / Nf, t] for j in range(Nf) for t in np.linspace(0, 1, Mf)])
+    want = RegularGridInterpolator((span, xi), grid)(pts).reshape(-1)
+    assert got.shape == (fine.nx,)
+    np.testing.assert_allclose(got[6:-6], want, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(got[:6], x[:6])
+    np.testing.assert_array_equal(got[-6:], x[-6:])
