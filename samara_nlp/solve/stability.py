@@ -90,13 +90,10 @@ def spectrum(system, x, p=None):
 
 def spin_slope(system, x, p, *, lu=None) -> float | None:
     """dQ/dOmega with the other balances held, in the sense of ``I dOmega/dt`` (None where dr/dx is singular)."""
-    from ..numerics.bridge import csc
-    from ..numerics.linalg import lu as factor
-
     spin = system.hints.spin_stability
     i, k = system.x_index(spin.unknown), system.r_index(spin.residual)
     if lu is None:
-        lu = factor(csc(system.jacobian(x, p)))
+        lu = _jacobian_lu(system, x, p)
     if lu.singular:
         return None
     e = np.zeros(system.nx)
@@ -108,6 +105,16 @@ def spin_slope(system, x, p, *, lu=None) -> float | None:
     if not np.isfinite(z[i]) or z[i] == 0.0:
         return None
     return float(getattr(spin, "sign", 1.0)) / float(z[i])
+
+
+def _jacobian_lu(system, x, p):
+    """dr/dx at ``x`` factorised the way Newton factorises it: the (r, J) Function's buffers and the
+    graph's fill-reducing order (computed once per structure), not a Jacobian Function of its own."""
+    from .newton import SystemNewton
+
+    newton = SystemNewton(system, p, r_scale=np.ones(system.nx))
+    _, nz = newton.fast(np.asarray(x, float), newton.p)
+    return newton.jacobian_lu(nz)
 
 
 __all__ = ["Stability", "assess", "criterion", "spectrum", "spin_slope", "EIGENVALUES", "SPIN_SLOPE", "NONE"]
