@@ -211,19 +211,42 @@ class SparseLU(_Factors):
         sp, spla = _sparse()
         self.A = sp.csc_matrix(A)
         self.n = self.A.shape[0]
+        self._lu = None
+        if not np.all(np.isfinite(self.A.data)):
+            self.singular = True
+            return
         try:
             if ordered:
                 self._lu = spla.splu(self.A, permc_spec="NATURAL", diag_pivot_thresh=PIVOT_THRESHOLD,
                                      options=dict(SymmetricMode=True))
             else:
                 self._lu = spla.splu(self.A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=PIVOT_THRESHOLD)
-        except RuntimeError:  # "Factor is exactly singular"
+        except RuntimeError:  # "Factor is exactly singular": a zero pivot
             self.singular = True
             self._lu = None
-            return
-        self._diag = self._lu.U.diagonal()
-        self._perm_sign = _perm_parity(self._lu.perm_r) * _perm_parity(self._lu.perm_c)
-        self._check()
+        # U's diagonal and the permutations' parity only for the determinant (continuation's sign test):
+        # copying U out of SuperLU costs about as much as a solve at 80 x 40
+
+    @property
+    def _diag(self):
+        if "_d" not in self.__dict__:
+            self._d = self._lu.U.diagonal() if self._lu is not None else np.zeros(0)
+            self._check()       # a pivot overflowed to inf or underflowed to zero: singular after all
+        return self._d
+
+    @property
+    def _perm_sign(self):
+        return _perm_parity(self._lu.perm_r) * _perm_parity(self._lu.perm_c) if self._lu is not None else 1
+
+    @property
+    def sign(self) -> float:
+        d = self._diag
+        return 0.0 if self.singular else float(self._perm_sign * np.prod(np.sign(d)))
+
+    @property
+    def logabsdet(self) -> float:
+        d = self._diag
+        return -np.inf if self.singular else float(np.sum(np.log(np.abs(d))))
 
     def solve(self, b, trans: bool = False):
         if self.singular:
@@ -256,8 +279,9 @@ class _PermutedLU:
 
     def __init__(self, inner: SparseLU, q: np.ndarray, d: np.ndarray | None):
         self._lu, self._q, self._d = inner, q, d
-        self.n, self.singular = inner.n, inner.singular
+        self.n = inner.n
 
+    singular = property(lambda self: self._lu.singular)
     sign = property(lambda self: self._lu.sign)  # det(D) > 0 and det(P)^2 = 1
     logabsdet = property(lambda self: self._lu.logabsdet)
 
