@@ -335,14 +335,32 @@ def hems(st):
     return _groups(st, "hem", els, 5, _cord_physics(st), (True, True))
 
 
+@lru_cache(maxsize=None)
+def node_load_axes(st: Structure) -> AxesFrame:
+    """[A | b] (3 x 4, inertial axes) with a fabric node's weight and inertia m (-g k_up - a(pt)) =
+    R1 [A | b] [m pt; m]: the centripetal acceleration is affine in the node's position (body axes), so
+    the rigid-body unknowns enter once, not at every node."""
+    g, p, pt = ca.SX.sym("g", 6), ca.SX.sym("p", len(st.p_names)), ca.SX.sym("pt", 3)
+    P, fr = Params(st, p), Frame(g, st.outer)
+    f = -P["gravity"] * fr.k_up - fr.accel(pt)
+    A = ca.jacobian(f, pt)
+    assert not ca.depends_on(A, pt), "a node's inertial load must be affine in its position"
+    b = ca.substitute(f, pt, ca.SX.zeros(3))
+    return AxesFrame(ca.Function("node_load_axes", [g, p], [ca.mtimes(fr.R1, ca.horzcat(A, b))]),
+                     np.array(st.rigid_dofs))
+
+
 def nodes(st):
-    """Each fabric node's weight and inertia (its mass by the chord weights and the hems)."""
-    def physics(pts, fr, d, P):
-        m = P["fabric.areal_mass"] * (P["wing.span"] / st.Nc) * (P["wing.chord"] * d[0] + P.hem * d[1])
-        return [-m * P["gravity"] * fr.k_up - m * fr.accel(pts[0])]
+    """Each fabric node's weight and inertia (its mass by the chord weights and the hems): [m pt; m] per
+    node, resolved by :func:`node_load_axes`."""
+    u, d, p = ca.SX.sym("u", 3), ca.SX.sym("d", 2), ca.SX.sym("p", len(st.p_names))
+    P = Params(st, p)
+    m = P["fabric.areal_mass"] * (P["wing.span"] / st.Nc) * (P["wing.chord"] * d[0] + P.hem * d[1])
+    kernel = ca.Function("node", [u, d, p], [ca.vertcat(m * u, m)])
     wk, edge = st.chord_weights, st.edge
-    els = [(((j, k),), (float(wk[k]), float(edge[k]))) for j in range(1, st.Nc + 1) for k in range(st.Ns)]
-    return _groups(st, "node", els, 2, physics, (True,))
+    dofs = np.array([st.node_dofs(j, k) for j in range(st.Nc) for k in range(st.Ns)], int).reshape(-1, 3)
+    data = np.array([(wk[k], edge[k]) for j in range(st.Nc) for k in range(st.Ns)], float).reshape(-1, 2)
+    return [ElementGroup(kernel, dofs, dofs.copy(), data, node_load_axes(st))]
 
 
 # -- strips: the aerodynamic load ([decelerator-FE] "Force and Moment Evaluations") ---------

@@ -27,7 +27,8 @@ import numpy as np
 
 @dataclass(frozen=True, eq=False)
 class Frame:
-    """Axes that elements' contributions are resolved from: ``R = matrix(x[dofs], p)`` (3 x 3)."""
+    """Axes that elements' contributions are resolved from: ``R = matrix(x[dofs], p)``, 3 x K (K = 3: a
+    rotation; K = 4, [A | b]: a load affine in a point, contributed as [m pt; m])."""
 
     matrix: ca.Function
     dofs: np.ndarray
@@ -38,9 +39,9 @@ class ElementGroup:
     """``n_e`` elements of one kind: ``kernel(u[n_in], d[n_d], p) -> c[n_out]``; ``dofs`` (n_e, n_in) indices
     into ``x``, ``rows`` (n_e, n_out) indices into ``r``, ``data`` (n_e, n_d).
 
-    ``frame``: the contributions are 3-vectors in these axes, ``rows`` their points' row triples (x, y, z);
-    they are summed per point and resolved once, ``r[point] = R sum c`` (a kernel then needs neither the
-    frame's unknowns nor a rotation per element).
+    ``frame``: the contributions are K-vectors per point in the frame's axes, ``rows`` their points' row
+    triples (x, y, z); they are summed per point and resolved once, ``r[point] = R sum c`` (a kernel then
+    needs neither the frame's unknowns nor a rotation per element).
 
     ``spread``: a constant (n_out, n_q) matrix D; the kernel returns q[n_q] and the element contributes D q
     (a strip's load on its nodes from two resultants): the kernel and its Jacobian stay the size of q."""
@@ -184,12 +185,13 @@ def _frame_function(frame: Frame):
 def _resolved(frame, groups, x, p):
     """Contributions, residual rows and Jacobian entries of groups in ``frame``'s axes: summed per point
     (B, 3 x points), then r = R B, dr/dx = R dB/dx + (dR/du B) in the frame's columns."""
+    K = frame.matrix.size2_out(0)
     trip = [np.asarray(g.rows, int).reshape(g.size, -1, 3) for g in groups]
     first = np.concatenate([t[:, :, 0].ravel() for t in trip])
     points, where, slot = np.unique(first, return_index=True, return_inverse=True)
     point_rows = np.concatenate([t.reshape(-1, 3) for t in trip])[where]       # (points, 3)
     n_t = points.size
-    # residual: entry (e, a) of a group's n_out x n_e contributions -> 3 t + a % 3
+    # residual: entry (e, a) of a group's n_out x n_e contributions -> K t + a % K
     tgt, c, c_j, jt, jv, off = [], [], [], [], [], 0
     pair_key, pair_comp = [], []
     for g, t in zip(groups, trip):
@@ -197,7 +199,7 @@ def _resolved(frame, groups, x, p):
         s_e = slot[off:off + t[:, :, 0].size].reshape(g.size, -1)             # point slot of (e, a // 3)
         off += s_e.size
         a = np.arange(n_out)
-        tgt.append((3 * s_e[:, a // 3] + a % 3).ravel())
+        tgt.append((K * s_e[:, a // K] + a % K).ravel())
         u, d = g.gather(x, p)
         c.append(ca.vec(g.kernel.map(g.size)(u, d, p)))
         jf, jr, jcl = kernel_with_jacobian(g.kernel)
@@ -205,14 +207,14 @@ def _resolved(frame, groups, x, p):
         c_j.append(ca.vec(cj))
         if len(jr):
             jv.append(ca.vec(jnz))
-            pt = s_e[:, jr // 3]                                               # (n_e, n_jnz)
+            pt = s_e[:, jr // K]                                               # (n_e, n_jnz)
             col = np.asarray(g.dofs, int)[:, jcl]
             pair_key.append((pt.astype(np.int64) * x.numel() + col).ravel())
-            pair_comp.append(np.broadcast_to(jr % 3, pt.shape).ravel())
+            pair_comp.append(np.broadcast_to(jr % K, pt.shape).ravel())
     tgt = np.concatenate(tgt)
-    Sb = ca.DM(ca.Sparsity.triplet(3 * n_t, tgt.size, tgt.tolist(), list(range(tgt.size))), 1.0)
-    B = ca.reshape(ca.mtimes(Sb, ca.vertcat(*c)), 3, n_t)
-    B_j = ca.reshape(ca.mtimes(Sb, ca.vertcat(*c_j)), 3, n_t)
+    Sb = ca.DM(ca.Sparsity.triplet(K * n_t, tgt.size, tgt.tolist(), list(range(tgt.size))), 1.0)
+    B = ca.reshape(ca.mtimes(Sb, ca.vertcat(*c)), K, n_t)
+    B_j = ca.reshape(ca.mtimes(Sb, ca.vertcat(*c_j)), K, n_t)
     fun, cols = _frame_function(frame)
     R, dR = fun(x[[int(i) for i in frame.dofs]], p)
     rows_out = point_rows.ravel()
@@ -220,14 +222,14 @@ def _resolved(frame, groups, x, p):
     if jv:
         key, comp = np.concatenate(pair_key), np.concatenate(pair_comp)
         pairs, m = np.unique(key, return_inverse=True)
-        k = 3 * m + comp
-        Ab = ca.DM(ca.Sparsity.triplet(3 * pairs.size, k.size, k.tolist(), list(range(k.size))), 1.0)
-        Jb = ca.reshape(ca.mtimes(Ab, ca.vertcat(*jv)), 3, pairs.size)
+        k = K * m + comp
+        Ab = ca.DM(ca.Sparsity.triplet(K * pairs.size, k.size, k.tolist(), list(range(k.size))), 1.0)
+        Jb = ca.reshape(ca.mtimes(Ab, ca.vertcat(*jv)), K, pairs.size)
         jacs.append(ca.vec(ca.mtimes(R, Jb)))
         j_rows.append(point_rows[pairs // x.numel()].ravel())
         j_cols.append(np.repeat(pairs % x.numel(), 3))
     for j, kcol in enumerate(cols):
-        jacs.append(ca.vec(ca.mtimes(ca.reshape(dR[:, j], 3, 3), B_j)))
+        jacs.append(ca.vec(ca.mtimes(ca.reshape(dR[:, j], 3, K), B_j)))
         j_rows.append(rows_out)
         j_cols.append(np.full(rows_out.size, int(frame.dofs[kcol])))
     return ca.vec(ca.mtimes(R, B)), ca.vec(ca.mtimes(R, B_j)), rows_out, jacs, j_rows, j_cols
