@@ -23,7 +23,7 @@ moments in each body's axes (eq. 13).
 from __future__ import annotations
 
 from collections import defaultdict
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import casadi as ca
 import numpy as np
@@ -112,14 +112,26 @@ class Params(dict):
     def __init__(self, st: Structure, p):
         super().__init__({n: p[i] for i, n in enumerate(st.p_names)})
         P = self
+        self.st = st
         self.Ef = P["fabric.modulus"] * P["homotopy.stiffness"]
         self.hem = 0 if st.weights == "seed" else P["fabric.hem_width"]
+
+    # the masses only where a kernel asks (most do not: 0.1 s per mesh at 40 chord nodes)
+    @cached_property
+    def mf(self):
+        """Nodal masses by chord node: the hems as explicit edge strips (not with the seed's rule)."""
+        P, st = self, self.st
         s, c = P["wing.span"], P["wing.chord"]
         wk, edge = st.chord_weights, st.edge
-        # nodal masses by chord node: the hems as explicit edge strips (not with the seed's rule)
-        self.mf = [P["fabric.areal_mass"] * (s / st.Nc) * (c * wk[k] + self.hem * edge[k]) for k in range(st.Ns)]
-        self.m_fab = sum(self.mf) * st.Nc
-        self.W_total = (P["centerbody.weight"] + P["tip_mass.weight"] + self.m_fab) * P["gravity"]
+        return [P["fabric.areal_mass"] * (s / st.Nc) * (c * wk[k] + self.hem * edge[k]) for k in range(st.Ns)]
+
+    @cached_property
+    def m_fab(self):
+        return sum(self.mf) * self.st.Nc
+
+    @cached_property
+    def W_total(self):
+        return (self["centerbody.weight"] + self["tip_mass.weight"] + self.m_fab) * self["gravity"]
 
     def induced_inflow(self, Vs):
         """Windmill-brake momentum inflow with T = thrust_fraction x W on the disc of radius y_w + s."""
