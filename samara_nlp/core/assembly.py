@@ -16,6 +16,17 @@ every mesh; the global Jacobian is a constant sparse sum of element
 entries. The flat alternative (one SX graph of the whole residual,
 differentiated whole) gives the same function and derivative, at a build
 cost that grows with the mesh (docs/benchmarks.md).
+
+Two ways keep the kernels small where the physics allows:
+
+* a ``frame``: contributions that are K-vectors in some axes (a cord's
+  force in body axes; a node's [m pt; m] for a load affine in its
+  position) are summed per point and resolved once, ``r = R(x_f) B``,
+  ``dr/dx = R dB/dx + (dR/dx_f) B``; the kernel no longer reads the frame's
+  unknowns ``x_f`` nor rotates per element;
+* a ``spread``: a kernel returns a few resultants q and a constant matrix
+  D spreads them over many rows (a strip's load over its nodes),
+  ``c = D q``, ``dc/du = D dq/du``.
 """
 from __future__ import annotations
 
