@@ -1,0 +1,54 @@
+"""The engine's one LU policy (numerics/linalg.py): solves, the determinant's sign and size (continuation's
+branch-point test), and singular or non-finite matrices, dense and sparse, against NumPy's dense LAPACK."""
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from samara_nlp.numerics import linalg
+
+
+def _matrix(n, seed, negative):
+    rng = np.random.default_rng(seed)
+    A = sp.random(n, n, density=8.0 / n, random_state=rng, format="csc") + sp.diags(rng.uniform(1, 2, n) * 4)
+    A = A.tocsc()
+    if negative:                      # one column flipped: the determinant changes sign
+        A = A @ sp.diags(np.r_[-1.0, np.ones(n - 1)])
+    return sp.csc_matrix(A)
+
+
+@pytest.mark.parametrize("n", [50, 400])
+@pytest.mark.parametrize("negative", [False, True])
+def test_factors_solve_and_give_the_determinant(n, negative):
+    A = _matrix(n, n, negative)
+    sign, logdet = np.linalg.slogdet(A.toarray())
+    b = np.arange(1.0, n + 1)
+    x_ref = np.linalg.solve(A.toarray(), b)
+    lus = [linalg.lu(A)]
+    if n > linalg.DENSE_LIMIT:
+        pat = A.tocsc()
+        pat.sort_indices()
+        row, colind = pat.indices, pat.indptr
+        lus.append(linalg.SparseFactory(A.shape, row, colind).factor(pat.data))
+    for lu in lus:
+        assert lu.sparse == (n > linalg.DENSE_LIMIT)
+        assert not lu.singular
+        assert lu.sign == sign
+        assert lu.logabsdet == pytest.approx(logdet, rel=1e-12)
+        np.testing.assert_allclose(lu.solve(b), x_ref, rtol=1e-10)
+        np.testing.assert_allclose(lu.solve(b, trans=True), np.linalg.solve(A.toarray().T, b), rtol=1e-10)
+
+
+@pytest.mark.parametrize("n", [50, 400])
+@pytest.mark.parametrize("how", ["zero column", "not finite"])
+def test_singular_or_not_finite_matrices_are_reported_singular(n, how):
+    A = _matrix(n, 7, False).tolil()
+    if how == "zero column":
+        A[:, 3] = 0.0
+    else:
+        A[5, 5] = np.nan
+    A = A.tocsc()
+    lu = linalg.lu(A)
+    assert lu.singular
+    assert lu.sign == 0.0 and lu.logabsdet == -np.inf
+    with pytest.raises(np.linalg.LinAlgError):
+        lu.solve(np.ones(n))
