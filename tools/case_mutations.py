@@ -61,7 +61,7 @@ import yaml  # noqa: E402
 
 LEAF_KEYS = ("value", "source", "assumed", "range", "sd", "note")
 BOGUS = "bogus_key"
-CHEAP = ("seed001", "samara_controls", "spinning_airplane", "decelerator")
+CHEAP = ("seed001", "samara_controls", "spinning_airplane", "decelerator/test6.yaml")   # 10 x 5 meshes
 CATEGORIES = ("type", "nonfinite", "sign-size", "units", "range", "provenance", "deleted", "unknown-key", "option")
 
 
@@ -336,7 +336,10 @@ def mutate_case(rel, doc):
             at(path, "type", "a string for a number", "abc")
         at(path, "type", "a list", [1, 2])
         at(path, "type", "a map", {"a": 1})
-        at(path, "type", "a bool", True)
+        if kind != "bool":
+            at(path, "type", "a bool", True)
+        if kind == "bool":
+            add(path, "type", "the other bool", _set(doc, path, not leaf), True, "true or false")
         if kind in ("text",) and path[0] in ("title", "description"):
             add(path, "type", "null", _set(doc, path, None), True, "an optional text left empty (null = absent)")
         elif kind == "text" and path[-1] == "note":
@@ -432,6 +435,33 @@ def mutate_case(rel, doc):
                 _set(doc, epath + ("assumed",), "a guess"), False, "exactly one of source:, assumed:", key)
             add(epath + ("source",), "provenance", "an empty source:", _set(doc, epath + ("source",), "  "), False,
                 "a non-empty source", key)
+        if "assumed" in entry and "range" in entry and forms and ps is not None:
+            num, unit = forms
+            u = f" {unit}" if unit else ""
+            sd = abs(num) / 10 or 1.0
+            base = _delete(doc, epath + ("range",))
+            _get(base, epath)["sd"] = f"{sd:g}{u}" if unit else sd
+            sp = epath + ("sd",)
+            add(sp, "provenance", "range: replaced by an sd:", base, True, "an assumed value with its sd", key)
+            for label, x in (("0", 0), ("negative", -sd), ("1e308", 1e308), ("1e-320", 1e-320), ("nan", math.nan),
+                             ("inf", math.inf), ("huge integer", 10 ** 40)):
+                add(sp, "sign-size" if label not in ("nan", "inf") else "nonfinite", f"sd {label}",
+                    _set(base, sp, f"{x}{u}" if unit else x), False, "a positive sd of magnitude 1e-30 ... 1e30", key)
+            for label, x in (("a text", "abc"), ("a list", [1, 2]), ("a map", {"a": 1}), ("a bool", True),
+                             ("null", None)):
+                add(sp, "type", f"sd {label}", _set(base, sp, x), False, "a standard deviation", key)
+            if unit:
+                add(sp, "units", "sd unit left out", _set(base, sp, sd), False, "the parameter's unit", key)
+            add(sp, "units", "sd of another dimension", _set(base, sp, f"{sd:g} {WRONG_UNIT.get(ps.unit, 'kg')}"),
+                False, "the parameter's dimension", key)
+            if "rad" not in (ps.unit or ""):
+                add(sp, "units", "sd with an angle unit", _set(base, sp, f"{sd:g} {unit + '*rad' if unit else 'deg'}"),
+                    False, "no angle on a quantity without one", key)
+            add(sp, "units", "sd misspelt unit", _set(base, sp, f"{sd:g} {(unit or 'deg') + 'zz'}"), False,
+                "a known unit", key)
+            withsrc = _delete(base, epath + ("assumed",))
+            _get(withsrc, epath)["source"] = "a table"
+            add(sp, "provenance", "sd: beside source:", withsrc, False, "sd only beside assumed:", key)
         if "assumed" in entry:
             if "sd" not in entry:
                 add(epath + ("range",), "provenance", "assumed: without range:", _delete(doc, epath + ("range",)),
@@ -446,34 +476,44 @@ def mutate_case(rel, doc):
             p = mpath + (k,)
             legal, why = _deletion_legal(judge, spec, p)
             key = ".".join(map(str, p[:2])) if p[0] == "reference" and len(p) == 3 else None   # names the entry
+            if p[0] == "reference" and len(p) == 4:
+                key = ".".join(map(str, p[:3]))       # the last value of values: the mapping is named
+            if p[0] == "options" and not legal:
+                key = why.split()[-1]                 # the parameter the default option needs
             add(p, "deleted", f"'{k}' deleted", _delete(doc, p), legal, why, key)
-        if kind == "entry" or (mpath and mpath[0] == "numerics" and len(mpath) == 2):
-            key = judge.key(mpath) + "." + BOGUS if kind == "entry" else ".".join(map(str, mpath)) + "." + BOGUS
-        else:
-            key = ".".join(map(str, mpath + (BOGUS,)))
-        if mpath[:1] == ("reference",) and len(mpath) == 2:
-            key = ".".join(map(str, mpath))          # the entry's keys are listed, not the stray one
-        add(mpath + (BOGUS,), "unknown-key", "an unknown sibling key", _set(doc, mpath + (BOGUS,), 1), False,
-            "a known key", key)
+        for stray, label in ((BOGUS, "an unknown sibling key"), (5, "a sibling key that is a number"),
+                             (True, "a sibling key that is a bool")):
+            if kind == "entry":
+                key = f"{judge.key(mpath)}.{stray}"
+            else:
+                key = ".".join(map(str, mpath + (stray,)))
+            if mpath[:1] == ("reference",) and len(mpath) == 2:
+                key = ".".join(map(str, mpath))          # the entry's keys are listed, not the stray one
+            add(mpath + (stray,), "unknown-key", label, _set(doc, mpath + (stray,), 1), False, "a known key", key)
     return out
 
 
 def _deletion_legal(judge, spec, path):
     """(legal, why) for deleting the key at ``path``."""
     top = path[0]
-    if len(path) == 1:
+    if len(path) == 1 and top != "options":
         if top == "model":
             return False, "the model is required"
         if top == "parameters":
             return False, "the required parameters"
         return True, f"'{top}' may be left out"
-    if top == "options":
-        return True, "an option left out takes its default"
+    if top == "options" or path == ("options",):
+        opts = {o.name: o.default for o in spec.options}
+        if len(path) == 2:
+            opts.update({k: v for k, v in (judge.doc.get("options") or {}).items() if k != path[1]})
+        given = {name for _, name, _ in _entries(judge.doc.get("parameters") or {})}
+        missing = [p.name for p in spec.parameters if p.is_needed(opts) and p.name not in given]
+        return (not missing), ("an option left out takes its default" if not missing else
+                               f"the default needs parameters.{missing[0]}")
     if top == "numerics":
         if len(path) == 2:
             return True, "a solver setting left out takes its default"
-        return (path[2] != "value"), "a numerics entry's provenance text is optional" if path[2] != "value" \
-            else "the value"
+        return (path[2] == "note"), "a note is optional" if path[2] == "note" else "a setting's value and provenance"
     if top == "reference":
         if len(path) == 2:
             return True, "a reference may be left out"
@@ -610,7 +650,7 @@ def run(cases, *, timeout=10.0, cli=0, solve=0, root=HERE, progress=False):
     """Generate and run every mutation of ``cases``; returns the mutations with their outcomes."""
     import logging
     muts = generate(cases)
-    cli_seen, solve_seen = Counter(), Counter()
+    cli_seen = Counter()
     with tempfile.TemporaryDirectory(prefix="mutations-") as d:
         d = Path(d)
         # the unmutated cases first: each must load (else every mutation's outcome means nothing)
@@ -635,17 +675,42 @@ def run(cases, *, timeout=10.0, cli=0, solve=0, root=HERE, progress=False):
                 ck, cr = classify(m, ccode, cerr, f)
                 m.outcome["cli"] = {"code": ccode, "kind": ck, "reason": cr,
                                     "agrees": (ccode == code and ck == kind)}
-            if solve and code == 0 and m.legal and model in CHEAP and solve_seen[m.case] < solve:
-                solve_seen[m.case] += 1
-                scode, serr, _ = run_in_process(["solve", str(f), "--no-progress", "-q"], 120)
-                sk, sr = ("ok", f"exit {scode}") if scode in (0, 3) and "Traceback" not in serr else \
-                    ("fail", f"solve: exit {scode}: {serr.strip().splitlines()[-1][:200] if serr.strip() else ''}")
-                m.outcome["solve"] = {"code": scode, "kind": sk, "reason": sr}
-                if sk == "fail":
-                    m.outcome.update(kind="fail", reason=sr)
             if progress and i % 500 == 0:
                 print(f"  {i}/{len(muts)}", file=sys.stderr)
+        if solve:
+            _solve_sample(muts, solve, d)
     return muts
+
+
+SOLVE_ORDER = ("sign-size", "units", "range", "provenance", "deleted", "type", "option", "nonfinite", "unknown-key")
+
+
+def _solve_sample(muts, n, d):
+    """``samara solve`` (in process) on up to ``n`` accepted legal mutations of each cheap case, taken in turn
+    from each category (sign-size first): a legal value must end in exit 0 or 3, never a traceback."""
+    import logging
+    pools = {}
+    for i, m in enumerate(muts):
+        if m.legal and m.outcome.get("code") == 0 and any(c in m.case for c in CHEAP):
+            pools.setdefault(m.case, {}).setdefault(m.category, []).append(i)
+    for case, by in pools.items():
+        picked, lists = [], [by.get(c, []) for c in SOLVE_ORDER]
+        while len(picked) < n and any(lists):
+            for lst in lists:
+                if lst and len(picked) < n:
+                    picked.append(lst.pop(0))
+        for i in picked:
+            m = muts[i]
+            f = d / f"m{i}.yaml"
+            scode, serr, sec = run_in_process(["solve", str(f), "--no-progress", "-q"], 180)
+            logging.getLogger().handlers.clear()
+            lines = [ln for ln in serr.strip().splitlines() if ln.strip()]
+            bad = scode not in (0, 3) or "Traceback" in serr or (scode == 3 and len(lines) != 1)
+            sr = f"solve: exit {scode}" + (f": {lines[-1][:200]}" if lines else "")
+            m.outcome["solve"] = {"code": scode, "kind": "fail" if bad else "ok", "reason": sr,
+                                  "seconds": round(sec, 2)}
+            if bad:
+                m.outcome.update(kind="fail", reason=sr)
 
 
 def summary(muts):

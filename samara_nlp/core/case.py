@@ -33,7 +33,7 @@ from .errors import CaseError
 from .limits import MAX_ITERATIONS, check_tolerance, whole_number
 from .spec import METHODS, ModelSpec, ParamSpec
 from .units import UnitError, to_si
-from .yamlread import load_yaml, read_text
+from .yamlread import load_yaml, read_text, shown
 
 TOP_KEYS = {"model", "title", "description", "options", "parameters", "initial_guess", "numerics", "reference",
             "score"}
@@ -48,6 +48,7 @@ NUMERICS = {
     # wall-clock seconds the solve chain may spend before it gives up and reports (a case known not to converge)
     "time_budget": ("s", None),
 }
+NUMERICS_ENTRY_KEYS = {"value", "source", "assumed", "note"}
 
 
 @dataclass(frozen=True)
@@ -230,15 +231,17 @@ def _known(spec: ModelSpec):
     return [p.name for p in spec.parameters] + [o.name for o in spec.options]
 
 
-def _check_option(spec, key, raw, where):
+def _check_option(spec, key, raw, where, shown_key=None):
+    """An option's value, one of its choices; ``shown_key`` is the key the refusal names (``options.X`` in a
+    file: the bare name was not the key a reader finds in it)."""
     o = spec.option(key)
     value = raw
     if isinstance(raw, str):
         for c in o.choices:
             if str(c) == raw.strip():
                 value = c
-    if value not in o.choices:
-        raise CaseError(where, key, f"one of {', '.join(map(str, o.choices))}, not {raw!r}")
+    if isinstance(value, (list, dict)) or value not in o.choices:
+        raise CaseError(where, shown_key or key, f"one of {', '.join(map(str, o.choices))}, not {shown(raw)}")
     return value
 
 
@@ -252,7 +255,7 @@ def _read_options(spec, block, where):
         if spec.option(str(k)) is None:
             known = ", ".join(o.name for o in spec.options) or "none"
             raise CaseError(where, f"options.{k}", f"an option of model '{spec.name}' (known: {known})")
-        opts[str(k)] = _check_option(spec, str(k), v, where)
+        opts[str(k)] = _check_option(spec, str(k), v, where, f"options.{k}")
     return opts
 
 
@@ -331,6 +334,9 @@ def _read_leaf(ps, leaf, where, key):
             raise CaseError(where, f"{key}.sd", f"a standard deviation with a unit of {ps.unit or 'none'}; got {exc}") from None
         if not sd > 0:
             raise CaseError(where, f"{key}.sd", "a positive standard deviation")
+        if not MIN_MAGNITUDE <= sd <= MAX_MAGNITUDE:     # "1e308 g" and "1e-320 g" were sampled from, exit 0
+            raise CaseError(where, f"{key}.sd", f"a standard deviation of magnitude {MIN_MAGNITUDE:g} to "
+                            f"{MAX_MAGNITUDE:g} in SI units, not {sd:.3g} {ps.unit}".rstrip())
     if (rng or sd) and kind != "assumed":
         raise CaseError(where, key, "'range:'/'sd:' only beside 'assumed:' values")
     if rng and not rng[0] <= value <= rng[1]:
@@ -381,8 +387,8 @@ def _read_numerics(block, where):
         if k not in NUMERICS:
             raise CaseError(where, f"numerics.{k}", f"one of {', '.join(NUMERICS)}")
         typ, choices = NUMERICS[k]
-        if isinstance(v, dict) and "value" in v:  # a number with its provenance
-            v = v["value"]
+        if isinstance(v, dict):          # a setting with its provenance, read as a parameter's entry is
+            v = _numerics_entry(v, where, f"numerics.{k}")
         if typ is str:
             if v not in choices:
                 raise CaseError(where, f"numerics.{k}", f"one of {', '.join(choices)}")
@@ -406,6 +412,37 @@ def _read_numerics(block, where):
     return out
 
 
+def _numerics_entry(entry, where, key):
+    """``{value: ..., source|assumed: ..., note: ...}``: its value. The provenance was not read at all: a
+    ``bogus: 1`` or ``assumed: 5`` beside the value loaded, exit 0."""
+    extra = sorted(set(map(str, entry)) - NUMERICS_ENTRY_KEYS)
+    if extra:
+        raise CaseError(where, f"{key}.{extra[0]}", f"one of {', '.join(sorted(NUMERICS_ENTRY_KEYS))} (a solver "
+                        "setting has no range)")
+    if "value" not in entry:
+        raise CaseError(where, key, "a setting, or a mapping {value: ..., source|assumed: ...}")
+    if ("source" in entry) == ("assumed" in entry):
+        raise CaseError(where, key, "exactly one of 'source:' or 'assumed:' beside its value (why it was chosen)")
+    for sub in ("source", "assumed", "note"):
+        if sub in entry and (not isinstance(entry[sub], str) or (sub != "note" and not entry[sub].strip())):
+            raise CaseError(where, f"{key}.{sub}", "a non-empty text")
+    return entry["value"]
+
+
+def _reference_number(v) -> float | None:
+    """A reference value as a float, or None when it is not a number of the case's magnitudes: 0 or 1e-30 ...
+    1e30 (``1e-320`` was compared with, exit 0; an integer of 400 digits was an OverflowError traceback)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return None
+    try:
+        f = float(v)
+    except OverflowError:
+        return None
+    if not math.isfinite(f) or (f != 0 and not MIN_MAGNITUDE <= abs(f) <= MAX_MAGNITUDE):
+        return None
+    return f
+
+
 def _read_reference(spec, block, where):
     if block is None:
         return {}
@@ -427,10 +464,11 @@ def _read_reference(spec, block, where):
             if name not in spec.outputs:
                 raise CaseError(where, f"{key}.values.{name}",
                                 f"an output of model '{spec.name}' (known: {', '.join(spec.outputs)})")
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)) or \
-                    abs(float(v)) > MAX_MAGNITUDE:       # .inf was compared with, exit 0
-                raise CaseError(where, f"{key}.values.{name}", "a number in the unit the output's name gives")
-            vals[name] = float(v)
+            f = _reference_number(v)       # .inf was compared with, exit 0
+            if f is None:
+                raise CaseError(where, f"{key}.values.{name}", f"a number in the unit the output's name gives, 0 "
+                                f"or of magnitude {MIN_MAGNITUDE:g} to {MAX_MAGNITUDE:g}, not {shown(v)}")
+            vals[name] = f
         note = entry.get("note", "")
         if not isinstance(note, str):
             raise CaseError(where, f"{key}.note", "a text saying how to read the comparison")
