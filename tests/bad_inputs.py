@@ -1038,6 +1038,10 @@ def prepare(entry: Entry, tmp: Path) -> list:
         os.mkfifo(tmp / "frames" / "a.png")
     if entry.setup == "unreadable":
         os.chmod(tmp / "locked.yaml", 0)
+    if entry.setup == "big-csv":         # a table past the 64 MB cap: a header, a row, then a sparse tail
+        with open(tmp / "big.csv", "wb") as fh:
+            fh.write(b"mass_kg,sink_rate_m_s\n0.0003,1.2\n")
+            fh.truncate(65 * 1024 ** 2)
     for name, target in entry.links.items():
         if target.startswith("hard:"):
             os.link(tmp / target[5:], tmp / name)
@@ -1260,4 +1264,37 @@ CORPUS += [   # Parquet tables: a true/false column read as 1 and 0, text and 1e
       files={"t.parquet": _parquet({"mass_kg": [3e-4, 4e-4], "sink_rate_m_s": [1e308, 1.0]})}, misread=True),
     E("plot-parquet-text-among-numbers", ["plot", "{tmp}/t.parquet", "--out", "{tmp}/p.png"], "sink_rate_m_s row 2",
       files={"t.parquet": _parquet({"mass_kg": [3e-4, 4e-4], "sink_rate_m_s": ["1", "x"]})}, misread=True),
+]
+
+# ---------------------------------------------------------------- hostile6: classes the generated mutations found
+# (tools/case_mutations.py: every shipped case, every leaf key, by category), one entry per class
+_DEC_TEXT = DEC.read_text(encoding="utf-8")
+_TOL_ENTRY = 'tolerance: {value: 1e-9, assumed: "forces to 1e-9 of the weight'
+CORPUS += [
+    # an option's refusal named the bare option, not the key of the file (options.formulation)
+    E("option-key-named", SHOW, "options.formulation", case=seed_with(r"formulation: printed", "formulation: PRINTED")),
+    # a reference value: a denormal compared with (exit 0), a 400-digit integer an OverflowError traceback
+    E("reference-denormal", SHOW, "reference.report.values.sink_rate_m_s", misread=True,
+      case=seed_with(r"sink_rate_m_s: 1\.402", "sink_rate_m_s: 1e-320")),
+    E("reference-huge-integer", SHOW, "reference.report.values.sink_rate_m_s",
+      case=seed_with(r"sink_rate_m_s: 1\.402", "sink_rate_m_s: 1" + "0" * 400)),
+    # a numerics setting written with its provenance: the mapping's other keys were not read
+    E("numerics-entry-unknown-key", SHOW, "numerics.tolerance.bogus", misread=True,
+      case=_DEC_TEXT.replace(_TOL_ENTRY, 'tolerance: {value: 1e-9, bogus: 1, assumed: "forces to 1e-9 of the weight')),
+    E("numerics-entry-provenance-number", SHOW, "numerics.tolerance.assumed", misread=True,
+      case=re.sub(r'tolerance: \{value: 1e-9, assumed: "[^"]*"\}', "tolerance: {value: 1e-9, assumed: 5}", _DEC_TEXT)),
+    # an sd beyond the case's magnitudes (sampled from by uncertainty, exit 0)
+    E("sd-1e308", SHOW, "parameters.mass.sd", misread=True,
+      case=seed_with(r"  mass: .*\n", "  mass: {value: 0.35 g, assumed: weighed, sd: 1e308 g}\n")),
+    E("sd-denormal", SHOW, "parameters.mass.sd", misread=True,
+      case=seed_with(r"  mass: .*\n", "  mass: {value: 0.35 g, assumed: weighed, sd: 1e-320 g}\n")),
+    # the three items the fourth audit left: plot's tables of any size, a denormal fold margin
+    E("plot-json-rows-cap", ["plot", "{tmp}/v.json", "--out", "{tmp}/p.png"], "at most 200000 rows", timeout=120,
+      files={"v.json": "[" + ",".join(['{"mass_kg": 0.0003, "sink_rate_m_s": 1.2}'] * 200_001) + "]"}),
+    E("plot-parquet-rows-cap", ["plot", "{tmp}/t.parquet", "--out", "{tmp}/p.png"], "at most 200000 rows",
+      timeout=120, files={"t.parquet": _parquet({"mass_kg": [3e-4] * 200_001, "sink_rate_m_s": [1.2] * 200_001})}),
+    E("plot-table-bytes-cap", ["plot", "{tmp}/big.csv", "--out", "{tmp}/p.png"], "at most 67108864 bytes",
+      setup="big-csv", timeout=120),
+    E("fold-margin-denormal", _OPT + ["--fold-margin", "1e-320"], "--fold-margin", misread=True),
+    E("fold-margin-tiny", _OPT + ["--fold-margin", "1e-9"], "--fold-margin", misread=True),
 ]

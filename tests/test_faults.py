@@ -899,3 +899,30 @@ def test_matplotlib_default_folders_unusable_is_one_warning(tmp_path):
         assert len(err) == 1 and err[0].startswith(f"samara: warning: matplotlib's folder {blocker}/"), err
         assert f"({'XDG_CONFIG_HOME' if var == 'HOME' else var} or HOME)" in err[0], err
         assert out.stat().st_size > 1000
+
+
+def test_a_relative_xdg_cache_home_is_ignored(tmp_path, monkeypatch):
+    """The XDG base directory specification: a relative path in XDG_CACHE_HOME is invalid and ignored. The
+    compiled cache was made relative to the working folder (each folder a command ran in got its own), and
+    matplotlib's caches the same way under `samara plot`."""
+    from samara_nlp.numerics import compiled
+
+    home = tmp_path / "home"
+    home.mkdir()
+    monkeypatch.delenv("SAMARA_NLP_CACHE", raising=False)
+    monkeypatch.setenv("HOME", str(home))
+    monkeypatch.setenv("XDG_CACHE_HOME", "relcache")
+    assert compiled.cache_dir() == home / ".cache" / "samara_nlp" / "compiled"
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "abs"))           # an absolute one is used
+    assert compiled.cache_dir() == tmp_path / "abs" / "samara_nlp" / "compiled"
+
+    work = tmp_path / "work"
+    work.mkdir()
+    (work / "t.csv").write_text("mass_kg,sink_rate_m_s\n0.0003,1\n0.0004,1.2\n")
+    env = {k: v for k, v in os.environ.items() if k != "MPLCONFIGDIR"}
+    env.update(HOME=str(home), XDG_CACHE_HOME="relcache", XDG_CONFIG_HOME="relconfig")
+    run = subprocess.run(_samara() + ["plot", "t.csv", "--out", "p.png"], cwd=work, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert sorted(p.name for p in work.iterdir()) == ["p.png", "t.csv"]      # no relcache/, relconfig/ here
+    assert (home / ".cache" / "matplotlib").is_dir()

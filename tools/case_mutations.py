@@ -34,6 +34,7 @@ samara_controls, spinning_airplane, the decelerator at its 10 x 5 mesh), where a
     python tools/case_mutations.py                          # every case, every mutation, in process
     python tools/case_mutations.py --cases seed001/acer_palmatum_printed --show fail
     python tools/case_mutations.py --cli 1 --solve 3 --json out.json
+    python tools/case_mutations.py --root ../main            # another checkout's samara_nlp, these cases
 """
 from __future__ import annotations
 
@@ -450,7 +451,7 @@ def mutate_case(rel, doc):
             for label, x in (("a text", "abc"), ("a list", [1, 2]), ("a map", {"a": 1}), ("a bool", True),
                              ("null", None)):
                 add(sp, "type", f"sd {label}", _set(base, sp, x), False, "a standard deviation", key)
-            if unit:
+            if ps.unit:          # (a bare number is a legal sd of a pure number written in percent)
                 add(sp, "units", "sd unit left out", _set(base, sp, sd), False, "the parameter's unit", key)
             add(sp, "units", "sd of another dimension", _set(base, sp, f"{sd:g} {WRONG_UNIT.get(ps.unit, 'kg')}"),
                 False, "the parameter's dimension", key)
@@ -729,11 +730,17 @@ def main(argv=None):
     ap.add_argument("--solve", type=int, default=0, help="solve N accepted mutations per cheap case")
     ap.add_argument("--show", default="fail", help="outcomes to list one by one (fail,refused-legal,ok)")
     ap.add_argument("--json", metavar="FILE", help="write every mutation's outcome")
+    ap.add_argument("--root", help="checkout whose samara_nlp to run (default: this one); the cases are this one's")
     a = ap.parse_args(argv)
+    root = Path(a.root).resolve() if a.root else HERE
+    if a.root:
+        sys.path.insert(0, str(root))
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     cases = shipped_cases(a.cases.split(",") if a.cases else None)
     t0 = time.perf_counter()
-    muts = run(cases, timeout=a.timeout, cli=a.cli, solve=a.solve, progress=True)
+    muts = run(cases, timeout=a.timeout, cli=a.cli, solve=a.solve, root=root, progress=True)
+    import samara_nlp
+    print(f"samara_nlp: {Path(samara_nlp.__file__).parent}")
     show = set(a.show.split(","))
     classes = Counter()
     for m in muts:

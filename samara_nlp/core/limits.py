@@ -33,6 +33,18 @@ MAX_EXPRESSION_TERMS = 200       # names and numbers in one expression
 # 0.1 % of the default's (measured: sink 1.7501 against 1.7485 m/s at 1 s). Below 1e-14 the
 # integrator is asked for more than double precision holds.
 MIN_INTEGRATOR_TOLERANCE, MAX_INTEGRATOR_TOLERANCE = 1e-14, 1e-3
+# An optimum's distance from the nearest fold, as a fraction of the design box: the branch-true step that
+# measures it (solve/follow.py) stops resolving a parameter's relative change below 1e-6, so a smaller
+# margin (1e-320 was accepted) asks for nothing it can tell from no margin
+MIN_FOLD_MARGIN = 1e-6
+
+
+def check_fold_margin(value, where: str = "fold_margin") -> float:
+    """A fold margin: a fraction of the box, MIN_FOLD_MARGIN <= F < 1."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not MIN_FOLD_MARGIN <= value < 1:
+        raise CaseError(where, str(value), f"a fraction of the box from {MIN_FOLD_MARGIN:g} (what the branch-true "
+                        "step resolves) to below 1")
+    return float(value)
 
 
 _PLAIN_DECIMAL = None

@@ -28,6 +28,9 @@ def _usable_mplconfigdir():
     import os
     import sys
 
+    for var in ("XDG_CONFIG_HOME", "XDG_CACHE_HOME"):    # relative: invalid, to be ignored (XDG spec);
+        if os.environ.get(var, "").strip() and not os.path.isabs(os.environ[var].strip()):   # matplotlib used it
+            del os.environ[var]                                  # relative to the working folder
     d = os.environ.get("MPLCONFIGDIR")
     if d:
         folders = [("MPLCONFIGDIR", d)]
@@ -305,6 +308,9 @@ def read_table(path):
         raise PlotError(f"{path}: " + ("a table that is a regular file, not a folder, FIFO or device"
                                        if path.exists() else "a symbolic link to a table; it leads nowhere (a "
                                        "loop, or its target is missing)" if path.is_symlink() else "no such file"))
+    from ..drops.io import regular_file
+
+    regular_file(path, "table")      # at most 64 MB, as every other table reader (a table of any size was read)
     df = _read_rows(path)
     if df.empty:
         raise PlotError(f"{path}: a table with rows to plot (it has none)")
@@ -317,9 +323,16 @@ def read_table(path):
 def _read_rows(path):
     import pandas as pd
 
+    from ..drops.io import MAX_TRAJECTORY_ROWS
+
     suffix = path.suffix.lower()
     try:
         if suffix == ".parquet":
+            import pyarrow.parquet as pq
+
+            rows = pq.ParquetFile(path).metadata.num_rows      # counted from the footer, before the columns
+            if rows > MAX_TRAJECTORY_ROWS:                      # are read (a compressed column is small on disk)
+                raise PlotError(f"{path}: a table of at most {MAX_TRAJECTORY_ROWS} rows, not {rows}")
             return _numbers_checked(pd.read_parquet(path), path)
         if suffix == ".csv":
             from ..drops.io import check_csv_shape
@@ -341,6 +354,8 @@ def _read_rows(path):
                  isinstance(doc.get(k), list) and doc[k]), None)
             if not rows or not all(isinstance(r, dict) for r in rows):
                 raise PlotError(f"{path}: a JSON document with rows to plot (e.g. samara validate --out)")
+            if len(rows) > MAX_TRAJECTORY_ROWS:
+                raise PlotError(f"{path}: a table of at most {MAX_TRAJECTORY_ROWS} rows, not {len(rows)}")
             return pd.json_normalize(rows)
     except (PlotError, CaseError):
         raise

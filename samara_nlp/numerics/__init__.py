@@ -10,6 +10,17 @@ TOLERANCE = 1e-10     # the scaled residual max|r_i / r_scale_i| every solve con
 _BLAS_LIMITED = []
 
 
+def xdg_home(var: str = "XDG_CACHE_HOME", fallback: str = ".cache"):
+    """``$XDG_CACHE_HOME`` (or another XDG base folder) when it is an absolute path, else ``~/.cache``: the XDG
+    base directory specification says a relative path there is invalid and to be ignored (one was used
+    relative to the working folder, so each folder a command ran in got its own cache)."""
+    import os
+    from pathlib import Path
+
+    value = os.environ.get(var, "").strip()
+    return Path(value) if value and os.path.isabs(value) else Path.home() / fallback
+
+
 def single_threaded_blas():
     """Limit BLAS/OpenMP to one thread in this process (idempotent).
 

@@ -57,8 +57,9 @@ def cache_dir() -> Path | None:
         return None
     if env:
         return Path(env).expanduser() / "compiled"
-    base = os.environ.get("XDG_CACHE_HOME", "").strip() or Path.home() / ".cache"
-    return Path(base) / "samara_nlp" / "compiled"
+    from . import xdg_home
+
+    return xdg_home() / "samara_nlp" / "compiled"      # a relative XDG_CACHE_HOME is ignored (XDG spec)
 
 
 def structure_key(residual: ca.Function) -> str:

@@ -55,7 +55,7 @@ from ..numerics import interrupt as _interrupt
 from ..core.case import Case, CaseError, load_case, read_value
 from ..core.progress import report
 from ..core.serialize import jsonable
-from ..core.limits import MAX_EXPRESSION_CHARS, MAX_EXPRESSION_TERMS
+from ..core.limits import MAX_EXPRESSION_CHARS, MAX_EXPRESSION_TERMS, check_fold_margin
 from ..core.units import UnitError, magnitude_in, parse_quantity, ureg
 from ..solve.derivatives import SingularJacobianError, solution_derivative
 from .. import build
@@ -738,8 +738,8 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
     cons = [c if isinstance(c, Constraint) else parse_constraint(c, system, case) for c in constraints]
     if branch not in BRANCHES:
         raise CaseError("branch", str(branch), f"one of {', '.join(BRANCHES)}")
-    if fold_margin is not None and not (isinstance(fold_margin, (int, float)) and 0 < float(fold_margin) < 1):
-        raise CaseError("fold_margin", str(fold_margin), "a fraction of the box between 0 and 1")
+    if fold_margin is not None:
+        fold_margin = check_fold_margin(fold_margin)
     if multistart is None:
         multistart = AUTO_SAMPLES_PER_PARAMETER * len(box) if len(box) <= AUTO_MULTISTART_MAX_DESIGN else 0
     if isinstance(multistart, bool) or not isinstance(multistart, (int, np.integer)) or multistart < 0:

@@ -42,7 +42,8 @@ def _check_cache(folder):
         os.unlink(probe)
     except OSError as exc:
         # named by what chose the folder: SAMARA_NLP_CACHE, else the default under XDG_CACHE_HOME or HOME
-        where = next((v for v in ("SAMARA_NLP_CACHE", "XDG_CACHE_HOME") if os.environ.get(v, "").strip()),
+        where = next((v for v in ("SAMARA_NLP_CACHE", "XDG_CACHE_HOME") if os.environ.get(v, "").strip() and
+                      (v == "SAMARA_NLP_CACHE" or os.path.isabs(os.environ[v].strip()))),
                      "HOME (the default cache folder ~/.cache/samara_nlp)")
         raise CaseError(where, str(folder), f"a folder the compiled libraries can be written to "
                         f"({exc.strerror or exc}; SAMARA_NLP_CACHE names another, off turns the cache off)") from None

@@ -72,11 +72,12 @@ def run(args) -> int:
     multistart = _whole(args.multistart, "--multistart", 1) if args.multistart is not None else None
     fold_margin = None
     if args.fold_margin is not None:
-        from ...core.limits import plain_float
+        from ...core.limits import check_fold_margin, plain_float
 
-        fold_margin = plain_float(args.fold_margin)      # "0.1_0" was read as 0.1
-        if not 0 < fold_margin < 1:
-            raise CaseError("--fold-margin", str(args.fold_margin), "a fraction of the box between 0 and 1")
+        try:
+            fold_margin = check_fold_margin(plain_float(args.fold_margin), "--fold-margin")   # "0.1_0" was 0.1
+        except CaseError as exc:
+            raise CaseError("--fold-margin", str(args.fold_margin), exc.expected) from None
     seed = _whole(args.seed, "--seed")
     from ..outputs import TABLE_SUFFIXES, check_writable
 
