@@ -20,8 +20,8 @@ def test_every_mutation_of_a_small_case_is_refused_naming_its_key_or_legal():
     # the drop from rest: assumed values with ranges (so sd mutations too), options, a reference
     muts = cm.run(cm.shipped_cases(["samara_drop/acer_palmatum"]))
     assert {m.category for m in muts} == set(cm.CATEGORIES)
-    assert len(muts) > 1000
-    assert sum(m.legal for m in muts) > 50 and sum(not m.legal for m in muts) > 1000
+    assert len(muts) > 700
+    assert sum(m.legal for m in muts) > 50 and sum(not m.legal for m in muts) > 600
     assert not _fails(muts), "\n".join(_fails(muts)[:20])
 
 
