@@ -13,7 +13,9 @@ every leaf and every mapping, makes mutations by category:
 - ``provenance``: ``assumed:`` without ``range:``, both ``source:`` and ``assumed:``, an empty source;
 - ``deleted``: each key of each mapping removed;
 - ``unknown-key``: a sibling key that no reader knows;
-- ``option``: an option value not in its allowed set.
+- ``option``: an option value not in its allowed set;
+- ``set``: each parameter given on the command line (``--set NAME=VALUE``) with the value mutations above
+  (there a value outside the case's range is legal: a study's override; the declared bounds still hold).
 
 Each mutation knows whether its value is legal (the judge below: a value within the parameter's declared
 bounds and its range, a key that may be left out) and which key a refusal must name. It is loaded
@@ -63,7 +65,8 @@ import yaml  # noqa: E402
 LEAF_KEYS = ("value", "source", "assumed", "range", "sd", "note")
 BOGUS = "bogus_key"
 CHEAP = ("seed001", "samara_controls", "spinning_airplane", "decelerator/test6.yaml")   # 10 x 5 meshes
-CATEGORIES = ("type", "nonfinite", "sign-size", "units", "range", "provenance", "deleted", "unknown-key", "option")
+CATEGORIES = ("type", "nonfinite", "sign-size", "units", "range", "provenance", "deleted", "unknown-key", "option",
+              "set")
 
 
 @dataclass
@@ -77,6 +80,8 @@ class Mutation:
     why: str                   # why legal, or what a refusal must say
     key: str                   # the dotted key a refusal must name
     outcome: dict = field(default_factory=dict)
+    extra: tuple = ()          # more arguments (``--set NAME=VALUE``): the case itself is unmutated
+    origin: str = ""           # what a refusal names instead of the file (``--set``)
 
     @property
     def where(self) -> str:
@@ -470,6 +475,37 @@ def mutate_case(rel, doc):
             add(epath + ("assumed",), "provenance", "an empty assumed:", _set(doc, epath + ("assumed",), ""), False,
                 "a non-empty rule", key)
 
+    # ---- the same values on the command line: --set NAME=VALUE
+    for epath, (section, name, ps) in judge.entry_of.items():
+        if section != "parameters" or ps is None:
+            continue
+        opts = {o.name: o.default for o in spec.options}
+        opts.update(doc.get("options") or {})
+        if not ps.is_needed(opts):         # refused as a parameter these options do not use (its own entry)
+            continue
+        forms = _number_forms(_get(doc, epath).get("value"), ps)
+        if forms is None:
+            continue
+        num, unit = forms
+        u = f" {unit}" if unit else ""
+        values = [("0", f"0{u}"), ("-0", f"-0{u}"), ("negative", f"{-num if num else -1.0}{u}"),
+                  ("1e308", f"1e308{u}"), ("1e-320", f"1e-320{u}"), ("huge integer", f"1{'0' * 40}{u}"),
+                  ("nan", f"nan{u}"), ("inf", f"inf{u}"), ("a text", "abc"), ("empty", ""),
+                  ("wrong dimension", f"{num} {WRONG_UNIT.get(ps.unit, 'kg')}"), ("misspelt unit", f"{num} {(unit or 'deg') + 'zz'}")]
+        if ps.unit and num != 0:
+            values.append(("unit left out", f"{num}"))
+        if "rad" not in (ps.unit or ""):
+            values.append(("angle unit", f"{num} {unit + '*rad' if unit else 'deg'}"))
+        for label, text in values:
+            try:
+                si = judge._read(text, ps)
+                legal = (si == 0 or 1e-30 <= abs(si) <= 1e30) and _in_bounds(ps, si)
+            except Exception:
+                legal = False
+            why = f"within {ps.expectation()} (an override may leave the case's range)" if legal else "refused"
+            out.append(Mutation(rel, epath, "set", f"--set {label}", doc, legal, why, name,
+                                extra=("--set", f"{name}={text}"), origin="--set"))
+
     # ---- deleted keys, unknown siblings
     for mpath, mapping in list(_mappings(doc)):
         kind = judge.kind(mpath) if mpath else "document"
@@ -611,8 +647,8 @@ def classify(m: Mutation, code, err, file):
         if len(lines) != 1:
             return "fail", f"{len(lines)} lines"
         low = lines[0].lower()
-        if str(file).lower() not in low:
-            return "fail", "the file not named"
+        if (m.origin or str(file)).lower() not in low:
+            return "fail", "the file not named" if not m.origin else f"{m.origin} not named"
         if m.key.lower() not in low:
             return "fail", "the key not named"
         return ("refused-legal", "refused a legal value") if m.legal else ("ok", "refused, naming the key")
@@ -664,7 +700,7 @@ def run(cases, *, timeout=10.0, cli=0, solve=0, root=HERE, progress=False):
         for i, m in enumerate(muts):
             f = d / f"m{i}.yaml"
             f.write_text(dump(m.doc), encoding="utf-8")
-            code, err, sec = run_in_process(["show", str(f)], timeout)
+            code, err, sec = run_in_process(["show", str(f), *m.extra], timeout)
             logging.getLogger().handlers.clear()
             kind, reason = classify(m, code, err, f)
             m.outcome = {"code": code, "kind": kind, "reason": reason, "seconds": round(sec, 3),
@@ -672,7 +708,7 @@ def run(cases, *, timeout=10.0, cli=0, solve=0, root=HERE, progress=False):
             model = m.case.split("/")[1]
             if cli and cli_seen[(model, m.category, kind)] < cli:
                 cli_seen[(model, m.category, kind)] += 1
-                ccode, cerr, _ = run_cli(["show", str(f)], 60, root)
+                ccode, cerr, _ = run_cli(["show", str(f), *m.extra], 60, root)
                 ck, cr = classify(m, ccode, cerr, f)
                 m.outcome["cli"] = {"code": ccode, "kind": ck, "reason": cr,
                                     "agrees": (ccode == code and ck == kind)}
@@ -683,7 +719,8 @@ def run(cases, *, timeout=10.0, cli=0, solve=0, root=HERE, progress=False):
     return muts
 
 
-SOLVE_ORDER = ("sign-size", "units", "range", "provenance", "deleted", "type", "option", "nonfinite", "unknown-key")
+SOLVE_ORDER = ("sign-size", "set", "units", "range", "provenance", "deleted", "type", "option", "nonfinite",
+               "unknown-key")
 
 
 def _solve_sample(muts, n, d):
@@ -703,7 +740,7 @@ def _solve_sample(muts, n, d):
         for i in picked:
             m = muts[i]
             f = d / f"m{i}.yaml"
-            scode, serr, sec = run_in_process(["solve", str(f), "--no-progress", "-q"], 180)
+            scode, serr, sec = run_in_process(["solve", str(f), "--no-progress", "-q", *m.extra], 180)
             logging.getLogger().handlers.clear()
             lines = [ln for ln in serr.strip().splitlines() if ln.strip()]
             bad = scode not in (0, 3) or "Traceback" in serr or (scode == 3 and len(lines) != 1)
