@@ -1275,7 +1275,7 @@ CORPUS += [
     E("option-key-named", SHOW, "options.formulation", case=seed_with(r"formulation: printed", "formulation: PRINTED")),
     # a reference value: a denormal compared with (exit 0), a 400-digit integer an OverflowError traceback
     E("reference-denormal", SHOW, "reference.report.values.sink_rate_m_s", misread=True,
-      case=seed_with(r"sink_rate_m_s: 1\.402", "sink_rate_m_s: 1e-320")),
+      case=seed_with(r"sink_rate_m_s: 1\.402", "sink_rate_m_s: 1.0e-320")),     # a float to YAML: with its point
     E("reference-huge-integer", SHOW, "reference.report.values.sink_rate_m_s",
       case=seed_with(r"sink_rate_m_s: 1\.402", "sink_rate_m_s: 1" + "0" * 400)),
     # a numerics setting written with its provenance: the mapping's other keys were not read
@@ -1290,9 +1290,10 @@ CORPUS += [
       case=seed_with(r"  mass: .*\n", "  mass: {value: 0.35 g, assumed: weighed, sd: 1e-320 g}\n")),
     # the three items the fourth audit left: plot's tables of any size, a denormal fold margin
     E("plot-json-rows-cap", ["plot", "{tmp}/v.json", "--out", "{tmp}/p.png"], "at most 200000 rows", timeout=120,
-      files={"v.json": "[" + ",".join(['{"mass_kg": 0.0003, "sink_rate_m_s": 1.2}'] * 200_001) + "]"}),
+      files={"v.json": "[" + ",".join(f'{{"mass_kg": {i + 1}e-9, "sink_rate_m_s": {i + 1}e-6}}' for i in range(200_001)) + "]"}),
     E("plot-parquet-rows-cap", ["plot", "{tmp}/t.parquet", "--out", "{tmp}/p.png"], "at most 200000 rows",
-      timeout=120, files={"t.parquet": _parquet({"mass_kg": [3e-4] * 200_001, "sink_rate_m_s": [1.2] * 200_001})}),
+      timeout=120, files={"t.parquet": _parquet({"mass_kg": [(i + 1) * 1e-9 for i in range(200_001)],
+                                                 "sink_rate_m_s": [(i + 1) * 1e-6 for i in range(200_001)]})}),
     E("plot-table-bytes-cap", ["plot", "{tmp}/big.csv", "--out", "{tmp}/p.png"], "at most 67108864 bytes",
       setup="big-csv", timeout=120),
     E("fold-margin-denormal", _OPT + ["--fold-margin", "1e-320"], "--fold-margin", misread=True),
