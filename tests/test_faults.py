@@ -55,6 +55,15 @@ def test_a_stale_lock_of_a_killed_run_is_taken_over(tmp_path):
 
 
 @pytest.mark.slow
+def _lock_owned_by(path, pid):
+    """The lock file is created, then flock'ed, then given its owner's pid: only then is it held (a run
+    stopped between the first two had a stale lock to the other, which took it over: exit 0)."""
+    try:
+        return json.loads(path.read_text() or "{}").get("pid") == pid
+    except (OSError, ValueError):
+        return False
+
+
 def test_two_concurrent_sweeps_with_different_grids(tmp_path, capsys):
     """The review's case: two runs, one --out, two grids. The second refuses; the first's rows all land."""
     out = tmp_path / "both.parquet"
@@ -62,8 +71,8 @@ def test_two_concurrent_sweeps_with_different_grids(tmp_path, capsys):
                                           "span=36 mm:40 mm:40", "--out", str(out), "--no-progress"],
                              cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     t0 = time.time()
-    while not Path(f"{out}.lock").exists() and time.time() - t0 < 60 and first.poll() is None:
-        time.sleep(0.005)
+    while not _lock_owned_by(Path(f"{out}.lock"), first.pid) and time.time() - t0 < 60 and first.poll() is None:
+        time.sleep(0.005)                        # held, not only created (see _lock_owned_by)
     running = first.poll() is None
     if running:            # paused while the second runs: the overlap does not depend on the machine's speed
         os.kill(first.pid, signal.SIGSTOP)
@@ -378,7 +387,8 @@ def test_two_validate_runs_on_one_out_keep_the_first_ones_cases(tmp_path, capsys
     proc = subprocess.Popen(_samara() + ["validate", str(PRINTED), str(case2), "--out", str(out)], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     t0 = time.time()
-    while not Path(f"{out}.lock").exists() and proc.poll() is None and time.time() - t0 < 60:
+    # held, not only created (see _lock_owned_by)
+    while not _lock_owned_by(Path(f"{out}.lock"), proc.pid) and proc.poll() is None and time.time() - t0 < 60:
         time.sleep(0.002)
     running = proc.poll() is None
     if running:
