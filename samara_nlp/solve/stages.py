@@ -4,7 +4,8 @@ Each stage moves some parameters from their start to their end values
 (linearly, or geometrically for scale factors), solving at each step from
 the previous solution; a failed step is halved, down to a minimum fraction (a step whose Newton
 iterations ran out while it was converging is finished, not halved); a step doubles after one that
-took at most half the iteration cap. A stage may solve its points before the end to a looser
+took at most half the iteration cap; a step tried again from the very point it failed from (its halved
+step needed no iteration) gets three times the cap once, then the stage fails. A stage may solve its points before the end to a looser
 tolerance (``Stage.tol_between``): they are only starts for the next.
 This is how a stiff problem (tension-only cords, strains of 1e-5) is
 reached from a rough start: soft two-way springs first, then the real ones.
@@ -80,13 +81,18 @@ def homotopy(system, stages, x0=None, p=None, *, tol=TOLERANCE, max_iter=30, min
         t, dt = 0.0, 1.0 / max(stage.steps, 1)
         first = True
         failures = 0
+        failed_from = None          # (t, x) of the last failed step
         while t < 1.0 or first:
             t_new = 0.0 if first else min(1.0, t + dt)
             pt = p.copy()
             for n, v in _point(stage, values, t_new).items():
                 pt[idx[n]] = v
             tol_t = tol if t_new >= 1.0 or stage.tol_between is None else stage.tol_between
-            sol = newton(system, x, pt, tol=tol_t, max_iter=max_iter)
+            # the same step from the same point again (the halved step was met in 0 iterations: at 160 x 80
+            # the narrowing's t = 1 then failed the same way until min_fraction): given three times the
+            # iterations once, else the stage fails here
+            again = failed_from is not None and failed_from[0] == t_new and np.array_equal(failed_from[1], x)
+            sol = newton(system, x, pt, tol=tol_t, max_iter=3 * max_iter if again else max_iter)
             if not sol.converged and _converging(sol):     # cut off while converging: let it finish
                 more = newton(system, sol.x_vec, pt, tol=tol_t, max_iter=max_iter)
                 more.iterations += sol.iterations
@@ -106,8 +112,9 @@ def homotopy(system, stages, x0=None, p=None, *, tol=TOLERANCE, max_iter=30, min
                 first = False
             else:
                 failures += 1
-                if first or dt / 2 < min_fraction or (stage.max_failures is not None
-                                                      and failures > stage.max_failures):
+                failed_from = (t_new, x.copy())
+                if first or again or dt / 2 < min_fraction or (stage.max_failures is not None
+                                                               and failures > stage.max_failures):
                     return HomotopyResult(sol, False, trail, f"{label} failed at t = {t_new:.4g}: {sol.message}")
                 dt /= 2
         for n, v in _point(stage, values, 1.0).items():
