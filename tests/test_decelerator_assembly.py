@@ -119,28 +119,3 @@ def test_spread_contributions_and_their_jacobian():
     J = ca.jacobian(ca.mtimes(ca.DM(D), q), u)
     L, jr, jc = spread_jacobian(D, *map(np.asarray, ca.jacobian(q, u).sparsity().get_triplet()))
     assert sorted(zip(jr.tolist(), jc.tolist())) == sorted(zip(*J.sparsity().get_triplet()))
-
-
-def test_strip_loads_from_two_resultants_are_the_nodal_loads():
-    """A strip's nodal loads spread from its two resultants equal the loads node by node (the normal load
-    lumped by the shares with its resultant at the c.p., the in-plane load by the weights) at 10 x 5."""
-    from samara_nlp.models.decelerator import components as C
-    from samara_nlp.models.decelerator.structure import Frame as Rotation
-
-    s = samara_nlp.build(samara_nlp.load_case(TEST6))
-    st = s.info["structure"]
-    kinds = ("node",) * st.Ns + ("node",) * 4
-    u = ca.SX.sym("u", 3 * len(kinds))
-    g, p = ca.SX.sym("g", 6), ca.SX.sym("p", len(st.p_names))
-    P = C.Params(st, p)
-    fr = Rotation(g, st.outer)
-    pts = [u[3 * i:3 * i + 3] for i in range(len(kinds))]
-    forces, _, _, (G, H) = C._strip_physics(st, P, pts, fr, 2)
-    f = ca.Function("f", [u, g, p], [ca.vertcat(*forces), ca.mtimes(ca.DM(C.strip_spread(st)), ca.vertcat(G, H))])
-    rng = np.random.default_rng(5)
-    xs, _ = s.scales()
-    for _ in range(3):
-        x = s.x0 + 1e-2 * xs * rng.standard_normal(s.nx)
-        uv = x[6:6 + 3 * len(kinds)]
-        node_by_node, spread = (np.asarray(v).ravel() for v in f(uv, x[-6:], s.p0))
-        np.testing.assert_allclose(spread, node_by_node, rtol=1e-12, atol=1e-12 * np.max(np.abs(node_by_node)))

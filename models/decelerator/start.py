@@ -276,6 +276,8 @@ def interpolate_start(coarse, x_coarse, fine):
     node positions interpolated bilinearly in (span, chord) fraction between
     the root attachment, the coarse chord lines and the tip attachments; the
     tip and the rigid-body unknowns copied."""
+    from scipy.interpolate import RegularGridInterpolator
+
     Nc, Ns = coarse.info["Nc"], coarse.info["Ns"]
     Nf, Mf = fine.info["Nc"], fine.info["Ns"]
     nodes = np.asarray(x_coarse, float)[6:6 + 3 * Nc * Ns].reshape(Nc, Ns, 3)    # the unknowns' order: model.py
@@ -289,12 +291,9 @@ def interpolate_start(coarse, x_coarse, fine):
     tip_att = np.array([tip + R2 @ np.array([(t - xcg) * c, -a, 0.0]) for t in xi])
     grid = np.concatenate([root[None], nodes, tip_att[None]])          # (Nc + 2, Ns, 3)
     span = np.concatenate([[0.0], (np.arange(Nc) + 0.5) / Nc, [1.0]])
-    # bilinear on the (span, chord) grid = linear along the span, then along the chord (scipy.interpolate
-    # would cost 0.3 s of import in every mesh-sequenced solve)
-    fine_span, fine_xi = (np.arange(Nf) + 0.5) / Nf, np.linspace(0, 1, Mf)
-    along_span = np.stack([[np.interp(fine_span, span, grid[:, k, i]) for i in range(3)] for k in range(Ns)])
-    out = np.stack([[np.interp(fine_xi, xi, along_span[:, i, j]) for i in range(3)] for j in range(Nf)])
-    xf = np.concatenate([x_coarse[:6], out.transpose(0, 2, 1).reshape(-1), x_coarse[-6:]])
+    interp = RegularGridInterpolator((span, xi), grid)
+    pts = np.array([[(j + 0.5) / Nf, t] for j in range(Nf) for t in np.linspace(0, 1, Mf)])
+    xf = np.concatenate([x_coarse[:6], interp(pts).reshape(-1), x_coarse[-6:]])
     return xf
 
 
