@@ -54,7 +54,6 @@ def test_a_stale_lock_of_a_killed_run_is_taken_over(tmp_path):
     assert len(df) == 2 and not Path(f"{out}.lock").exists()
 
 
-@pytest.mark.slow
 def _lock_owned_by(path, pid):
     """The lock file is created, then flock'ed, then given its owner's pid: only then is it held (a run
     stopped between the first two had a stale lock to the other, which took it over: exit 0)."""
@@ -64,6 +63,7 @@ def _lock_owned_by(path, pid):
         return False
 
 
+@pytest.mark.slow
 def test_two_concurrent_sweeps_with_different_grids(tmp_path, capsys):
     """The review's case: two runs, one --out, two grids. The second refuses; the first's rows all land."""
     out = tmp_path / "both.parquet"
