@@ -12,13 +12,17 @@ Policy (everything that factorises a Jacobian comes here):
   computed once per sparsity pattern where the pattern repeats
   (:class:`SparseFactory`), and partial pivoting only where a diagonal pivot
   falls below ``PIVOT_THRESHOLD`` of its column's largest entry, followed by
-  one step of iterative refinement.
+  one step of iterative refinement. A solve whose backward error after the
+  refinement exceeds ``BACKWARD_ERROR`` (element growth from a small pivot)
+  refactorises at ``SAFE_PIVOT_THRESHOLD`` and solves again.
 
 SuperLU's default threshold (1.0: always the largest pivot) undoes the
 minimum-degree ordering at the decelerator's solutions: at the 80 x 40 inner
 problem one factorisation took 7.5 s at 0.1, 188 ms at 0.01 and 93 ms at
-0.001, for the same residual of the solve. The refinement step guards the
-accuracy a small threshold can cost.
+0.001, for the same residual of the solve; over the 104 factorisations of
+the 80 x 40 level, 1e-6 costs 25 % less than 1e-3 (the factors 1.55 M ->
+1.37 M nonzeros) at the same backward error, 1e-11 after the refinement
+(docs/benchmarks.md, eighth pass).
 
 Every factorisation reports ``singular`` (exactly singular to the
 factorisation), the determinant's ``sign`` and ``logabsdet`` (for the
@@ -31,7 +35,9 @@ import numpy as np
 from . import single_threaded_blas
 
 DENSE_LIMIT = 200
-PIVOT_THRESHOLD = 1e-3
+PIVOT_THRESHOLD = 1e-6
+SAFE_PIVOT_THRESHOLD = 1e-3     # the refactorisation of a solve that failed BACKWARD_ERROR
+BACKWARD_ERROR = 1e-10
 # factorisations made in this process, by kind: what a solve path costs, independent of the machine's speed
 # (read with factorizations(); benchmarks and tests compare counts, never times)
 _COUNT = {"sparse": 0, "dense": 0}
@@ -211,21 +217,28 @@ class SparseLU(_Factors):
         sp, spla = _sparse()
         self.A = sp.csc_matrix(A)
         self.n = self.A.shape[0]
+        self._ordered = ordered
         self._lu = None
+        self.threshold = PIVOT_THRESHOLD
         if not np.all(np.isfinite(self.A.data)):
             self.singular = True
             return
+        self._factor()
+        # U's diagonal and the permutations' parity only for the determinant (continuation's sign test):
+        # copying U out of SuperLU costs about as much as a solve at 80 x 40
+
+    def _factor(self):
+        _, spla = _sparse()
+        self.__dict__.pop("_d", None)
         try:
-            if ordered:
-                self._lu = spla.splu(self.A, permc_spec="NATURAL", diag_pivot_thresh=PIVOT_THRESHOLD,
+            if self._ordered:
+                self._lu = spla.splu(self.A, permc_spec="NATURAL", diag_pivot_thresh=self.threshold,
                                      options=dict(SymmetricMode=True))
             else:
-                self._lu = spla.splu(self.A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=PIVOT_THRESHOLD)
+                self._lu = spla.splu(self.A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=self.threshold)
         except RuntimeError:  # "Factor is exactly singular": a zero pivot
             self.singular = True
             self._lu = None
-        # U's diagonal and the permutations' parity only for the determinant (continuation's sign test):
-        # copying U out of SuperLU costs about as much as a solve at 80 x 40
 
     @property
     def _diag(self):
@@ -253,12 +266,34 @@ class SparseLU(_Factors):
             raise np.linalg.LinAlgError("singular matrix")
         b = np.asarray(b, float)
         t = "T" if trans else "N"
-        x = self._lu.solve(b, trans=t)
         A = self.A.T if trans else self.A
+        x = self._lu.solve(b, trans=t)
         res = b - A @ x
-        if np.linalg.norm(res) > 1e-12 * np.linalg.norm(b):
+        nb = np.linalg.norm(b)
+        if np.linalg.norm(res) > 1e-12 * nb:
             x = x + self._lu.solve(res, trans=t)
+            res = b - A @ x
+        # normwise backward error |r| / (|A| |x| + |b|) (infinity norms): at the size of rounding for a stable
+        # factorisation; far above it, a small pivot has grown the factors' entries
+        scale = self._norm(trans) * float(np.max(np.abs(x), initial=0.0)) + float(np.max(np.abs(b), initial=0.0))
+        err = float(np.max(np.abs(res), initial=0.0))
+        if not err <= BACKWARD_ERROR * scale and self.threshold < SAFE_PIVOT_THRESHOLD:
+            _COUNT["sparse"] += 1
+            self.threshold = SAFE_PIVOT_THRESHOLD
+            self._factor()
+            if self.singular:
+                raise np.linalg.LinAlgError("singular matrix")
+            return self.solve(b, trans)
         return x
+
+    def _norm(self, trans: bool) -> float:
+        """|A|_inf (|A^T|_inf for ``trans``), once per matrix"""
+        key = "_norm_t" if trans else "_norm_n"
+        if key not in self.__dict__:
+            absA = abs(self.A)
+            sums = np.asarray(absA.sum(axis=0 if trans else 1)).ravel()
+            self.__dict__[key] = float(np.max(sums, initial=0.0))
+        return self.__dict__[key]
 
 
 def lu(A, once: bool = False):
