@@ -530,6 +530,6 @@ def test_mesh_transfer_is_scipys_bilinear_interpolation(test6, fine_mesh):
     pts = np.array([[(j + 0.5) / Nf, t] for j in range(Nf) for t in np.linspace(0, 1, Mf)])
     want = RegularGridInterpolator((span, xi), grid)(pts).reshape(-1)
     assert got.shape == (fine.nx,)
-    np.testing.assert_allclose(got[6:-6], want, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(got[6:-6], want)     # to the bit: the path depends on the last bits
     np.testing.assert_array_equal(got[:6], x[:6])
     np.testing.assert_array_equal(got[-6:], x[-6:])

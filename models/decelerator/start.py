@@ -276,8 +276,6 @@ def interpolate_start(coarse, x_coarse, fine):
     node positions interpolated bilinearly in (span, chord) fraction between
     the root attachment, the coarse chord lines and the tip attachments; the
     tip and the rigid-body unknowns copied."""
-    from scipy.interpolate import RegularGridInterpolator
-
     Nc, Ns = coarse.info["Nc"], coarse.info["Ns"]
     Nf, Mf = fine.info["Nc"], fine.info["Ns"]
     nodes = np.asarray(x_coarse, float)[6:6 + 3 * Nc * Ns].reshape(Nc, Ns, 3)    # the unknowns' order: model.py
@@ -291,10 +289,28 @@ def interpolate_start(coarse, x_coarse, fine):
     tip_att = np.array([tip + R2 @ np.array([(t - xcg) * c, -a, 0.0]) for t in xi])
     grid = np.concatenate([root[None], nodes, tip_att[None]])          # (Nc + 2, Ns, 3)
     span = np.concatenate([[0.0], (np.arange(Nc) + 0.5) / Nc, [1.0]])
-    interp = RegularGridInterpolator((span, xi), grid)
     pts = np.array([[(j + 0.5) / Nf, t] for j in range(Nf) for t in np.linspace(0, 1, Mf)])
-    xf = np.concatenate([x_coarse[:6], interp(pts).reshape(-1), x_coarse[-6:]])
+    xf = np.concatenate([x_coarse[:6], _bilinear((span, xi), grid, pts).reshape(-1), x_coarse[-6:]])
     return xf
+
+
+def _bilinear(axes, values, pts):
+    """``values`` (m0, m1, ...) on the grid ``axes`` at ``pts`` (k, 2), bilinear: scipy's
+    RegularGridInterpolator(method="linear") to the bit, its weights and sums in its order (the
+    mesh sequence's path depends on the start's last bits), without the 0.4 s of importing
+    scipy.interpolate in every mesh-sequenced solve."""
+    idx, dist = [], []
+    for g, x in zip(axes, pts.T):
+        i = np.clip(np.searchsorted(g, x, side="right") - 1, 0, g.size - 2)
+        idx.append(i)
+        dist.append((x - g[i]) / (g[i + 1] - g[i]))
+    tail = (slice(None),) + (None,) * (values.ndim - 2)
+    value = np.array([0.0])
+    for i0, w0 in ((idx[0], 1 - dist[0]), (idx[0] + 1, dist[0])):
+        for i1, w1 in ((idx[1], 1 - dist[1]), (idx[1] + 1, dist[1])):
+            weight = np.array([1.0]) * w0 * w1
+            value = value + values[i0, i1] * weight[tail]
+    return value
 
 
 def refined(coarse, x_coarse, fine):
