@@ -6,7 +6,8 @@ the previous solution; a failed step is halved, down to a minimum fraction (a st
 iterations ran out while it was converging is finished, not halved); a step doubles after one that
 took at most half the iteration cap; a step tried again from the very point it failed from (its halved
 step needed no iteration) gets three times the cap once, then the stage fails. A stage may solve its points before the end to a looser
-tolerance (``Stage.tol_between``): they are only starts for the next.
+tolerance (``Stage.tol_between``): they are only starts for the next; once a step of the stage has
+failed, its points are solved to the final tolerance.
 This is how a stiff problem (tension-only cords, strains of 1e-5) is
 reached from a rough start: soft two-way springs first, then the real ones.
 """
@@ -87,7 +88,10 @@ def homotopy(system, stages, x0=None, p=None, *, tol=TOLERANCE, max_iter=30, min
             pt = p.copy()
             for n, v in _point(stage, values, t_new).items():
                 pt[idx[n]] = v
-            tol_t = tol if t_new >= 1.0 or stage.tol_between is None else stage.tol_between
+            # after a failed step the stage's points are solved to ``tol``: a retry from a point met only to
+            # tol_between crawled at 160 x 80 (the sharp switch's last step, |r| 4.4e-5 after 26 iterations),
+            # from one met to tol it converged in 5 (docs/benchmarks.md, eighth pass)
+            tol_t = tol if t_new >= 1.0 or stage.tol_between is None or failures else stage.tol_between
             # the same step from the same point again (the halved step was met in 0 iterations: at 160 x 80
             # the narrowing's t = 1 then failed the same way until min_fraction): given three times the
             # iterations once, else the stage fails here
