@@ -207,6 +207,22 @@ def test_homotopy_solves_its_points_before_the_end_to_tol_between():
     assert sum(it for _, _, _, it, _ in loose.trail) < sum(it for _, _, _, it, _ in tight.trail)
 
 
+def test_homotopy_points_after_a_failed_step_are_solved_to_tol():
+    """Once a step of a stage has failed, the stage's later points are solved to ``tol``, not to
+    ``tol_between`` (a retry from a loosely met point crawled at the decelerator's 160 x 80). Before this rule
+    the points after the first failure here were met to 1e-5 ... 7.5e-3."""
+    from samara_nlp.core import Stage
+    from samara_nlp.solve import homotopy
+
+    s = quadratic(p0=(1.0,), x0=(1.0,))
+    res = homotopy(s, [Stage({"a": (1.0, 1e4)}, steps=1, geometric=True, tol_between=1e-2)], tol=1e-12,
+                   max_iter=2)
+    assert res.converged and res.solution.x["x"] == pytest.approx(100.0, rel=1e-10)
+    first_fail = next(i for i, (_, _, ok, *_) in enumerate(res.trail) if not ok)
+    later = [r for _, t, ok, _, r in res.trail[first_fail + 1:] if ok and t < 1]
+    assert later and all(r <= 1e-12 for r in later), res.trail
+
+
 def test_homotopy_stage_gives_up_after_its_max_failures():
     """A stage with ``max_failures`` stops after that many failed steps (a stage with a cheaper way round
     it, StartStep.otherwise) instead of halving down to the minimum fraction."""
