@@ -69,39 +69,42 @@ def active_set_functions(fine):
     a = ca.MX.sym("a", n)
     outs, out_rows, jacs, j_rows, j_cols, strains, mids = [], [], [], [], [], [], []
     off = 0
-    from samara_nlp.core.assembly import kernel_jacobian
-    for g in groups:
+    from samara_nlp.core.assembly import assemble, kernel_jacobian
+    r_rest, J_rest, _ = assemble(x, p, [g for g in groups if g not in cords], st.nx)   # the model's own
+    for g in cords:
         u, d = g.gather(x, p)
-        kern = g.kernel
-        if g in cords:
-            kinds = tuple(kern.name()[len("cord_"):].split("_"))
-            kinds = tuple(k2 for part in kinds for k2 in ([part.rstrip("0123456789")] *
-                          (int(part[len(part.rstrip("0123456789")):]) if part[-1].isdigit() else 1)))
-            pk = C.PointKernel(st, "cordstate", kinds, 6, _state_physics(st), (True, True))
-            sk = C.PointKernel(st, "cordstrain", kinds, 5, _strain_physics, None)
-            dd = ca.vertcat(d[0:5, :], a[off:off + g.size].T, d[5:, :])
-            strains.append(ca.vec(sk.kernel.map(g.size)(u, d, p)))
-            mk = C.PointKernel(st, "cordmid", kinds, 5, _mid_physics, None)
-            mids.append(mk.kernel.map(g.size)(u, d, p))
-            off += g.size
-            kern, d = pk.kernel, dd
+        kern, dofs = g.kernel, np.asarray(g.dofs, int)
+        if g.frame is not None:     # the model's cords between nodes work in body axes; these do not
+            dofs = np.hstack([dofs, np.tile(st.rigid_dofs, (g.size, 1))])
+            u = ca.reshape(x[[int(i) for i in dofs.ravel()]], dofs.shape[1], g.size)
+        kinds = tuple(kern.name()[len("cord_"):].split("_"))
+        kinds = tuple(k2 for part in kinds for k2 in ([part.rstrip("0123456789")] *
+                      (int(part[len(part.rstrip("0123456789")):]) if part[-1].isdigit() else 1)))
+        pk = C.PointKernel(st, "cordstate", kinds, 6, _state_physics(st), (True, True), body_axes=False)
+        sk = C.PointKernel(st, "cordstrain", kinds, 5, _strain_physics, None)
+        dd = ca.vertcat(d[0:5, :], a[off:off + g.size].T, d[5:, :])
+        strains.append(ca.vec(sk.kernel.map(g.size)(u, d, p)))
+        mk = C.PointKernel(st, "cordmid", kinds, 5, _mid_physics, None)
+        mids.append(mk.kernel.map(g.size)(u, d, p))
+        off += g.size
+        kern, d = pk.kernel, dd
         outs.append(ca.vec(kern.map(g.size)(u, d, p)))
         out_rows.append(np.asarray(g.rows, int).ravel())
         jf, jr, jc = kernel_jacobian(kern)
         if len(jr):
             jacs.append(ca.vec(jf.map(g.size)(u, d, p)))
             j_rows.append(np.asarray(g.rows, int)[:, jr].ravel())
-            j_cols.append(np.asarray(g.dofs, int)[:, jc].ravel())
+            j_cols.append(dofs[:, jc].ravel())
     nr = st.nx
     orow = np.concatenate(out_rows)
     Sm = ca.DM(ca.Sparsity.triplet(nr, orow.size, orow.tolist(), list(range(orow.size))), 1.0)
-    r = ca.mtimes(Sm, ca.vertcat(*outs))
+    r = ca.mtimes(Sm, ca.vertcat(*outs)) + r_rest
     rr, cc = np.concatenate(j_rows), np.concatenate(j_cols)
     key = cc.astype(np.int64) * nr + rr
     uniq, where = np.unique(key, return_inverse=True)
     A = ca.DM(ca.Sparsity.triplet(uniq.size, key.size, where.tolist(), list(range(key.size))), 1.0)
     sp = ca.Sparsity.triplet(nr, st.nx, (uniq % nr).tolist(), (uniq // nr).tolist())
-    J = ca.MX(sp, ca.mtimes(A, ca.vertcat(*jacs)))
+    J = ca.MX(sp, ca.mtimes(A, ca.vertcat(*jacs))) + J_rest
     from samara_nlp.core import EquilibriumSystem
     from samara_nlp.models.decelerator.model import _scales_function
     xsc, rsc = _scales_function(st)(p)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import samara_nlp
-from samara_nlp.core.assembly import assemble, ElementGroup
+from samara_nlp.core.assembly import ElementGroup, Frame, assemble, spread_jacobian
 
 from conftest import CASES
 
@@ -61,3 +61,86 @@ def test_assembly_sums_shared_entries():
     np.testing.assert_allclose(rv.ravel(), [e1, -e1 + e2, -e2], rtol=1e-14)
     k1, k2 = 3 * 2.0 * 1.5 * 0.3 ** 2, 3 * 3.0 * 1.5 * 0.6 ** 2
     np.testing.assert_allclose(Jv, [[-k1, k1, 0], [k1, -k1 - k2, k2], [0, k2, -k2]], rtol=1e-14)
+
+
+def _rotation():
+    g, p = ca.SX.sym("g", 2), ca.SX.sym("p", 1)
+    c, s_ = ca.cos(g[0] * p[0]), ca.sin(g[0] * p[0])
+    R = ca.vertcat(ca.horzcat(c, -s_, 0), ca.horzcat(s_ * ca.cos(g[1]), c * ca.cos(g[1]), -ca.sin(g[1])),
+                   ca.horzcat(s_ * ca.sin(g[1]), c * ca.sin(g[1]), ca.cos(g[1])))
+    return ca.Function("R", [g, p], [R])
+
+
+def test_contributions_resolved_once_per_point_equal_those_resolved_per_element():
+    """Springs between three points (unknowns 0..8) whose forces are in body axes, rotated by R(x[9:11]):
+    summed per point and resolved once (``frame``) against each element's force rotated by itself."""
+    u, d, p = ca.SX.sym("u", 6), ca.SX.sym("d", 1), ca.SX.sym("p", 1)
+    f = d[0] * (u[3:6] - u[0:3]) * ca.norm_2(u[3:6] - u[0:3])
+    body = ca.Function("spring", [u, d, p], [ca.vertcat(f, -f)])
+    g = ca.SX.sym("g", 2)
+    R = _rotation()(g, p)
+    rotated = ca.Function("spring_rot", [ca.vertcat(u, g), d, p], [ca.vertcat(ca.mtimes(R, f), ca.mtimes(R, -f))])
+    dofs = np.array([[0, 1, 2, 3, 4, 5], [3, 4, 5, 6, 7, 8], [0, 1, 2, 6, 7, 8]])
+    rows = dofs.copy()
+    data = np.array([[2.0], [3.0], [0.5]])
+    frame = Frame(_rotation(), np.array([9, 10]))
+    x, pp = ca.MX.sym("x", 11), ca.MX.sym("p", 1)
+    a = ca.Function("a", [x, pp], list(assemble(x, pp, [ElementGroup(body, dofs, rows, data, frame)], 11)))
+    b = ca.Function("b", [x, pp], list(assemble(
+        x, pp, [ElementGroup(rotated, np.hstack([dofs, np.tile([9, 10], (3, 1))]), rows, data)], 11)))
+    xv = np.random.default_rng(3).standard_normal(11)
+    ra, Ja, rja = (np.asarray(ca.DM(v)) for v in a(xv, 0.7))
+    rb, Jb, _ = (np.asarray(ca.DM(v)) for v in b(xv, 0.7))
+    np.testing.assert_allclose(ra, rb, rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(rja, ra)
+    np.testing.assert_allclose(Ja, Jb, rtol=0, atol=1e-13)
+    xs, ps = ca.SX.sym("x", 11), ca.SX.sym("p", 1)
+    Jd = ca.Function("J", [xs, ps], [ca.jacobian(a(xs, ps)[0], xs)])(xv, 0.7)
+    np.testing.assert_allclose(Ja, np.asarray(Jd), rtol=0, atol=1e-13)      # the derivative of r itself
+    assert not np.any(Ja[9:, :]) and np.all(Ja[0:9, 9]) and np.any(Ja[0:9, 10])    # the frame's columns
+
+
+def test_spread_contributions_and_their_jacobian():
+    """An element whose kernel returns two resultants spread to its rows by a constant matrix: r and J are
+    those of the kernel written out row by row."""
+    u, d, p = ca.SX.sym("u", 3), ca.SX.sym("d", 1), ca.SX.sym("p", 1)
+    q = ca.vertcat(u[0] * u[1] * d[0], ca.sin(u[2]) + p[0] * u[0])
+    D = np.array([[1.0, 0.0], [0.0, 2.0], [3.0, -4.0], [0.0, 0.0]])
+    k_q = ca.Function("two", [u, d, p], [q])
+    k_full = ca.Function("rows", [u, d, p], [ca.mtimes(ca.DM(D), q)])
+    dofs, rows = np.array([[0, 1, 2], [2, 3, 4]]), np.array([[0, 1, 2, 3], [2, 3, 4, 5]])
+    data = np.array([[1.5], [-0.5]])
+    x, pp = ca.MX.sym("x", 5), ca.MX.sym("p", 1)
+    a = ca.Function("a", [x, pp], list(assemble(x, pp, [ElementGroup(k_q, dofs, rows, data, spread=D)], 6)))
+    b = ca.Function("b", [x, pp], list(assemble(x, pp, [ElementGroup(k_full, dofs, rows, data)], 6)))
+    xv = np.array([0.3, -0.7, 1.1, 0.4, 2.0])
+    for va, vb in zip(a(xv, 0.9), b(xv, 0.9)):
+        np.testing.assert_allclose(np.asarray(ca.DM(va)), np.asarray(ca.DM(vb)), rtol=0, atol=1e-14)
+    J = ca.jacobian(ca.mtimes(ca.DM(D), q), u)
+    L, jr, jc = spread_jacobian(D, *map(np.asarray, ca.jacobian(q, u).sparsity().get_triplet()))
+    assert sorted(zip(jr.tolist(), jc.tolist())) == sorted(zip(*J.sparsity().get_triplet()))
+
+
+def test_strip_loads_from_two_resultants_are_the_nodal_loads():
+    """A strip's nodal loads spread from its two resultants equal the loads node by node (the normal load
+    lumped by the shares with its resultant at the c.p., the in-plane load by the weights) at 10 x 5."""
+    from samara_nlp.models.decelerator import components as C
+    from samara_nlp.models.decelerator.structure import Frame as Rotation
+
+    s = samara_nlp.build(samara_nlp.load_case(TEST6))
+    st = s.info["structure"]
+    kinds = ("node",) * st.Ns + ("node",) * 4
+    u = ca.SX.sym("u", 3 * len(kinds))
+    g, p = ca.SX.sym("g", 6), ca.SX.sym("p", len(st.p_names))
+    P = C.Params(st, p)
+    fr = Rotation(g, st.outer)
+    pts = [u[3 * i:3 * i + 3] for i in range(len(kinds))]
+    forces, _, _, (G, H) = C._strip_physics(st, P, pts, fr, 2)
+    f = ca.Function("f", [u, g, p], [ca.vertcat(*forces), ca.mtimes(ca.DM(C.strip_spread(st)), ca.vertcat(G, H))])
+    rng = np.random.default_rng(5)
+    xs, _ = s.scales()
+    for _ in range(3):
+        x = s.x0 + 1e-2 * xs * rng.standard_normal(s.nx)
+        uv = x[6:6 + 3 * len(kinds)]
+        node_by_node, spread = (np.asarray(v).ravel() for v in f(uv, x[-6:], s.p0))
+        np.testing.assert_allclose(spread, node_by_node, rtol=1e-12, atol=1e-12 * np.max(np.abs(node_by_node)))

@@ -30,6 +30,7 @@ import numpy as np
 
 from samara_nlp.aero import interpolant, reversed_section, windmill_brake_inflow
 from samara_nlp.core.assembly import ElementGroup
+from samara_nlp.core.assembly import Frame as AxesFrame
 from samara_nlp.mechanics import (cord_force, rod_inertia, rot_x, rot_y, rot_z, steady_euler_residual,
                                   triangle_forces_function)
 
@@ -68,6 +69,16 @@ def _unit(v):
 
 def _smooth_max(a, b, width):
     return 0.5 * (a + b + ca.sqrt((a - b) ** 2 + width ** 2))
+
+
+def normal_load_spread(weights, xi):
+    """(alpha_k, beta_k) with :func:`normal_load_shares` = alpha_k + beta_k (xcp - xbar), and xbar: a node's
+    normal load is then alpha_k Fn + beta_k (xcp - xbar) Fn, two resultants for the whole chord line."""
+    w = np.asarray(weights, float)
+    xi = np.asarray(xi, float)
+    xbar = float(w @ xi)
+    m2 = float(w @ (xi - xbar) ** 2)
+    return w, w * (xi - xbar) / m2, xbar
 
 
 def normal_load_shares(weights, xi, xcp):
@@ -168,28 +179,51 @@ def _points(st, kinds, u, d, n_data, P):
 
 
 def _symbols(st, kinds, n_data):
-    u = ca.SX.sym("u", sum(POINT_DOFS[k] for k in kinds) + 6)
+    u_pts, u_rigid = ca.SX.sym("u", sum(POINT_DOFS[k] for k in kinds)), ca.SX.sym("g", 6)
     d = ca.SX.sym("d", n_data + sum(k != NODE for k in kinds))
     p = ca.SX.sym("p", len(st.p_names))
-    return u, d, p
+    return u_pts, u_rigid, d, p
+
+
+@lru_cache(maxsize=None)
+def body_axes(st: Structure) -> AxesFrame:
+    """Centerbody axes -> inertial axes (eqs. 10-12): node forces that do not depend on the rigid-body
+    unknowns (the fabric's) are summed in body axes and resolved once per node."""
+    g, p = ca.SX.sym("g", 6), ca.SX.sym("p", len(st.p_names))
+    return AxesFrame(ca.Function("body_to_inertial", [g, p], [Frame(g, st.outer).R1]), np.array(st.rigid_dofs))
 
 
 class PointKernel:
     """A kernel on grid points of the given kinds: ``physics(points, frame, data, P)`` returns the forces
     (body axes) on the points (None for a point that receives none); the kernel resolves them into the
     residual rows of each point's kind (:mod:`.structure`). With ``receives=None`` it returns the
-    physics' first value as it is (outputs)."""
+    physics' first value as it is (outputs). Forces between fabric nodes that do not depend on the rigid-body
+    unknowns are returned in body axes (``body_axes``; the group is then resolved per node). With ``spread`` (a constant matrix) the physics returns
+    resultants q_i instead, and the receiving nodes' rows are ``spread @ (R1 q_i)`` (core/assembly.py)."""
 
-    def __init__(self, st, name, kinds, n_data, physics, receives):
+    def __init__(self, st, name, kinds, n_data, physics, receives, spread=None, body_axes=True):
         self.kinds = tuple(kinds)
+        self.spread = spread
         self.receives = tuple(receives) if receives is not None else (False,) * len(kinds)
-        u, d, p = _symbols(st, kinds, n_data)
+        u_pts, u_rigid, d, p = _symbols(st, kinds, n_data)
+        u = ca.vertcat(u_pts, u_rigid)
         P = Params(st, p)
-        fr = Frame(u[-6:], st.outer)
+        fr = Frame(u_rigid, st.outer)
         pts, extra = _points(st, kinds, u, d, n_data, P)
         forces = physics(pts, fr, d[:n_data], P)
+        self.body = False
         if receives is None:
             self.kernel = ca.Function(name, [u, d, p], [forces[0]])
+            return
+        if body_axes and all(k == NODE for k in kinds) and all(self.receives) and \
+                not ca.depends_on(ca.vertcat(*forces), u_rigid):
+            # forces between fabric nodes, in body axes: resolved per node after the sum (core/assembly.py)
+            self.body = True
+            self.kernel = ca.Function(name, [u_pts, d, p], [ca.vertcat(*forces)])
+            return
+        if spread is not None:
+            # resultants (body axes) resolved into inertial axes; the receiving nodes get spread @ them
+            self.kernel = ca.Function(name, [u, d, p], [ca.vertcat(*[ca.mtimes(fr.R1, q) for q in forces])])
             return
         out = []
         for m, kind in enumerate(kinds):
@@ -208,24 +242,27 @@ class PointKernel:
         """(dofs, rows, data) of one element on the grid ``points`` ((row, k) pairs)."""
         pts = [st.point(r, k) for r, k in points]
         assert tuple(p[0] for p in pts) == self.kinds
-        dofs = [i for pt in pts for i in st.dofs_of(pt)] + st.rigid_dofs
+        dofs = [i for pt in pts for i in st.dofs_of(pt)] + ([] if self.body else st.rigid_dofs)
         rows = [i for pt, rec in zip(pts, self.receives) if rec for i in st.rows_of(pt)]
         att = [float(st.xi[k]) for (r, k), pt in zip(points, pts) if pt[0] != NODE]
         return dofs, rows, list(data) + att
 
 
-def _groups(st, name, elements, n_data, physics, receives):
-    """Element groups from ``elements`` [(grid points, data)], one kernel per sequence of point kinds."""
+def _groups(st, name, elements, n_data, physics, receives, spread=None):
+    """Element groups from ``elements`` [(grid points, data)], one kernel per sequence of point kinds
+    (``spread``: see :class:`PointKernel`)."""
     by_kind = defaultdict(list)
     for points, data in elements:
         by_kind[tuple(st.point(r, k)[0] for r, k in points)].append((points, data))
     out = []
     for kinds, els in by_kind.items():
-        pk = _point_kernel(st, name, kinds, n_data, physics, None if receives is None else tuple(receives))
+        pk = _point_kernel(st, name, kinds, n_data, physics, None if receives is None else tuple(receives),
+                           spread)
         rows = [pk.element(st, pts, data) for pts, data in els]
         out.append(ElementGroup(pk.kernel, np.array([r[0] for r in rows], int),
                                 np.array([r[1] for r in rows], int).reshape(len(rows), -1),
-                                np.array([r[2] for r in rows], float).reshape(len(rows), -1)))
+                                np.array([r[2] for r in rows], float).reshape(len(rows), -1),
+                                body_axes(st) if pk.body else None, spread))
     return out
 
 
@@ -244,10 +281,10 @@ def _kinds_label(kinds):
     return "_".join(out)
 
 
-def _point_kernel(st, name, kinds, n_data, physics, receives):
+def _point_kernel(st, name, kinds, n_data, physics, receives, spread=None):
     key = (st, name, kinds, receives is None)
     if key not in _KERNELS:
-        _KERNELS[key] = PointKernel(st, f"{name}_{_kinds_label(kinds)}", kinds, n_data, physics, receives)
+        _KERNELS[key] = PointKernel(st, f"{name}_{_kinds_label(kinds)}", kinds, n_data, physics, receives, spread)
     return _KERNELS[key]
 
 
@@ -310,14 +347,32 @@ def hems(st):
     return _groups(st, "hem", els, 5, _cord_physics(st), (True, True))
 
 
+@lru_cache(maxsize=None)
+def node_load_axes(st: Structure) -> AxesFrame:
+    """[A | b] (3 x 4, inertial axes) with a fabric node's weight and inertia m (-g k_up - a(pt)) =
+    R1 [A | b] [m pt; m]: the centripetal acceleration is affine in the node's position (body axes), so
+    the rigid-body unknowns enter once, not at every node."""
+    g, p, pt = ca.SX.sym("g", 6), ca.SX.sym("p", len(st.p_names)), ca.SX.sym("pt", 3)
+    P, fr = Params(st, p), Frame(g, st.outer)
+    f = -P["gravity"] * fr.k_up - fr.accel(pt)
+    A = ca.jacobian(f, pt)
+    assert not ca.depends_on(A, pt), "a node's inertial load must be affine in its position"
+    b = ca.substitute(f, pt, ca.SX.zeros(3))
+    return AxesFrame(ca.Function("node_load_axes", [g, p], [ca.mtimes(fr.R1, ca.horzcat(A, b))]),
+                     np.array(st.rigid_dofs))
+
+
 def nodes(st):
-    """Each fabric node's weight and inertia (its mass by the chord weights and the hems)."""
-    def physics(pts, fr, d, P):
-        m = P["fabric.areal_mass"] * (P["wing.span"] / st.Nc) * (P["wing.chord"] * d[0] + P.hem * d[1])
-        return [-m * P["gravity"] * fr.k_up - m * fr.accel(pts[0])]
+    """Each fabric node's weight and inertia (its mass by the chord weights and the hems): [m pt; m] per
+    node, resolved by :func:`node_load_axes`."""
+    u, d, p = ca.SX.sym("u", 3), ca.SX.sym("d", 2), ca.SX.sym("p", len(st.p_names))
+    P = Params(st, p)
+    m = P["fabric.areal_mass"] * (P["wing.span"] / st.Nc) * (P["wing.chord"] * d[0] + P.hem * d[1])
+    kernel = ca.Function("node", [u, d, p], [ca.vertcat(m * u, m)])
     wk, edge = st.chord_weights, st.edge
-    els = [(((j, k),), (float(wk[k]), float(edge[k]))) for j in range(1, st.Nc + 1) for k in range(st.Ns)]
-    return _groups(st, "node", els, 2, physics, (True,))
+    dofs = np.array([st.node_dofs(j, k) for j in range(st.Nc) for k in range(st.Ns)], int).reshape(-1, 3)
+    data = np.array([(wk[k], edge[k]) for j in range(st.Nc) for k in range(st.Ns)], float).reshape(-1, 2)
+    return [ElementGroup(kernel, dofs, dofs.copy(), data, node_load_axes(st))]
 
 
 # -- strips: the aerodynamic load ([decelerator-FE] "Force and Moment Evaluations") ---------
@@ -361,6 +416,9 @@ def _strip_physics(st, P, pts, fr, j):
     wk = st.chord_weights
     shares = normal_load_shares(wk, st.xi, xcp)
     forces = [(Fn * shares[k]) * n_vec + (wk[k] * Fc) * e_c for k in range(Ns)]
+    # the same loads as two resultants: F_k = w_k (Fn n + Fc e_c) + beta_k (xcp - xbar) Fn n
+    _, _, xbar = normal_load_spread(wk, st.xi)
+    resultants = (Fn * n_vec + Fc * e_c, ((xcp - xbar) * Fn) * n_vec)
     # the table row (Figs. 5-7): section velocity components in the section plane
     vs_p = fr.velocity(mid)
     vs_p = vs_p - ca.dot(vs_p, e_3) * e_3
@@ -373,7 +431,17 @@ def _strip_physics(st, P, pts, fr, j):
     row = ca.vertcat(j, mid[1] - yw, mid[2] - zw, twist_rel * 180 / np.pi, tau * 180 / np.pi,
                      -ca.dot(vs_p, vert), -ca.dot(vs_p, horiz), alpha * 180 / np.pi, cl, cd, xcp,
                      aero_on * lift, aero_on * drag, w_cb)
-    return forces, row, Fs
+    return forces, row, Fs, resultants
+
+
+def strip_spread(st):
+    """(3 Ns, 6): a strip's nodal loads from its two resultants (:func:`normal_load_spread`)."""
+    alpha, beta, _ = normal_load_spread(st.chord_weights, st.xi)
+    D = np.zeros((3 * st.Ns, 6))
+    for k in range(st.Ns):
+        for i in range(3):
+            D[3 * k + i, i], D[3 * k + i, 3 + i] = alpha[k], beta[k]
+    return D
 
 
 def strip_elements(st):
@@ -385,15 +453,14 @@ def strip_elements(st):
 def strips(st):
     """The strips' aerodynamic loads on their nodes."""
     def physics(pts, fr, d, P):
-        forces, _, _ = _strip_physics(st, P, pts, fr, d[0])
-        return forces + [None] * 4
-    return _groups(st, "strip", strip_elements(st), 1, physics, (True,) * st.Ns + (False,) * 4)
+        return list(_strip_physics(st, P, pts, fr, d[0])[3])
+    return _groups(st, "strip", strip_elements(st), 1, physics, (True,) * st.Ns + (False,) * 4, strip_spread(st))
 
 
 def strip_table_groups(st):
     """The strips' table rows and resultants (body axes): kernels returning (row; F_s), 17 per strip."""
     def physics(pts, fr, d, P):
-        _, row, Fs = _strip_physics(st, P, pts, fr, d[0])
+        _, row, Fs, _ = _strip_physics(st, P, pts, fr, d[0])
         return [ca.vertcat(row, Fs)]
     return _groups(st, "strip_row", strip_elements(st), 1, physics, None)
 
