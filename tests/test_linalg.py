@@ -52,3 +52,41 @@ def test_singular_or_not_finite_matrices_are_reported_singular(n, how):
     assert lu.sign == 0.0 and lu.logabsdet == -np.inf
     with pytest.raises(np.linalg.LinAlgError):
         lu.solve(np.ones(n))
+
+
+@pytest.mark.parametrize("n", [8, 20])
+def test_a_small_pivot_that_grows_the_factors_is_refactorised_at_the_safe_threshold(n, monkeypatch):
+    """Diagonal 1e-5 (above the 1e-6 threshold, so kept as pivots), -1 below, 1 in the last column: without
+    row exchanges the factors grow by (1 + 1e5)^n and the refined solve is wrong (relative residual 0.18 at
+    n = 8, 2e48 at 20); the backward-error test refactorises at SAFE_PIVOT_THRESHOLD and the solve is right."""
+    from samara_nlp.numerics import linalg
+
+    A = np.tril(-np.ones((n, n)), -1) + 1e-5 * np.eye(n)
+    A[:, -1] = 1.0
+    b = np.random.default_rng(n).standard_normal(n)
+    want = np.linalg.solve(A, b)
+    before = linalg.factorizations()["sparse"]
+    lu = linalg.SparseLU(sp.csc_matrix(A), ordered=True)
+    x = lu.solve(b)
+    assert lu.threshold == linalg.SAFE_PIVOT_THRESHOLD
+    assert linalg.factorizations()["sparse"] - before == 2
+    sign, logdet = np.linalg.slogdet(A)
+    assert lu.sign == sign and lu.logabsdet == pytest.approx(logdet, rel=1e-10)    # from the new factors
+    np.testing.assert_allclose(x, want, rtol=1e-10, atol=0)
+    np.testing.assert_allclose(lu.solve(b, trans=True), np.linalg.solve(A.T, b), rtol=1e-10, atol=0)
+    monkeypatch.setattr(linalg, "SAFE_PIVOT_THRESHOLD", linalg.PIVOT_THRESHOLD)     # no fallback: it fails
+    bad = linalg.SparseLU(sp.csc_matrix(A), ordered=True).solve(b)
+    assert np.linalg.norm(A @ bad - b) > 0.1 * np.linalg.norm(b)
+
+
+def test_a_stable_factorisation_is_not_refactorised():
+    """The decelerator-like case: pivots far from the threshold, one factorisation, the small threshold kept."""
+    from samara_nlp.numerics import linalg
+
+    n = 300
+    A = sp.diags([np.ones(n - 1), np.full(n, 4.0), np.ones(n - 1)], [-1, 0, 1]).tocsc()
+    before = linalg.factorizations()["sparse"]
+    lu = linalg.SparseLU(A, ordered=True)
+    x = lu.solve(np.ones(n))
+    assert linalg.factorizations()["sparse"] - before == 1 and lu.threshold == linalg.PIVOT_THRESHOLD
+    assert np.linalg.norm(A @ x - 1.0) < 1e-13 * np.sqrt(n)
