@@ -74,6 +74,9 @@ def test_a_small_pivot_that_grows_the_factors_is_refactorised_at_the_safe_thresh
     assert lu.sign == sign and lu.logabsdet == pytest.approx(logdet, rel=1e-10)    # from the new factors
     np.testing.assert_allclose(x, want, rtol=1e-10, atol=0)
     np.testing.assert_allclose(lu.solve(b, trans=True), np.linalg.solve(A.T, b), rtol=1e-10, atol=0)
+    first = linalg.SparseLU(sp.csc_matrix(A), ordered=True)     # the determinant asked before any solve
+    assert first.sign == sign and first.logabsdet == pytest.approx(logdet, rel=1e-10)
+    assert first.threshold == linalg.SAFE_PIVOT_THRESHOLD
     monkeypatch.setattr(linalg, "SAFE_PIVOT_THRESHOLD", linalg.PIVOT_THRESHOLD)     # no fallback: it fails
     bad = linalg.SparseLU(sp.csc_matrix(A), ordered=True).solve(b)
     assert np.linalg.norm(A @ bad - b) > 0.1 * np.linalg.norm(b)

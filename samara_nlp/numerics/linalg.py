@@ -219,6 +219,7 @@ class SparseLU(_Factors):
         self.n = self.A.shape[0]
         self._ordered = ordered
         self._lu = None
+        self._verified = False
         self.threshold = PIVOT_THRESHOLD
         if not np.all(np.isfinite(self.A.data)):
             self.singular = True
@@ -243,6 +244,13 @@ class SparseLU(_Factors):
     @property
     def _diag(self):
         if "_d" not in self.__dict__:
+            if self._lu is not None and not self._verified:
+                # the determinant only from factors that have passed the backward-error test (a solve with
+                # a known answer refactorises them if they have not)
+                try:
+                    self.solve(self.A @ np.ones(self.n))
+                except np.linalg.LinAlgError:    # singular after all, at the safe threshold
+                    pass
             self._d = self._lu.U.diagonal() if self._lu is not None else np.zeros(0)
             self._check()       # a pivot overflowed to inf or underflowed to zero: singular after all
         return self._d
@@ -284,6 +292,7 @@ class SparseLU(_Factors):
             if self.singular:
                 raise np.linalg.LinAlgError("singular matrix")
             return self.solve(b, trans)
+        self._verified = True
         return x
 
     def _norm(self, trans: bool) -> float:
