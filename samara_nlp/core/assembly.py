@@ -131,7 +131,7 @@ def assemble(x: ca.MX, p: ca.MX, groups, n_rows: int):
             resolved.setdefault(g.frame, []).append(g)
             continue
         u, d = g.gather(x, p)
-        outs.append(ca.vec(g.evaluate(x, p)))
+        outs.append(ca.vec(g.spreads(g.kernel.map(g.size)(u, d, p))))     # the one gather of this group
         out_rows.append(np.asarray(g.rows, int).ravel())        # column-major vec of n_out x n_e: rows row-major
         jf, jr, jc = kernel_with_jacobian(g.kernel)
         if len(jr) == 0:
