@@ -599,6 +599,26 @@ def test_stats_bad_input(args, words, capsys):
     assert len(err.splitlines()) == 1 and words in err, err
 
 
+@needs_data
+@pytest.mark.parametrize("suffix", [".parquet", ".csv"])
+def test_stats_table_of_tests_in_every_format(suffix, tmp_path, capsys):
+    """A t-test's df is a number and an ANOVA's a pair: the table holds both as numbers (the parquet
+    output was a traceback of pyarrow's on the mixed column)."""
+    out = tmp_path / f"tests{suffix}"
+    assert main(["stats", str(SUMMARY), "--response", "u", "--by", "mass_g", "--out", str(out)]) == 0
+    df = pd.read_parquet(out) if suffix == ".parquet" else pd.read_csv(out)
+    t, f = df.set_index("test").loc["welch_t"], df.set_index("test").loc["one_way_anova"]
+    for c in ("df", "df_between", "df_within", "p_value", "statistic"):
+        assert df[c].dtype.kind == "f", c
+    assert t["df"] > 2 and np.isnan(t["df_between"])
+    assert np.isnan(f["df"]) and f["df_between"] >= 1 and f["df_within"] > f["df_between"]
+    capsys.readouterr()
+    assert main(["stats", str(SUMMARY), "--response", "u", "--by", "mass_g", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    anova_row = next(r for r in doc["tests"] if r["test"] == "one_way_anova")
+    assert [f["df_between"], f["df_within"]] == anova_row["df"]
+
+
 # ---------------------------------------------------------------------------- fitting
 @pytest.fixture(scope="module")
 def seed001():

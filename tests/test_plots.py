@@ -245,3 +245,23 @@ def test_sweep_rows_as_the_sweep_writes_them(tmp_path, figures):
     assert ax.get_legend().get_title().get_text() == "every point on branch A"
     colours = {to_hex(ln.get_color()) for ln in _data_lines(figures[-1].axes[0])}
     assert len(colours) == 2                      # one per span
+
+
+@pytest.mark.parametrize("meta, warned", [
+    ("[1, 2, 3]", "not a table's metadata (a JSON object, got list)"),
+    ('{"display_units": [1]}', "metadata 'display_units': a JSON object expected"),
+    ('{"display_units": {"sink_rate_m_s": 3}}', "column names mapped to unit strings"),
+    ('{"case": 5}', "metadata 'case': a JSON string expected"),
+    ('"text"', "not a table's metadata"),
+])
+def test_a_sidecar_that_is_not_metadata_is_ignored_with_a_warning(meta, warned, branch_csv, tmp_path, capsys):
+    """Another writer's F.csv.json (or a damaged one) was a traceback of plot's; it is left out, and said."""
+    import shutil
+
+    table = tmp_path / "m.csv"
+    shutil.copy(branch_csv, table)
+    (tmp_path / "m.csv.json").write_text(meta, encoding="utf-8")
+    assert main(["plot", str(table), "--out", str(tmp_path / "m.png")]) == 0
+    err = capsys.readouterr().err
+    assert warned in err and "m.csv.json" in err and "Traceback" not in err, err
+    assert (tmp_path / "m.png").stat().st_size > 0

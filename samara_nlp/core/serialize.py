@@ -56,11 +56,39 @@ def read_table_meta(path) -> dict:
             import pyarrow.parquet as pq
 
             raw = (pq.read_schema(path).metadata or {}).get(TABLE_META_KEY)
-            return json.loads(raw) if raw else {}
-        side = sidecar_path(path)
-        return json.loads(side.read_text(encoding="utf-8")) if side.is_file() else {}
+            where, meta = path, (json.loads(raw) if raw else {})
+        else:
+            where = sidecar_path(path)
+            meta = json.loads(where.read_text(encoding="utf-8")) if where.is_file() else {}
     except (OSError, ValueError):
         return {}
+    return _checked_meta(meta, where)
+
+
+# the metadata's keys a reader uses, and the JSON type each must have (another writer's file may hold anything)
+_META_TYPES = {"case": str, "display_units": dict, "notes": list, "units": dict}
+
+
+def _checked_meta(meta, where) -> dict:
+    """``meta`` with what a reader cannot use left out (a warning says so): not an object, or a key
+    of the wrong type, or display units that are not unit strings."""
+    import logging
+
+    log = logging.getLogger(__name__)
+    if not isinstance(meta, dict):
+        log.warning("%s: not a table's metadata (a JSON object, got %s): ignored", where, type(meta).__name__)
+        return {}
+    out = dict(meta)
+    for key, kind in _META_TYPES.items():
+        if key in out and not isinstance(out[key], kind):
+            log.warning("%s: metadata %r: a JSON %s expected (got %s): ignored", where, key,
+                        "object" if kind is dict else "array" if kind is list else "string", type(out[key]).__name__)
+            del out[key]
+    du = out.get("display_units")
+    if du is not None and not all(isinstance(k, str) and isinstance(v, str) for k, v in du.items()):
+        log.warning("%s: metadata 'display_units': column names mapped to unit strings expected: ignored", where)
+        del out["display_units"]
+    return out
 
 
 def sidecar_path(path) -> Path:

@@ -63,7 +63,7 @@ def register(subparsers):
                    help="summary input: the std columns are population (ddof 0, default) or sample std")
     p.add_argument("--equal-var", action="store_true", help="Student's t-test instead of Welch's")
     p.add_argument("--json", action="store_true", help="print the tests as JSON")
-    p.add_argument("--out", metavar="F", help="write the table of tests (.csv/.json)")
+    p.add_argument("--out", metavar="F", help="write the table of tests (.csv, .parquet or .json)")
     p.set_defaults(func=run_stats)
 
 
@@ -477,8 +477,7 @@ def run_stats(args) -> int:
 
             write_json(out, _json_ready(doc))
         else:
-            write_table(pd.DataFrame([{k: (json.dumps(v) if isinstance(v, list) else v) for k, v in r.items()}
-                                      for r in rows]), out)
+            write_table(pd.DataFrame([_table_row(r) for r in rows]), out)
     if args.json:
         print(json.dumps(_json_ready(doc), indent=2))
     else:
@@ -489,6 +488,18 @@ def run_stats(args) -> int:
               f"{failed[0]['test']}: {failed[0]['error']}); what was computed is written (exit 3)", file=sys.stderr)
         return 3
     return 0
+
+
+def _table_row(r) -> dict:
+    """A test as a table row: lists as JSON text, the ANOVA's degrees of freedom as two numbers
+    (``df`` held a number for a t-test and a pair for an ANOVA: a parquet column cannot)."""
+    out = {}
+    for k, v in r.items():
+        if k == "df" and isinstance(v, list):
+            out["df"], out["df_between"], out["df_within"] = float("nan"), v[0], v[1]
+        else:
+            out[k] = json.dumps(v) if isinstance(v, list) else v
+    return out
 
 
 def stats_table(rows) -> str:
