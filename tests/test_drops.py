@@ -619,6 +619,85 @@ def test_stats_table_of_tests_in_every_format(suffix, tmp_path, capsys):
     assert [f["df_between"], f["df_within"]] == anova_row["df"]
 
 
+def _rabault_frame():
+    return pd.read_csv(RABAULT, comment="#")
+
+
+def _clean_speed():
+    return analyse(read_trajectory(RABAULT), 2.16e-3).values["descent_speed_m_s"]
+
+
+@needs_data
+@pytest.mark.parametrize("row, value", [(0, 0.0), (-1, 999.0), (30, 0.0)])
+def test_one_wild_frame_neither_flips_nor_biases_the_descent(row, value, tmp_path, caplog):
+    """A tracking glitch at the first or last frame decided the direction alone (-0.160 m/s, exit 0); one
+    mid-record biased the steady fit (0.147 for 0.160). It is read as lost, and said."""
+    df = _rabault_frame()
+    col = next(c for c in df.columns if c.startswith("y_seed"))
+    df.loc[df.index[row], col] = value
+    p = tmp_path / "glitch.csv"
+    df.to_csv(p, index=False)
+    u = analyse(read_trajectory(p), 2.16e-3).values["descent_speed_m_s"]
+    assert u == pytest.approx(_clean_speed(), rel=0.01)
+    assert "read as lost" in caplog.text
+
+
+@needs_data
+def test_a_clean_record_has_no_glitches(caplog):
+    read_trajectory(RABAULT)
+    assert "read as lost" not in caplog.text and "glitch" not in caplog.text
+
+
+@needs_data
+@pytest.mark.parametrize("name", ["Z_mm", "height_mm", "Z_seed_mm"])
+def test_a_height_column_in_other_case_or_named_height_is_the_vertical(name, tmp_path):
+    """Z_mm and height_mm were ignored and the sideways y read as the height (0.012 m/s, exit 0)."""
+    df = _rabault_frame()
+    col = next(c for c in df.columns if c.startswith("y_seed"))
+    h = df[col] if df[col].iloc[-1] < df[col].iloc[0] else -df[col]           # a height falls
+    out = pd.DataFrame({"t_s": df["t_s"], "x_mm": 0.0, "y_mm": np.linspace(0, 30, len(df)), name: h})
+    p = tmp_path / "h.csv"
+    out.to_csv(p, index=False)
+    tr = read_trajectory(p)
+    assert tr.vertical_axis == "z"
+    assert analyse(tr, 2.16e-3).values["descent_speed_m_s"] == pytest.approx(_clean_speed(), rel=1e-6)
+
+
+def test_a_height_column_not_read_is_refused_rather_than_using_y(tmp_path, capsys):
+    p = tmp_path / "h.csv"
+    p.write_text("t_s,x_mm,y_mm,Height (mm)\n0,0,0,100\n0.1,0,1,90\n0.2,0,2,80\n", encoding="utf-8")
+    assert main(["kinematics", str(p)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Height (mm)" in err and str(p) in err, err
+
+
+@needs_data
+def test_kinematics_many_files_refuses_a_missing_one_before_writing(tmp_path, capsys):
+    out = tmp_path / "o" / "drops.parquet"
+    out.parent.mkdir()
+    assert main(["kinematics", str(RABAULT), str(tmp_path / "nope.csv"), "--mass", "2.16 g", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "nope.csv: no such file" in err, err
+    assert list(out.parent.iterdir()) == []
+
+
+@needs_data
+def test_kinematics_mass_against_the_meta_table_masses(tmp_path, capsys):
+    """--mass 2.16 g beside a --meta table giving 0.54 g: the table's mass was silently overridden."""
+    import shutil
+
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    shutil.copy(RABAULT, a)
+    shutil.copy(RABAULT, b)
+    meta = tmp_path / "meta.csv"
+    meta.write_text("file,mass_g\na.csv,0.54\nb.csv,2.16\n", encoding="utf-8")
+    assert main(["kinematics", str(a), str(b), "--meta", str(meta), "--mass", "2.16 g", "--json"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--mass" in err and "a.csv 0.54 g" in err, err
+    meta.write_text("file,mass_g\na.csv,2.16\nb.csv,2.16\n", encoding="utf-8")
+    assert main(["kinematics", str(a), str(b), "--meta", str(meta), "--mass", "2.16 g", "--json"]) == 0
+
+
 # ---------------------------------------------------------------------------- fitting
 @pytest.fixture(scope="module")
 def seed001():

@@ -39,8 +39,10 @@ from ..core.yamlread import listed, refuse_name_not_utf8, shown
 log = logging.getLogger(__name__)
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".pgm", ".ppm")
-_POSITION = re.compile(r"^(?P<axis>[xyz])(?:_(?P<point>seed|tip\d+))?_(?P<unit>[A-Za-z]+)$")
-_TIME = re.compile(r"^(?:t|time)_(?P<unit>[A-Za-z]+)$")
+# names case-insensitive, units not (mm is not Mm): Z_mm was ignored and y read as the height; height_mm is z
+_POSITION = re.compile(r"^(?P<axis>(?i:[xyz]|height))(?:_(?P<point>(?i:seed|tip\d+)))?_(?P<unit>[A-Za-z]+)$")
+_TIME = re.compile(r"^(?i:t|time)_(?P<unit>[A-Za-z]+)$")
+_VERTICAL_LIKE = re.compile(r"^(?:z|height|depth|alt|altitude|elevation)(?:[^a-z]|$)", re.IGNORECASE)
 _ANGLE = re.compile(r"^(?P<name>alpha|beta)_(?P<unit>[A-Za-z]+)$")     # any angle unit (alpha_grad was ignored)
 
 
@@ -416,8 +418,9 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
         m = _POSITION.match(c)
         if not m:
             continue
-        point = m.group("point") or "seed"
-        key = (point, m.group("axis"))
+        point = (m.group("point") or "seed").lower()
+        axis = m.group("axis").lower()
+        key = (point, "z" if axis == "height" else axis)
         unit = m.group("unit")
         factor = _unit_factor(unit, "length", where, c, scale)
         vals = _numeric(df[c], where, c)
@@ -440,13 +443,19 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
                 continue
             if not _agree(old[0], new[0]):
                 raise DropDataError(where, c, f"one column per coordinate, or columns that agree ({named[key]} "
-                                    f"gives another {m.group('axis')} of the {point})")
+                                    f"gives another {key[1]} of the {point})")
             continue
         named[key] = c
         pos[key] = new
     seed_axes = {a for (p, a) in pos if p == "seed"}
+    read = set(named.values()) | set(tcols) | {"frame", "lost"}
     if vertical is None:
         vertical = "z" if "z" in seed_axes else "y"
+        ignored = [c for c in df.columns if c not in read and _VERTICAL_LIKE.match(c)]
+        if ignored and vertical == "y":        # a height column not recognised: y (sideways) was read as the height
+            raise DropDataError(where, ignored[0], "a position named <axis>[_<point>]_<length unit> (e.g. z_mm); "
+                                f"it is not read, and without a z column y would be taken as the vertical "
+                                f"(rename it, or drop it from the table)")
     if ("seed", vertical) not in pos:
         raise DropDataError(where, None, f"a vertical seed position column {vertical}_<unit> or {vertical}_seed_<unit> "
                             f"(columns: {listed(df.columns)})")
@@ -457,6 +466,14 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
     ok = np.isfinite(hv)
     if ok.sum() >= 2:
         first, last = hv[ok][0], hv[ok][-1]
+        # which way the seed goes, from the medians of the record's first and last quarters: a wild first or
+        # last point (a tracking glitch) decided it alone and flipped the descent (-0.160 m/s, exit 0)
+        q = max(1, int(ok.sum()) // 4)
+        rise = float(np.median(hv[ok][-q:]) - np.median(hv[ok][:q]))
+        if rise != 0.0 and (rise > 0) != (last > first):
+            log.warning("%s: the %s column's first or last value goes against the rest of the record (a tracking "
+                        "glitch?); the direction of the fall is taken from the rest", where, named[("seed", vertical)])
+        first, last = (first, last) if rise == 0.0 or (rise > 0) == (last > first) else (last, first)
         if last > first and vertical == "z":     # z is height (up), as `samara track` writes it
             raise DropDataError(where, f"{vertical} (vertical)", f"a seed that falls; z is height (up) and it "
                                 f"rises by {last - first:.6g} m over the record (a depth goes in a y column)")
@@ -466,6 +483,15 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
         if abs(last - first) < MIN_DROP_M:
             raise DropDataError(where, f"{vertical} (vertical)", f"a seed that falls at least {MIN_DROP_M * 1e3:g} mm "
                                 f"over the record; it moves {abs(last - first):.3g} m")
+    glitch = _glitches(hv, lost)
+    if glitch.size:         # one wild frame (a tracking glitch) biased the steady fit: 0.130 m/s for 0.160
+        log.warning("%s: %s: row(s) %s far off their neighbours (more than %g times the record's scatter): "
+                    "read as lost", where, named[("seed", vertical)], ", ".join(str(k + 1) for k in glitch[:5]) +
+                    (" ..." if glitch.size > 5 else ""), GLITCH_FACTOR)
+        lost = np.zeros(hv.size, bool) if lost is None else lost.copy()
+        lost[glitch] = True
+        hv = hv.copy()
+        hv[glitch] = np.nan
     horizontal = {a: pos[("seed", a)] for a in "xyz" if a != vertical and ("seed", a) in pos}
     tip_ids = sorted({p for (p, a) in pos if p.startswith("tip")}, key=lambda s: int(s[3:]))
     tips = [{a: pos[(tp, a)] for a in "xyz" if a != vertical and (tp, a) in pos} for tp in tip_ids]
@@ -489,6 +515,39 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
                                     f"1.6 million turns); row {big[0] + 1} holds {shown(df[c].iloc[big[0]])}")
     return Trajectory(path=where, t=t, height=hv, horizontal=horizontal, tips=tips, alpha=ang.get("alpha"),
                       beta=ang.get("beta"), lost=lost, vertical_axis=vertical, notes=notes)
+
+
+GLITCH_FACTOR = 20.0     # a frame this many robust scatters off the median of its neighbours is a glitch
+GLITCH_MIN_M = 1e-3      # ... and at least this far off (a record without scatter has no glitches)
+GLITCH_STEPS = 10.0      # ... and more than this many frames' fall (the median step) off
+GLITCH_FRACTION = 0.1    # ... and more than this fraction of the record's fall
+
+
+def _glitches(h, lost):
+    """Rows of the height that stand alone: off the median of the five around them by more than
+    GLITCH_FACTOR times the median absolute deviation of those offsets, by more than GLITCH_STEPS
+    frames' fall and GLITCH_FRACTION of the whole fall, and by at least GLITCH_MIN_M.
+    The median of five follows a fall and its curvature to well below the scatter, so a real frame is
+    never this far off; at most a tenth of the rows can be glitches (else it is the record, not a glitch)."""
+    ok = np.isfinite(h) & (True if lost is None else ~lost)
+    idx = np.flatnonzero(ok)
+    if idx.size < 9:
+        return np.array([], int)
+    v, x = h[idx], idx.astype(float)
+    med = np.empty_like(v)
+    med[2:-2] = np.median(np.lib.stride_tricks.sliding_window_view(v, 5), axis=1)
+    for k, (a, b) in ((0, (2, 3)), (1, (2, 3)), (-2, (-4, -3)), (-1, (-4, -3))):     # the ends: the medians
+        med[k] = med[a] + (x[k] - x[a]) * (med[b] - med[a]) / (x[b] - x[a])       # beside them, extended
+    r = v - med
+    scale = 1.4826 * np.median(np.abs(r[2:-2] - np.median(r[2:-2])))
+    # and by more than ten frames' fall: the ends' extension misses an accelerating start by a few frames' fall,
+    # and a record rounded to whole pixels has hardly any scatter
+    step = float(np.median(np.abs(np.diff(v) / np.diff(x))))
+    # and by more than a tenth of the whole fall (a tracker's jitter of a few pixels is not a glitch: 1.3 mm in
+    # a rendered 23 mm drop, tests/test_drops.py)
+    floor = max(GLITCH_MIN_M, GLITCH_STEPS * step, GLITCH_FRACTION * float(np.ptp(med)))
+    bad = np.flatnonzero((np.abs(r) > GLITCH_FACTOR * scale) & (np.abs(r) > floor))
+    return idx[bad] if 0 < bad.size <= idx.size // 10 else np.array([], int)
 
 
 def _agree(a, b) -> bool:

@@ -315,6 +315,10 @@ def run_kinematics(args) -> int:
     fps = _fps(args.fps) if args.fps is not None else None
     scale = _scale(args.scale) if args.scale is not None else None
     files = expand_inputs(args.inputs)
+    from ...drops.io import regular_file
+
+    for f in files:     # a missing one among many was a traceback of the journal's, after the drops before it
+        regular_file(f, "trajectory table")
     _refuse_repeated(files)
     many = len(files) > 1 or any(Path(i).is_dir() or any(ch in i for ch in "*?[") for i in args.inputs)
     if args.series and many:
@@ -340,8 +344,12 @@ def run_kinematics(args) -> int:
             if meta is not None:
                 r = meta_rows[f]
                 extra = {k: v for k, v in r.items() if k != "file"}
+                own = _mass_from(r, str(args.meta))
                 if m is None:
-                    m = _mass_from(r, str(args.meta))
+                    m = own
+                elif own is not None and abs(own - m) > 1e-6 * m:     # --mass was used, the row's mass_g kept
+                    raise CaseError("--mass", args.mass, f"the mass of every drop or none: {args.meta} gives "
+                                    f"{f.name} {own * 1e3:.6g} g (leave --mass out, or the mass column)")
             done = journal.get(f, extra) if journal is not None else None
             if done is not None:
                 rows.append(done)
