@@ -698,6 +698,46 @@ def test_kinematics_mass_against_the_meta_table_masses(tmp_path, capsys):
     assert main(["kinematics", str(a), str(b), "--meta", str(meta), "--mass", "2.16 g", "--json"]) == 0
 
 
+@needs_data
+def test_time_stamps_rounded_to_a_millisecond_are_uniform_samples(tmp_path, caplog):
+    """30 frames/s stamped in whole ms (steps of 33 and 34 ms) was refused as non-uniform sampling."""
+    df = _rabault_frame()
+    df.insert(0, "t_ms", np.round(df.pop("t_s") * 1e3))
+    p = tmp_path / "ms.csv"
+    df.to_csv(p, index=False)
+    u = analyse(read_trajectory(p), 2.16e-3).values
+    ref = analyse(read_trajectory(RABAULT), 2.16e-3).values
+    assert u["descent_speed_m_s"] == pytest.approx(ref["descent_speed_m_s"], rel=1e-3)
+    assert u["rotation_rate_hz"] == pytest.approx(ref["rotation_rate_hz"], rel=1e-3)
+    assert "rounded time stamps" in caplog.text
+
+
+@needs_data
+def test_a_frame_missing_from_the_table_is_refused_naming_the_column(tmp_path, capsys):
+    df = _rabault_frame().drop(index=[40])
+    p = tmp_path / "gap.csv"
+    df.to_csv(p, index=False)
+    assert main(["kinematics", str(p)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"{p}: t_s: uniform sampling" in err and "'lost' column" in err, err
+
+
+@needs_data
+def test_stats_says_which_rows_it_leaves_out_and_refuses_an_empty_response(tmp_path, caplog, capsys):
+    df = pd.read_csv(SUMMARY, comment="#")
+    mean = next(c for c in df.columns if c.startswith("u_mean"))
+    df.loc[3, mean] = np.nan
+    p = tmp_path / "gap.csv"
+    df.to_csv(p, index=False)
+    rows = compare(pd.read_csv(p), "u", ["mass_g"], where=str(p))
+    assert rows[0]["rows_without_response"] == 1 and "1 row(s) without a value or a count" in caplog.text
+    df[mean] = np.nan
+    df.to_csv(p, index=False)
+    assert main(["stats", str(p), "--response", "u", "--by", "mass_g"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"{mean}: a response with values; it is empty in all" in err, err
+
+
 # ---------------------------------------------------------------------------- fitting
 @pytest.fixture(scope="module")
 def seed001():

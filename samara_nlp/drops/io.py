@@ -312,6 +312,7 @@ class Trajectory:
     lost: np.ndarray | None = None
     vertical_axis: str = "z"
     notes: list = field(default_factory=list)
+    time_column: str = "time"                           # the table's column the times were read from
 
     @property
     def n(self) -> int:
@@ -514,7 +515,8 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
                 raise DropDataError(where, c, f"angles of at most {MAX_ANGLE_RAD:g} rad (an unwrapped record of "
                                     f"1.6 million turns); row {big[0] + 1} holds {shown(df[c].iloc[big[0]])}")
     return Trajectory(path=where, t=t, height=hv, horizontal=horizontal, tips=tips, alpha=ang.get("alpha"),
-                      beta=ang.get("beta"), lost=lost, vertical_axis=vertical, notes=notes)
+                      beta=ang.get("beta"), lost=lost, vertical_axis=vertical, notes=notes,
+                      time_column=tcols[0] if tcols else "frame")
 
 
 GLITCH_FACTOR = 20.0     # a frame this many robust scatters off the median of its neighbours is a glitch

@@ -80,6 +80,7 @@ reported beside it.
 """
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from dataclasses import dataclass, field
@@ -95,6 +96,7 @@ GRAVITY = 9.80665
 SCHEMA_VERSION = 1
 SIGNIFICANCE = 10.0
 MIN_SPECTRUM_FRAMES = 16
+ROUNDED_JITTER = 0.1        # time stamps within this fraction of a frame of a uniform grid are uniform samples
 MIN_CYCLES = 2.0          # a rate needs at least two cycles in the window searched
 MIN_CONING_CYCLES = 3.0   # a coning rate, three: the elevation also carries spin harmonics and drift
 
@@ -387,9 +389,23 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
                             f"it has {n}")
     steps = np.diff(t)
     if np.ptp(steps) > 0.01 * np.median(steps):
-        k = int(np.argmax(np.abs(steps - np.median(steps))))
-        raise DropDataError(where, "time", f"uniform sampling (within 1 %); the step after row {k + 1} is "
-                            f"{steps[k]:.6g} s against a median of {np.median(steps):.6g} s")
+        # time stamps rounded (to 1 ms at 30 frames/s: steps of 33 and 34 ms) are uniform samples: within
+        # ROUNDED_JITTER of a step off one uniform grid; a missing frame is a whole step off it
+        k = np.arange(n, dtype=float)
+        dt, t0 = np.polyfit(k, t, 1)
+        off = float(np.max(np.abs(t - (t0 + dt * k))))
+        column = traj.time_column
+        if dt > 0 and off <= ROUNDED_JITTER * dt:
+            log.warning("%s: %s: times off a uniform grid by up to %.3g s (%.0f %% of a frame: rounded time "
+                        "stamps?); read as one frame every %.6g s", where, column, off, 100 * off / dt, dt)
+            t = t0 + dt * k
+            traj = dataclasses.replace(traj, t=t)
+            steps = np.diff(t)
+        else:
+            i = int(np.argmax(np.abs(steps - np.median(steps))))
+            raise DropDataError(where, column, f"uniform sampling (within 1 %); the step after row {i + 1} is "
+                                f"{steps[i]:.6g} s against a median of {np.median(steps):.6g} s (a frame "
+                                "missing from the table: keep its row, flagged 1 in a 'lost' column)")
     if blades is not None and blades < 1:
         raise ValueError("blades must be a whole number >= 1")
     ok = traj.valid

@@ -244,6 +244,11 @@ def compare(df: pd.DataFrame, response: str, factors, *, where="table", std_kind
     data = Data(df, response, where=where, std_kind=std_kind)
     for f in factors:
         data.factor(f)                      # a missing column is bad input, not a failed test
+    if not data.keep.any():                 # was "mass_g: at least two different values to form groups", exit 3
+        raise DropDataError(where, data.response, f"a response with values; it is empty in all {len(df)} rows")
+    if data.dropped:                        # rows without a response (or a count) were left out without a word
+        logging.getLogger(__name__).warning("%s: %s: %d row(s) without a value%s are left out of every test", where,
+                                            data.response, data.dropped, " or a count" if data.summary else "")
     rows = []
     for f in factors:
         # rows with a response but an empty factor cell are left out of that factor's tests: counted and said
