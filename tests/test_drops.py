@@ -170,6 +170,24 @@ def test_spectral_peak_interpolates_between_bins(f_true):
     assert spectral_peak(t, [np.random.default_rng(2).normal(size=n)]) is None   # noise has no peak
 
 
+@pytest.mark.parametrize("n, complex_signal", [(77, False), (1000, False), (1000, True)])
+def test_noise_alone_rarely_gives_a_line_however_long_the_record(n, complex_signal):
+    """10 x the median alone: pure noise gave a precise rate in 7 of 10 records of 1000 frames. With the
+    threshold that grows with the frequencies searched, at most 2 % of 200 noise records (0.1-0.8 %
+    expected), while a line of 1.5 (77 frames) or 0.25 (1000 frames) times the noise is still found."""
+    rng = np.random.default_rng(7)
+    t = np.arange(n) / 30.0
+
+    def noise():
+        return np.exp(1j * rng.uniform(0, 2 * np.pi, n)) if complex_signal else rng.normal(size=n)
+
+    hits = sum(spectral_peak(t, [noise()], complex_signal=complex_signal) is not None for _ in range(200))
+    assert hits <= 4, hits
+    line = (np.exp(2j * np.pi * 3.1 * t) if complex_signal else np.sin(2 * np.pi * 3.1 * t)) * (1.5 if n < 100 else 0.25)
+    pk = spectral_peak(t, [line + noise()], complex_signal=complex_signal)
+    assert pk is not None and pk.frequency_hz == pytest.approx(3.1, abs=pk.resolution_hz / 4)
+
+
 def test_transition_regions_on_synthetic_free_fall_with_spin_wobble(tmp_path):
     V, spin = 1.0, 10.0
     t, z, _ = _terminal_fall(V=V, wobble=3e-4, spin=spin, noise=1e-4)

@@ -71,8 +71,10 @@ zero-padding x16, parabola through the log power of the three top bins):
   ``coning_reason`` (no orientation, no significant peak, too few cycles,
   a spin harmonic).
 
-A peak is significant when its power is at least ``SIGNIFICANCE`` times the
-median power of the band searched. The frequency uncertainty is the
+A peak is significant when its power is at least ``significance_threshold``
+times the median power of the band searched: white noise alone passes with
+probability at most ``FALSE_ALARM`` however long the record (at least
+``SIGNIFICANCE`` times). The frequency uncertainty is the
 Cramer-Rao bound of a sinusoid in white noise at the fitted amplitude and
 residual (a lower bound), or, with several signals (tips), the standard
 error of their separate peaks if larger; the spectral resolution 1/T is
@@ -95,6 +97,8 @@ log = logging.getLogger(__name__)
 GRAVITY = 9.80665
 SCHEMA_VERSION = 1
 SIGNIFICANCE = 10.0
+FALSE_ALARM = 1e-3        # the chance that white noise alone gives a line (significance_threshold)
+BETWEEN_BINS = 4.0        # independent chances per Fourier frequency of a peak sought on the oversampled grid
 MIN_SPECTRUM_FRAMES = 16
 ROUNDED_JITTER = 0.1        # time stamps within this fraction of a frame of a uniform grid are uniform samples
 MIN_CYCLES = 2.0          # a rate needs at least two cycles in the window searched
@@ -260,6 +264,19 @@ def _crlb(t, x, f):
     return math.sqrt(var_w) / (2 * np.pi * dt), math.sqrt(amp2)
 
 
+def significance_threshold(independent: float) -> float:
+    """The peak-to-median power ratio a line must reach among ``independent`` Fourier frequencies
+    for white noise to reach it with probability at most FALSE_ALARM: a periodogram ordinate of noise
+    is exponential (its median ln 2 of its mean), so the largest of M exceeds z means with probability
+    about M e^-z (Scargle 1982). Summed periodograms of correlated signals have the same tail; of
+    independent ones a lighter one: this threshold holds for both. At least SIGNIFICANCE. (10 x the
+    median alone let pure noise through in 7 of 10 records of 1000 frames.)"""
+    # the peak is sought between the Fourier frequencies too (16 x oversampled): about four times the chances,
+    # measured: white noise of 77 / 300 / 1000 frames then passes in 0.8 / 0.1 / 0.3 % of 1000 records
+    m = max(float(independent), 1.0) * BETWEEN_BINS
+    return max(SIGNIFICANCE, math.log(m / FALSE_ALARM) / math.log(2.0))
+
+
 def spectral_peak(t, signals, *, fmin=None, fmax=None, complex_signal=False, oversample=16) -> Peak | None:
     """The dominant frequency of one or more signals sampled at times ``t``
     (summed normalised periodograms). Uniform sampling uses the FFT; samples
@@ -320,7 +337,7 @@ def spectral_peak(t, signals, *, fmin=None, fmax=None, complex_signal=False, ove
     med = float(np.median(total[idx]))
     sig = float(total[k] / med) if med > 0 else float("inf")
     f = _interp_peak(freqs, total, k)
-    if sig < SIGNIFICANCE:
+    if sig < significance_threshold((fmax - fmin) * duration * (2 if complex_signal else 1)):
         return None
     # uncertainty: the Cramer-Rao bound of the first signal; with several
     # signals, at least the standard error of their separate peaks
