@@ -188,6 +188,45 @@ def test_noise_alone_rarely_gives_a_line_however_long_the_record(n, complex_sign
     assert pk is not None and pk.frequency_hz == pytest.approx(3.1, abs=pk.resolution_hz / 4)
 
 
+def _held_and_landed(hold=0.0, rest=0.0, fps=500.0):
+    from samara_nlp.drops.io import Trajectory
+
+    t, z, _ = _terminal_fall(V=1.0, fps=fps, T=1.2, noise=2e-4)
+    rng = np.random.default_rng(3)
+    n0, n1 = int(hold * fps), int(rest * fps)
+    z = np.concatenate([z[0] + rng.normal(0, 2e-4, n0), z, z[-1] + rng.normal(0, 2e-4, n1)])
+    return Trajectory(path="synthetic", t=np.arange(z.size) / fps, height=z)
+
+
+@pytest.mark.parametrize("hold, rest", [(0.0, 0.4), (0.3, 0.0), (0.3, 0.4)])
+def test_frames_at_rest_before_release_or_after_landing_are_left_out(hold, rest, caplog):
+    """On the floor the seed's rest was taken for the steady descent (0.0001 m/s for 1.0, exit 0); a
+    seed held before its release counted in the transition time (0.50 s for 0.21)."""
+    clean = analyse(_held_and_landed(), None).values
+    k = analyse(_held_and_landed(hold, rest), None).values
+    assert k["descent_speed_m_s"] == pytest.approx(clean["descent_speed_m_s"], rel=2e-3)
+    assert k["transition_time_s"] == pytest.approx(clean["transition_time_s"], abs=0.01)
+    assert (k["rest_before_release_s"] or 0) == pytest.approx(hold, abs=0.01)
+    assert (k["rest_after_landing_s"] or 0) == pytest.approx(rest, abs=0.02)
+    assert clean["rest_before_release_s"] is None and clean["rest_after_landing_s"] is None
+    assert "at rest" in caplog.text
+
+
+def test_a_spin_harmonic_folded_back_by_the_frame_rate_is_not_coning():
+    """500 frames/s, a 40 Hz spin: its 10th harmonic shows at 100 Hz in the elevation (was coning)."""
+    from samara_nlp.drops.io import Trajectory
+
+    fps, n = 500.0, 1000
+    t = np.arange(n) / fps
+    rng = np.random.default_rng(5)
+    alpha = 2 * np.pi * 40.0 * t
+    beta = np.radians(15) + 0.02 * np.cos(2 * np.pi * 400.0 * t) + rng.normal(0, 1e-3, n)
+    tr = Trajectory(path="synthetic", t=t, height=-0.3 * t + rng.normal(0, 1e-5, n), alpha=alpha, beta=beta)
+    k = analyse(tr, None).values
+    assert k["rotation_rate_hz"] == pytest.approx(40.0, rel=1e-3)
+    assert k["coning_rate_hz"] is None and "harmonic 10" in k["coning_reason"] and "folded" in k["coning_reason"]
+
+
 def test_transition_regions_on_synthetic_free_fall_with_spin_wobble(tmp_path):
     V, spin = 1.0, 10.0
     t, z, _ = _terminal_fall(V=V, wobble=3e-4, spin=spin, noise=1e-4)

@@ -61,7 +61,7 @@ BOOKKEEPING = {
     "schema_version", "point", "key", "branch", "step", "label", "stable", "n_unstable", "converged", "reason",
     "iterations", "corrector_iterations", "method", "message", "case", "model", "title", "path", "file", "output",
     "unit", "parameter", "kind", "rank", "assumed", "provenance", "source", "note", "reference", "root", "strip",
-    "chord_node", "frame", "lost", "n", "df", "test", "factor", "groups", "grouping", "response", "sample",
+    "chord_node", "frame", "lost", "n", "df", "df_between", "df_within", "test", "factor", "groups", "grouping", "response", "sample",
     "distribution", "located", "written", "blades", "frames", "frames_used", "frames_lost", "steady_frames",
     "steady_state_reached", "rotation_source", "rotation_harmonic", "rotation_line", "rotation_evidence", "rotation_sense", "coning_reason",
     "acceptable", "problems", "misfit_test", "done", "rate_outputs", "chi2_limit", "residual_limit", "stop_reason", "seed", "design", "solver",

@@ -100,8 +100,11 @@ SIGNIFICANCE = 10.0
 FALSE_ALARM = 1e-3        # the chance that white noise alone gives a line (significance_threshold)
 BETWEEN_BINS = 4.0        # independent chances per Fourier frequency of a peak sought on the oversampled grid
 MIN_SPECTRUM_FRAMES = 16
+REST_FRACTION = 0.1         # a seed slower than this fraction of its record's 90th-percentile speed is at rest
+REST_MIN_FRAMES = 5         # ... for at least this many frames before the release or after the landing
 ROUNDED_JITTER = 0.1        # time stamps within this fraction of a frame of a uniform grid are uniform samples
 MIN_CYCLES = 2.0          # a rate needs at least two cycles in the window searched
+ALIASED_HARMONICS = 12    # spin harmonics checked, folded back by the frame rate, before a line is coning
 MIN_CONING_CYCLES = 3.0   # a coning rate, three: the elevation also carries spin harmonics and drift
 
 
@@ -395,9 +398,50 @@ def _steady_region(a_down, a_sd, ok, tol):
     return int(later[0]) if later.size else int(idx[-1])
 
 
+def _motion_span(t, v_down, ok, gravity):
+    """The frames ``lo:hi`` from the release to the landing: a record that starts with the seed held still,
+    or goes on with it lying on the floor, at rest (the smoothed speed below REST_FRACTION of the record's
+    90th-percentile speed) for at least REST_MIN_FRAMES frames and, before the release, for longer than a
+    released seed takes to pass that speed. The landing is cut where the speed last was 0.8 of it, less a
+    frame (the impact's deceleration is not descent)."""
+    n = t.size
+    vt = float(np.nanpercentile(v_down[ok], 90)) if ok.any() else float("nan")
+    if not (np.isfinite(vt) and vt > 0):
+        return 0, n
+    rest = ok & (np.abs(v_down) < REST_FRACTION * vt)
+    moving = ok & ~rest
+    if not moving.any():
+        return 0, n
+    first, last = int(np.flatnonzero(moving)[0]), int(np.flatnonzero(moving)[-1])
+    lo, hi = 0, n
+    if rest[last + 1:].sum() >= REST_MIN_FRAMES:
+        fast = np.flatnonzero(ok[:last + 1] & (v_down[:last + 1] >= 0.8 * vt))
+        hi = max(int(fast[-1]) if fast.size else last, 1)           # the last fast frame, less one: hi excludes it
+    held = rest[:first].sum()
+    if held >= REST_MIN_FRAMES and t[first] - t[0] > 3 * REST_FRACTION * vt / gravity:
+        lo = max(first - 1, 0)                                      # the last frame at rest: the release
+    return (lo, hi) if hi - lo >= MIN_SPECTRUM_FRAMES else (0, n)
+
+
+def _frames(traj: Trajectory, lo: int, hi: int) -> Trajectory:
+    """``traj`` from frame ``lo`` to ``hi`` (exclusive)."""
+    cut = slice(lo, hi)
+
+    def part(d):
+        return {a: (v[cut], u) for a, (v, u) in d.items()}
+
+    return dataclasses.replace(
+        traj, t=traj.t[cut], height=None if traj.height is None else traj.height[cut],
+        horizontal=part(traj.horizontal), tips=[part(tp) for tp in traj.tips],
+        alpha=None if traj.alpha is None else traj.alpha[cut], beta=None if traj.beta is None else traj.beta[cut],
+        lost=None if traj.lost is None else traj.lost[cut])
+
+
 def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, gravity: float = GRAVITY,
-            steady_fraction: float = 0.02, free_fall_fraction: float = 0.5, min_steady_frames: int | None = None) -> Kinematics:
-    """Kinematics, thrust and rates of one drop (SI in, SI out)."""
+            steady_fraction: float = 0.02, free_fall_fraction: float = 0.5, min_steady_frames: int | None = None,
+            _at_rest=None) -> Kinematics:
+    """Kinematics, thrust and rates of one drop (SI in, SI out). Frames before the release and after the
+    landing (the seed at rest) are left out, and said (``rest_before_release_s``, ``rest_after_landing_s``)."""
     where = traj.path
     t = traj.t
     n = traj.n
@@ -432,6 +476,20 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
     z = np.where(ok, traj.height, np.nan)
     sm = kalman_smooth(t, z)
     v_down, v_sd = -sm.v, sm.v_sd
+    if _at_rest is None:
+        lo, hi = _motion_span(t, v_down, ok, gravity)
+        if (lo, hi) != (0, n):
+            # at rest on the floor, the record's end was taken for the steady descent (0.0001 m/s for 1.0),
+            # and a seed held before its release counted in the transition time (1.3 s for none)
+            before = float(t[lo] - t[0]) if lo else None
+            after = float(t[-1] - t[hi - 1]) if hi < n else None
+            log.warning("%s: the seed is at rest %s: those frames are left out", where, " and ".join(
+                w for w in (f"for {before:.4g} s before its release" if before else "",
+                            f"for {after:.4g} s after landing" if after else "") if w))
+            return analyse(_frames(traj, lo, hi), mass, blades=blades, gravity=gravity,
+                           steady_fraction=steady_fraction, free_fall_fraction=free_fall_fraction,
+                           min_steady_frames=min_steady_frames, _at_rest=(before, after, n))
+        _at_rest = (None, None, n)
     a_down, a_sd = -sm.a, sm.a_sd
     min_frames = min_steady_frames or max(8, n // 10)
     # the spin makes the tracked point wobble once per revolution: judge the
@@ -489,9 +547,11 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
     vals = {
         "schema_version": SCHEMA_VERSION,
         "file": where,
-        "frames": int(n),
+        "frames": int(_at_rest[2]),
         "frames_used": int(ok.sum()),
         "frames_lost": int(n - ok.sum()),
+        "rest_before_release_s": _at_rest[0],
+        "rest_after_landing_s": _at_rest[1],
         "steady_frames": int(steady.sum()),
         "fps": traj.fps,
         "duration_s": float(t[-1] - t[0]),
@@ -741,6 +801,18 @@ def _coning(traj, window, rotation=None, rotation_sd=None):
         out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz is {f / fr:.3g} x the rotation rate: spin "
                                 f"harmonic {k} (the wing's projection), not coning")
         return out
+    # a harmonic above half the frame rate shows folded back: at 500 frames/s the 10th of a 40 Hz spin is
+    # at 100 Hz (it was reported as coning)
+    fs = 1.0 / float(np.median(np.diff(t)))
+    for k in range(2, ALIASED_HARMONICS + 1):
+        if k * fr <= fs / 2:
+            continue
+        seen = abs((k * fr + fs / 2) % fs - fs / 2)
+        tol = max(0.5 * pk.resolution_hz, 3 * math.hypot(pk.sd_hz or 0.0, k * (rotation_sd or 0.0)))
+        if abs(f - seen) <= tol:
+            out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz is spin harmonic {k} ({k * fr:.4g} Hz) "
+                                    f"folded back by the {fs:.4g} frames/s, not coning")
+            return out
     out["coning_rate_hz"] = f
     out["coning_rate_sd_hz"] = pk.sd_hz
     out["coning_amplitude_deg"] = float(np.degrees(pk.amplitude))
