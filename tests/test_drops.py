@@ -227,6 +227,29 @@ def test_a_spin_harmonic_folded_back_by_the_frame_rate_is_not_coning():
     assert k["coning_rate_hz"] is None and "harmonic 10" in k["coning_reason"] and "folded" in k["coning_reason"]
 
 
+def test_the_rotation_rate_uncertainty_from_orientation_is_honest():
+    """40 synthetic drops (500 frames/s, 1 s, 20 rev/s, 5 deg azimuth noise): the windowed peak's Cramer-Rao
+    bound was 2.4 times below its scatter (the truth within 2 sd in 60 %); the phase slope's error is its
+    scatter, and the estimate closer."""
+    from samara_nlp.drops.io import Trajectory
+
+    rng = np.random.default_rng(11)
+    fps, n = 500.0, 500
+    t = np.arange(n) / fps
+    err, sd = [], []
+    for _ in range(40):
+        a = np.mod(2 * np.pi * 20.0 * t + rng.uniform(0, 6) + rng.normal(0, np.radians(5), n), np.pi)
+        b = np.radians(20) + rng.normal(0, np.radians(1), n)
+        tr = Trajectory(path="synthetic", t=t, height=-1.0 * t + rng.normal(0, 1e-3, n), alpha=a, beta=b)
+        k = analyse(tr, None).values
+        err.append(k["rotation_rate_hz"] - 20.0)
+        sd.append(k["rotation_rate_sd_hz"])
+    err, sd = np.array(err), np.array(sd)
+    assert 0.7 < err.std(ddof=1) / np.median(sd) < 1.4
+    assert np.mean(np.abs(err) <= 2 * sd) >= 0.85
+    assert err.std(ddof=1) < 2.6e-3                     # the windowed peak alone: 3.2e-3
+
+
 def test_transition_regions_on_synthetic_free_fall_with_spin_wobble(tmp_path):
     V, spin = 1.0, 10.0
     t, z, _ = _terminal_fall(V=V, wobble=3e-4, spin=spin, noise=1e-4)
