@@ -663,3 +663,18 @@ def test_exposed_tail_span_only_where_the_stabiliser_sits_on_the_tail_cone(cases
             assert exp == pytest.approx((1 - width / c["htail.span"]) * full, rel=1e-6)
         else:
             assert exp == pytest.approx(full, rel=1e-5)
+
+
+def test_rotary_coefficients_at_zero_angle_of_attack_are_finite_and_continuous():
+    """At alpha = 0 the tail's wake ellipse has no size (0/0, weighted by 0): the coefficients were NaN and
+    `samara coefficients --alpha "0 deg"` refused a documented angle."""
+    import numpy as np
+
+    import samara_nlp
+    from samara_nlp.interface.commands.coefficients import SIX, table
+
+    case = samara_nlp.load_case("cases/spinning_airplane/model_a_tail3.yaml")
+    df = table(case, np.radians([-1e-3, 0.0, 1e-3]), np.array([0.2]), 0.0)
+    v = df[list(SIX)].to_numpy()
+    assert np.all(np.isfinite(v))
+    assert np.allclose(v[1], 0.5 * (v[0] + v[2]), rtol=1e-4, atol=1e-6)

@@ -493,7 +493,9 @@ def shielded_area(alpha, g, n, sm):
     st = g["htail_stall"]
     ramp = at_full * smax((alpha - st) / (a_full - st), 0, sm["angle_width"] / (a_full - st))
     s = smoothstep((alpha - a_full) / sm["angle_width"] + 0.5)
-    return (1 - s) * ramp + s * geo
+    # the wake ellipse has no size at sin(alpha) = 0 (its geometry 0/0) where its weight s is 0: at alpha = 0
+    # the coefficients were NaN ("not finite on this grid")
+    return (1 - s) * ramp + ca.if_else(s > 0, s * geo, 0)
 
 
 def fin_side_force(beta_v, g, sm):

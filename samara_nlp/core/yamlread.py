@@ -188,6 +188,24 @@ def _check_characters(text: str, where: str):
                         f"column {col} (not allowed in YAML, not even in a comment)")
 
 
+def _check_strings(v, where, path):
+    """No control character or surrogate inside a key or a text, where a double-quoted escape ("\\e",
+    "\\ud800") put it after the text's own check: a title with ESC sequences reached the terminal, a lone
+    surrogate was a traceback of the first print."""
+    if isinstance(v, dict):
+        for k, x in v.items():
+            _check_strings(k, where, path)
+            _check_strings(x, where, path + (str(k),))
+    elif isinstance(v, list):
+        for i, x in enumerate(v):
+            _check_strings(x, where, path + (str(i),))
+    elif isinstance(v, str):
+        m = _CONTROL.search(v)
+        if m is not None:
+            raise CaseError(where, ".".join(path) or None, f"text without control characters or surrogates; "
+                            f"U+{ord(m.group()):04X} at character {m.start() + 1} (from an escape in quotes)")
+
+
 def load_yaml(text: str, where: str):
     """One YAML document, read with :class:`StrictLoader`; CaseError naming the line on any problem."""
     _check_characters(text, where)
@@ -197,7 +215,9 @@ def load_yaml(text: str, where: str):
         if node is None:
             return None
         _expanded_size(node, {}, MAX_NODES)
-        return loader.construct_document(node)
+        doc = loader.construct_document(node)
+        _check_strings(doc, where, ())
+        return doc
     except _Refused as exc:
         at = f" (line {exc.mark.line + 1})" if exc.mark is not None else ""
         raise CaseError(where, None, f"{exc}{at}") from None
