@@ -151,3 +151,19 @@ def test_one_kinematics_drop_loads_neither_pint_scipy_signal_nor_scipy_stats():
     lines = res.stdout.strip().split("\n")
     assert lines[-2] == "0 [] False", lines
     assert float(lines[-1]) == 0.5
+
+
+@pytest.mark.parametrize("argv", [
+    ["solve"], ["solvee", "x.yaml"], ["--frobnicate"],
+    ["continue", "cases/seed001/acer_palmatum_printed.yaml", "--param", "mass"],
+    ["solve", "cases/seed001/acer_palmatum_printed.yaml", "--method", "bogus"],
+])
+def test_a_command_line_mistake_is_one_line(argv, capsys):
+    """argparse printed its usage (up to six lines) before the one line that says what is wrong."""
+    from samara_nlp.interface.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "error:" in err and "--help" in err, err

@@ -57,6 +57,11 @@ class _Parser(argparse.ArgumentParser):
         file.flush()
 
 
+    def error(self, message):
+        """One line (argparse printed its usage first: three to six lines for one mistake)."""
+        self.exit(2, f"{self.prog}: error: {message} ({self.prog} --help lists the options)\n")
+
+
 class _StoreOnce(argparse._StoreAction):
     """An option that takes one value, refused when it is given twice: ``--tol 1e-8 --tol 1e-9``,
     ``--out a.csv --out b.csv`` or ``--mass "0.4 g" --mass "0.5 g"`` ran with the last (exit 0), the
