@@ -167,3 +167,18 @@ def test_a_command_line_mistake_is_one_line(argv, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "error:" in err and "--help" in err, err
+
+
+@pytest.mark.parametrize("argv", [
+    ["show", "cases/seed001/acer_palmatum_printed.yaml/"],
+    ["stats", "cases/seed002/rabault_double_wing_seed_drops_summary.csv/", "--response", "u", "--by", "mass_g"],
+    ["kinematics", "cases/seed002/rabault_double_wing_seed_drop_example_trajectory.csv/"],
+])
+def test_a_file_named_with_a_trailing_slash_is_refused(argv, capsys):
+    """Python's paths drop a trailing '/': `samara show case.yaml/` read the file (the system says: not a
+    directory)."""
+    from samara_nlp.interface.cli import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and argv[1] in err and "trailing '/'" in err, err

@@ -936,3 +936,21 @@ def test_a_relative_xdg_cache_home_is_ignored(tmp_path, monkeypatch):
     assert run.returncode == 0, run.stderr
     assert sorted(p.name for p in work.iterdir()) == ["p.png", "t.csv"]      # no relcache/, relconfig/ here
     assert (home / ".cache" / "matplotlib").is_dir()
+
+
+def test_a_full_disk_at_the_lock_names_it_and_leaves_no_lock(tmp_path, capsys, monkeypatch):
+    """ENOSPC writing OUT.lock said "could not write an output file" and left an empty OUT.lock."""
+    import errno
+
+    import samara_nlp.core.lock as lock_module
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(lock_module.os, "fsync", full)
+    out = tmp_path / "t.csv"
+    code = main(["solve", str(CASES / "seed001" / "acer_palmatum_printed.yaml"), "--table", str(out), "-q"])
+    assert code == 3
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"could not write {out}.lock: No space left on device" in err, err
+    assert list(tmp_path.iterdir()) == []

@@ -253,6 +253,7 @@ def test_sweep_rows_as_the_sweep_writes_them(tmp_path, figures):
     ('{"display_units": {"sink_rate_m_s": 3}}', "column names mapped to unit strings"),
     ('{"case": 5}', "metadata 'case': a JSON string expected"),
     ('"text"', "not a table's metadata"),
+    ("{garbage", "not readable table metadata"),
 ])
 def test_a_sidecar_that_is_not_metadata_is_ignored_with_a_warning(meta, warned, branch_csv, tmp_path, capsys):
     """Another writer's F.csv.json (or a damaged one) was a traceback of plot's; it is left out, and said."""

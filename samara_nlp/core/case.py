@@ -169,6 +169,8 @@ def load_case(path, overrides: dict | None = None, *, origin: str = "overrides",
     # at call time: the registry's model folders build on core (the registry itself imports nothing)
     from ..models import get_model
 
+    if isinstance(path, str) and path.endswith("/") and Path(path).is_file():   # Path() drops the '/': read
+        raise CaseError(path, None, "a case file named without a trailing '/' (it is a file, not a directory)")
     path = Path(path)
     where = str(path)
     text = read_text(path, where, what="case file")

@@ -78,8 +78,16 @@ class OutputLock:
             if not same:
                 os.close(fd)
                 continue
-            os.write(fd, json.dumps({"pid": os.getpid(), "host": socket.gethostname()}).encode())
-            os.fsync(fd)
+            try:
+                os.write(fd, json.dumps({"pid": os.getpid(), "host": socket.gethostname()}).encode())
+                os.fsync(fd)
+            except OSError as exc:      # a full disk: the empty lock was left and the message named no file
+                os.close(fd)
+                try:
+                    os.unlink(self.path)
+                except OSError:
+                    pass
+                raise OSError(exc.errno, exc.strerror, str(self.path)) from None
             self.fd, self._nested = fd, False
             if self.shared:
                 _HELD[key] = 1

@@ -60,7 +60,12 @@ def read_table_meta(path) -> dict:
         else:
             where = sidecar_path(path)
             meta = json.loads(where.read_text(encoding="utf-8")) if where.is_file() else {}
-    except (OSError, ValueError):
+    except (OSError, ValueError) as exc:     # a damaged sidecar was left out without a word
+        import logging
+
+        if path.suffix.lower() != ".parquet" and sidecar_path(path).is_file():
+            logging.getLogger(__name__).warning("%s: not readable table metadata (%s): ignored",
+                                                sidecar_path(path), type(exc).__name__)
         return {}
     return _checked_meta(meta, where)
 

@@ -180,8 +180,24 @@ def _negative_values(argv):
     return out
 
 
+def _file_with_slash(argv):
+    """An argument naming a file with a trailing '/' (``case.yaml/``): the system refuses it (not a
+    directory), but Python's paths drop the '/' and the file was read; one line, exit 2."""
+    import os
+
+    for a in argv:
+        v = a.split("=", 1)[1] if a.startswith("--") and "=" in a else a
+        if len(v) > 1 and v.endswith("/") and os.path.isfile(v.rstrip("/")):
+            print(f"samara: error: {v}: a file named without a trailing '/' (it is a file, not a folder)",
+                  file=sys.stderr)
+            return True
+    return False
+
+
 def main(argv=None) -> int:
     argv = _negative_values(sys.argv[1:] if argv is None else list(argv))
+    if _file_with_slash(argv):
+        return 2
     ap = parser(argv[0] if argv else None)
     try:
         args = ap.parse_args(argv)
