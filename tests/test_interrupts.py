@@ -234,3 +234,22 @@ def test_uncertainty_interrupted_before_two_samples_says_so_once(ctrl_c_at, tmp_
     assert sent and res.returncode == 130, res.stderr
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "no sampled statistics" in lines[0] and "u.csv" in lines[0], res.stderr
+
+
+def test_simulate_interrupted_while_writing_says_so_and_keeps_the_file(monkeypatch, tmp_path):
+    """A Ctrl-C that arrived while the finished run was written was dropped: exit 0, "completed"."""
+    import samara_nlp.interface.commands.simulate as sim
+
+    out = tmp_path / "s.csv"
+    real = sim.write_atomic
+
+    def interrupted_write(df, path, case=None):
+        signal.raise_signal(signal.SIGINT)          # arrives as the file is written: deferred
+        return real(df, path, case=case)
+
+    monkeypatch.setattr(sim, "write_atomic", interrupted_write)
+    res = run_cli("simulate", CASES / "samara_drop" / "acer_palmatum.yaml", "--t-end", "0.5 s", "--n-out", "50",
+                  "--out", out)
+    assert res.returncode == 130, res.stderr
+    assert "interrupted after the run was complete" in res.stderr and str(out) in res.stderr
+    assert len(pd.read_csv(out, comment="#")) == 51

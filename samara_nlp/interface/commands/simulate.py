@@ -132,6 +132,8 @@ def run(args) -> int:
     # the steady state of the same right-hand side, from the last point reached
     sol, eq, summary = None, None, {}
     try:
+        if status == "interrupted":     # Ctrl-C in the integration: write what was integrated, at once
+            raise KeyboardInterrupt
         last = traj.iloc[-1]
         start = np.concatenate([[last[c] for c in _columns(dyn, dyn.xd_names)],
                                 [last[c] for c in _columns(dyn, dyn.z_names)]])
@@ -182,8 +184,14 @@ def run(args) -> int:
         if sol is not None and sol.converged and sol.eigenvalues is not None:
             from ..common import stability_text
             print("equilibrium " + stability_text(sol))
+    from ...numerics import interrupt
+
     if status == "interrupted":
         print(f"samara simulate: interrupted; the {len(traj)} points computed are in {out}", file=sys.stderr)
+        return 130
+    if interrupt.interrupted():     # Ctrl-C while the finished run was analysed or written: said, not dropped
+        print(f"samara simulate: interrupted after the run was complete; its {len(traj)} points are in {out}",
+              file=sys.stderr)
         return 130
     if status != "completed":   # the reason on stderr too (it was only on stdout or in the JSON)
         print(f"samara simulate: {status} at t = {attrs['t_reached_s']:.6g} s of {t_end:.6g} s: "
