@@ -327,3 +327,17 @@ def test_decelerator_cg_optimum_is_at_least_the_sweeps_best_feasible():
                    constraints=[f"spin_rate_hz>={med}"])
     assert res.converged and res.on_start_branch is True, res.message
     assert res.objective <= best + 1e-9
+
+
+def test_the_optimum_held_by_the_fold_guard_is_not_beaten_by_a_sample_inside_it():
+    """Minimum sink over the printed seed's mass runs into the fold (0.39504 g): the guard holds the optimum
+    at 0.39469 g, and a sample at 0.39471 g, inside the guard, "beat" it (an independent audit). Samples are
+    held to the guard too: the result is never worse than the best feasible one."""
+    import samara_nlp
+
+    case = samara_nlp.load_case(CASES / "seed001" / "acer_palmatum_printed.yaml")
+    res = optimize(case, {"mass": (0.30e-3, 0.45e-3)}, objective="sink_rate_m_s")
+    assert res.converged and res.on_start_branch is True
+    assert "fold guard is active" in res.message and "worse than the best feasible sample" not in res.message
+    assert res.objective <= res.best_sample["objective"] + 1e-12
+    assert res.design["mass"] == pytest.approx(0.3947e-3, rel=2e-3)

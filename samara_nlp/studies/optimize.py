@@ -780,7 +780,10 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
     for k, r in ok.iterrows():
         xr, dr = np.asarray(r["x"], float), np.array([r[n] for n in dnames], float)
         fv, cv = prob.values(xr, dr)
-        scored.append((k, xr, dr, fv, bool(math.isfinite(fv) and _feasible(cons, cv, prob.cs, feas_tol))))
+        ok_r = bool(math.isfinite(fv) and _feasible(cons, cv, prob.cs, feas_tol))
+        if ok_r and prob.sigma_floor is not None:     # nearer the fold than the guard holds the optimum: not a
+            ok_r = prob.sigma(xr, dr / prob.ds)[0] >= prob.sigma_floor      # candidate (it "beat" the optimum)
+        scored.append((k, xr, dr, fv, ok_r))
     first = [sc for sc in scored if sc[0] == ref.name]
     samples = sorted((sc for sc in scored if sc[0] != ref.name and sc[4]), key=lambda sc: prob.sign * sc[3])
     if starts is None and len(samples) > MAX_SAMPLE_STARTS:
