@@ -246,3 +246,21 @@ def test_cli_fold_in_a_second_parameter_follows_the_printed_seeds_fold(tmp_path)
     at = df.iloc[(df["pitch_angle_rad"] - q0).abs().argsort()[:1]]
     assert float(at["mass_kg"].iloc[0]) == pytest.approx(fold["value"], rel=1e-6)
     assert df["pitch_angle_rad"].min() < q0 < df["pitch_angle_rad"].max()
+
+
+def test_decelerator_continuation_says_stability_as_solve_does(tmp_path):
+    """The decelerator names its spin balance for stability only (omega_z1: its spin rate is no unknown):
+    `samara continue` had no stable column for it (an independent audit); it has the solve's criterion now."""
+    import pandas as pd
+
+    import samara_nlp
+    from samara_nlp.interface.cli import main
+
+    case = CASES / "decelerator" / "test6.yaml"
+    out = tmp_path / "c.csv"
+    assert main(["continue", str(case), "--param", "tip_mass.cg_chord_fraction", "--to", "36 percent",
+                 "--out", str(out), "-q"]) == 0
+    df = pd.read_csv(out, comment="#")
+    sol = samara_nlp.solve(samara_nlp.build(samara_nlp.load_case(case)))
+    assert df["stable"].iloc[0] == sol.stable and df["stable"].notna().all()
+    assert df["spin_torque_slope_n_m_s"].iloc[0] == pytest.approx(sol.stability_value, rel=1e-6)

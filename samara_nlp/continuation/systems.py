@@ -26,8 +26,6 @@ import numpy as np
 from ..core.case import read_value
 from ..core.errors import CaseError
 from ..core.progress import nested, report
-from ..numerics.bridge import csc
-from ..numerics.linalg import lu as factor
 from ..solve import solve
 from ..core.errors import CaseError
 from ..core.limits import MAX_ROOTS, MAX_STEPS, check_tolerance, whole_number
@@ -113,25 +111,26 @@ def spin_spec(system):
     return None
 
 
+def stability_spec(system):
+    """(spin unknown, torque residual) of the model's spin-stability criterion (``hints.spin_stability``:
+    the decelerator's omega_z1 where its spin rate is no unknown), as ``solve`` assesses it; None if none."""
+    spin = system.hints.spin_stability
+    if spin is not None and spin.unknown in system.x_names and spin.residual in system.r_names:
+        return spin.unknown, spin.residual
+    return None
+
+
 def spin_slope(system, x, p=None):
-    """d(torque)/d(spin rate) along the equilibria of the held system (see the
-    module docstring); NaN where the model names no spin rate."""
-    spec = spin_spec(system)
-    if spec is None:
+    """d(torque)/d(spin rate) along the equilibria of the held system (see the module docstring), the
+    criterion and sense of :func:`samara_nlp.solve.stability.spin_slope` (one implementation: continue
+    gave the decelerator no stability, its spin balance being named only for stability); NaN where the
+    model names none or dr/dx is singular."""
+    if stability_spec(system) is None:
         return float("nan")
-    p = system.p0 if p is None else p
-    iw, iq = system.x_index(spec[0]), system.r_index(spec[1])
-    J = csc(system.jacobian(x, p))
-    keep = [i for i in range(system.nx) if i != iw]
-    rows = [i for i in range(system.nx) if i != iq]
-    A = J[rows][:, keep].tocsc()
-    b = J[rows][:, [iw]].toarray().ravel()
-    c = J[[iq]][:, keep].toarray().ravel()
-    d = J[iq, iw]
-    f = factor(A)
-    if f.singular:
-        return float("nan")
-    return float(d - c @ f.solve(b))
+    from ..solve.stability import spin_slope as slope
+
+    v = slope(system, np.asarray(x, float), system.p0 if p is None else np.asarray(p, float))
+    return float("nan") if v is None else v
 
 
 def parameter_value(system, name, value, key="value"):
@@ -218,7 +217,7 @@ def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_ma
         y = np.asarray(Y(x, t), float).ravel()
         rec = {name: value(t)}
         rec.update({n: float(y[j]) for n, j in zip(names, idx)})
-        if spin_spec(sysp) and sysp.dynamics is None:     # with dynamics, the eigenvalues say it
+        if stability_spec(sysp) and sysp.dynamics is None:     # with dynamics, the eigenvalues say it
             pp = sysp.p0.copy()
             pp[i] = value(t)
             rec["spin_torque_slope"] = spin_slope(sysp, x, pp)
@@ -233,7 +232,7 @@ def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_ma
     stability, mass = None, None
     if sysp.dynamics is not None:
         stability, mass = "eigenvalues", sysp.dynamics.mass
-    elif spin_spec(sysp):
+    elif stability_spec(sysp):
         def stability(x, t):
             pp = sysp.p0.copy()
             pp[i] = value(t)

@@ -383,7 +383,7 @@ def cmd_roots(args):
     import numpy as np
     from ... import build
     from ..common import jsonable, load_from_args
-    from ...continuation.systems import roots, spin_slope, spin_spec
+    from ...continuation.systems import roots, spin_slope, stability_spec
 
     from ...core.limits import MAX_ROOTS, whole_number
     from ...core.names import SCHEMA_VERSION
@@ -400,7 +400,7 @@ def cmd_roots(args):
     found = roots(system, max_roots=max_roots, progress=args.progress)
     rows = []
     for k, s in enumerate(found):
-        slope = spin_slope(system, s.x_vec) if spin_spec(system) else float("nan")
+        slope = spin_slope(system, s.x_vec) if stability_spec(system) else float("nan")
         # a model with dynamics: stability from the eigenvalues of the equilibrium, not the spin balance alone
         stable = s.stable if s.stable is not None else (bool(slope < 0) if np.isfinite(slope) else None)
         rows.append({"root": k + 1, "converged": bool(s.converged), "x": s.x, "outputs": s.outputs,
