@@ -182,3 +182,41 @@ def test_a_file_named_with_a_trailing_slash_is_refused(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and argv[1] in err and "trailing '/'" in err, err
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["continue", "cases/seed001/acer_palmatum.yaml", "--param", "mass", "--to", "350 mg"],
+     "--to: 350 mg: an end value other than the start"),
+    (["sweep", "cases/seed001/acer_palmatum.yaml", "--grid", "mass=0.35 g:350 mg:3", "--out", "{tmp}/s.csv"],
+     "START and STOP that differ"),
+    (["sweep", "cases/seed001/acer_palmatum.yaml", "--grid", "mass=0.35 g,350 mg", "--out", "{tmp}/s.csv"],
+     "each value once"),
+    (["sweep", "cases/seed001/acer_palmatum.yaml", "--lhs", "mass=0.35 g:350 mg", "--samples", "3",
+      "--out", "{tmp}/s.csv"], "LOW < HIGH"),
+    (["continue", "cases/seed001/acer_palmatum.yaml", "--param", "mass", "--to", "0.36 g", "--root", "0_1"],
+     "--root: an integer"),
+    (["solve", "cases/seed001/acer_palmatum.yaml", "--tol", "\uff11e-8"], "--tol: \uff11e-8: digits 0-9"),
+    (["uncertainty", "cases/seed001/acer_palmatum.yaml", "--sd", "mass=1e-320 g", "--samples", "3"],
+     "--sd: mass: a standard deviation of magnitude"),
+    (["show", "cases/seed001/acer_palmatum.yaml", "--set", "pitch_angle=1e-400 deg"], "below 1e-308"),
+])
+def test_equal_values_one_ulp_apart_and_other_value_slips_are_refused(argv, words, tmp_path, capsys):
+    """An independent audit of values: 350 mg is 3.5000000000000005e-4 kg, one ulp from 0.35 g, and got past
+    every "not the same value" check; --root took int()'s 0_1; a fullwidth digit's refusal named no option;
+    an --sd of 1e-320 g was sampled from; 1e-400 was read as 0."""
+    from samara_nlp.interface.cli import main
+
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and words in err, err
+
+
+def test_a_low_end_with_its_unit_glued_keeps_it():
+    """'100%:120 %' read LOW as '100% %' (0.01, exit 0): a unit glued to the number is LOW's own."""
+    from samara_nlp.studies.sweep.grid import split_range
+
+    assert split_range("edge_correction=100%:120 %")[1:] == ("100%", "120 %")
+    assert split_range("mass=300mg:0.4 g")[1:] == ("300mg", "0.4 g")
+    assert split_range("mass=0.3:0.4 g")[1:] == ("0.3 g", "0.4 g")
+    assert split_range("mass=0.3:0.4")[1:] == ("0.3", "0.4")

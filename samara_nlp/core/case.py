@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import CaseError
-from .limits import MAX_ITERATIONS, check_tolerance, whole_number
+from .limits import MAX_ITERATIONS, check_tolerance, distinct, whole_number
 from .spec import METHODS, ModelSpec, ParamSpec
 from .units import UnitError, to_si
 from .yamlread import load_yaml, read_text, shown
@@ -326,7 +326,7 @@ def _read_leaf(ps, leaf, where, key):
             raise CaseError(where, f"{key}.range", "a list [low, high] of two values with units")
         lo, _ = read_value(ps, r[0], where, f"{key}.range[0]")
         hi, _ = read_value(ps, r[1], where, f"{key}.range[1]")
-        if not lo < hi:
+        if not (lo < hi and distinct(lo, hi)):
             raise CaseError(where, f"{key}.range", "low < high")
         rng = (lo, hi)
     if "sd" in leaf:

@@ -110,3 +110,9 @@ def whole_number(value, where: str, low: int = 1, high: int | None = None, key: 
     if n is None or n < low or (high is not None and n > high):
         raise CaseError(where, key if key is not None else str(value), f"a whole number {bounds}, not {value!r}")
     return n
+
+
+def distinct(a: float, b: float) -> bool:
+    """Two SI values that differ by more than rounding: "350 mg" is 3.5000000000000005e-4 kg and "0.35 g"
+    3.5e-4, one value (a grid of START = STOP, a continuation to its own start, a box of no width)."""
+    return abs(a - b) > 1e-12 * max(abs(a), abs(b))

@@ -136,6 +136,9 @@ def _split(value) -> tuple[float, str]:
     if m is None:
         raise UnitError(f"one number and one unit (e.g. '0.35 g'), not {value!r}: {_first_stray(text)}")
     number = float(m["number"])
+    if number == 0.0 and any(ch in "123456789" for ch in m["number"].split("e")[0].split("E")[0]):
+        # "1e-400" read as exactly 0 (accepted where 0 is legal; "1e-320" is refused by magnitude)
+        raise UnitError(f"a number a float can hold, not {m['number']!r} (below 1e-308: it would be read as 0)")
     unit = (m["unit"] or "").strip()
     if unit[:1] in ("e", "E") and text[m.end("number")] in "eE":  # "3e g": an exponent without digits
         raise UnitError(f"one number and one unit, not {value!r}: an exponent needs its digits (3e2), "

@@ -215,9 +215,11 @@ def grid_values(text, flag, unit):
         n = 0
     if str(n) != parts[2].lstrip("+") or n < 1:
         raise CaseError(flag, text, f"a whole number of points N >= 1 after the second ':', not {parts[2]!r}")
-    if n == 1 and lo != hi:
+    from ..core.limits import distinct
+
+    if n == 1 and distinct(lo, hi):
         raise CaseError(flag, text, "N >= 2 when START and STOP differ")
-    if n > 1 and lo == hi:                    # "40 deg:40 deg:3": one point computed and written N times
+    if n > 1 and not distinct(lo, hi):        # "40 deg:40 deg:3": one point computed and written N times
         raise CaseError(flag, text, f"START and STOP that differ for N = {n} points (START = STOP is one point: N = 1)")
     from ..core.limits import MAX_GRID_POINTS
 
@@ -232,8 +234,11 @@ def refuse_unicode_digits(argv):
     An argument that names an existing file is left alone."""
     import os
 
-    for a in argv:
+    for i, a in enumerate(argv):
         value = a.split("=", 1)[1] if a.startswith("--") and "=" in a else a
         bad = next((ch for ch in value if ch.isdigit() and not ch.isascii()), None)
         if bad is not None and not os.path.lexists(value):
-            raise InputError(f"{a}: digits 0-9, not {bad!r} (U+{ord(bad):04X})")
+            # the option it is the value of, named ("--tol １e-8" said only "１e-8: digits 0-9")
+            flag = (a.split("=", 1)[0] + ": " if a.startswith("--") and "=" in a else
+                    f"{argv[i - 1]}: " if i and argv[i - 1].startswith("-") and "=" not in argv[i - 1] else "")
+            raise InputError(f"{flag}{value}: digits 0-9, not {bad!r} (U+{ord(bad):04X})")

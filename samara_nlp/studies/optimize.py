@@ -55,7 +55,7 @@ from ..numerics import interrupt as _interrupt
 from ..core.case import Case, CaseError, load_case, read_value
 from ..core.progress import report
 from ..core.serialize import jsonable
-from ..core.limits import MAX_EXPRESSION_CHARS, MAX_EXPRESSION_TERMS, check_fold_margin
+from ..core.limits import MAX_EXPRESSION_CHARS, MAX_EXPRESSION_TERMS, check_fold_margin, distinct
 from ..core.units import UnitError, magnitude_in, parse_quantity, ureg
 from ..solve.derivatives import SingularJacobianError, solution_derivative
 from .. import build
@@ -1011,7 +1011,7 @@ def _read_box(design, case, system) -> dict:
             if len(b) != 2:
                 raise CaseError("design", name, "a pair (low, high)")
             lo, hi = (read_value(ps, v, "design", name)[0] if isinstance(v, str) else float(v) for v in b)
-            if not lo < hi:
+            if not (lo < hi and distinct(lo, hi)):
                 raise CaseError("design", name, "low < high")
         box[name] = (float(lo), float(hi))
     return box

@@ -40,6 +40,7 @@ from .sampling import latin_hypercube as _lhs
 from .sensitivity import UnconvergedError, derivatives
 from . import sweep as sweeps
 from .sweep import parameter_columns
+from ..core.limits import distinct
 from .sweep.grid import split_range
 from ..core.units import UnitError, to_si
 
@@ -168,7 +169,7 @@ def with_uncertainty(case, ranges=None, sds=None, *, origin="range", sd_origin="
         ps = _spec(case, name, origin)
         lo, _ = read_value(ps, lo_raw, origin, f"{name} (low)")
         hi, _ = read_value(ps, hi_raw, origin, f"{name} (high)")
-        if not lo < hi:
+        if not (lo < hi and distinct(lo, hi)):
             raise CaseError(origin, name, f"LO < HI; got {lo_raw!r}:{hi_raw!r}")
         new.parameters[name] = dataclasses.replace(new.parameters[name], range=(lo, hi), sd=None)
     for name, raw in sds.items():
@@ -179,6 +180,11 @@ def with_uncertainty(case, ranges=None, sds=None, *, origin="range", sd_origin="
             raise CaseError(sd_origin, name, f"a standard deviation with a unit of {ps.unit or 'none'}; got {exc}") from None
         if not sd > 0:
             raise CaseError(sd_origin, name, "a positive standard deviation")
+        from ..core.case import MAX_MAGNITUDE, MIN_MAGNITUDE
+
+        if not MIN_MAGNITUDE <= sd <= MAX_MAGNITUDE:     # as a case file's sd: ("1e-320 g" was sampled from)
+            raise CaseError(sd_origin, name, f"a standard deviation of magnitude {MIN_MAGNITUDE:g} to "
+                            f"{MAX_MAGNITUDE:g} in SI units, not {sd:.3g} {ps.unit}".rstrip())
         # both on the command line: a normal truncated to the range
         rng = new.parameters[name].range if name in ranges else None
         new.parameters[name] = dataclasses.replace(new.parameters[name], sd=sd, range=rng)

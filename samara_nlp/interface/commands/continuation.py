@@ -218,7 +218,9 @@ def cmd_continue(args):
         raise CaseError("--param", args.param, "a parameter of the equilibrium (known: " + ", ".join(system.p_names) + ")")
     unit = _si_unit(system, args.param)
     p0 = frm if frm is not None else system.parameters().get(args.param)
-    if p0 is not None and to == p0:          # a trace of no length was "reached p_max", exit 0
+    from ...core.limits import distinct
+
+    if p0 is not None and not distinct(to, p0):   # a trace of no length was "reached p_max", exit 0
         from ...core.errors import CaseError
         raise CaseError("--to", args.to, f"an end value other than the start ({p0:.6g} {unit})")
     outputs = args.outputs or list(system.y_names)
@@ -242,6 +244,9 @@ def cmd_continue(args):
                             f"(known: {', '.join(system.p_names)})")
     start = None
     if args.root is not None:
+        from .sensitivity import _int
+
+        args.root = _int(args.root, "--root", minimum=1)     # int() read "0_1" as 1 and quoted "1_0" as 10
         from ...continuation.systems import roots
         if frm is not None:
             system = system.with_parameters({args.param: frm})
@@ -566,7 +571,7 @@ def register(sub):
     p.add_argument("--param", required=True, help="case parameter name, as --set takes it")
     p.add_argument("--to", required=True, help="end value with its unit, e.g. '0.45 g'")
     p.add_argument("--from", dest="frm", help="start value (default: the case's)")
-    p.add_argument("--root", type=int, metavar="K", help="start from the K-th equilibrium `samara roots` lists "
+    p.add_argument("--root", metavar="K", help="start from the K-th equilibrium `samara roots` lists "
                    "(default: the ordinary solve)")
     p.add_argument("--outputs", nargs="+", help="outputs to record (default all)")
     p.add_argument("--max-steps", default="400", help="most continuation steps (default 400); a trace that "

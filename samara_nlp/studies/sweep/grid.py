@@ -8,11 +8,13 @@ interface passes its option's name) and what was expected.
 """
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pandas as pd
 
 from ...core.case import CaseError, read_value
-from ...core.limits import MAX_GRID_POINTS
+from ...core.limits import MAX_GRID_POINTS, distinct
 from ..sampling import latin_hypercube
 
 def parse_grid(text: str, spec, where: str = "grid"):
@@ -40,9 +42,9 @@ def parse_grid(text: str, spec, where: str = "grid"):
             raise CaseError(where, text, f"at most {MAX_GRID_POINTS} points in a sweep, not N = {n}")
         lo, _ = read_value(ps, parts[0], where, f"{name} START")
         hi, _ = read_value(ps, parts[1], where, f"{name} STOP")
-        if n == 1 and lo != hi:
+        if n == 1 and distinct(lo, hi):
             raise CaseError(where, text, "N >= 2 when START and STOP differ (N = 1 gives one point: START = STOP)")
-        if n > 1 and lo == hi:                # "0.3 g:300 mg:3": one point solved and written N times
+        if n > 1 and not distinct(lo, hi):    # "0.3 g:300 mg:3": one point solved and written N times
             raise CaseError(where, text, f"START and STOP that differ for N = {n} points (START = STOP is one "
                             "point: N = 1)")
         values = np.linspace(lo, hi, n)
@@ -53,10 +55,9 @@ def parse_grid(text: str, spec, where: str = "grid"):
         if not all(items):
             raise CaseError(where, text, "NAME=V1,V2,... with a value (and its unit) between the commas")
         values = np.array([read_value(ps, s, where, name)[0] for s in items])
-        _, first = np.unique(values, return_index=True)
-        if len(first) < len(values):          # "0.3 g,300 mg": one point solved and written twice
-            k = min(set(range(len(values))) - set(first.tolist()))
-            raise CaseError(where, text, f"each value once ({items[k]!r} is the value of an earlier one)")
+        for k in range(1, len(values)):       # "0.3 g,300 mg": one point solved and written twice
+            if any(not distinct(values[k], values[j]) for j in range(k)):
+                raise CaseError(where, text, f"each value once ({items[k]!r} is the value of an earlier one)")
     if ps.integer:
         values = _integers(values, where, text)
     return name, values
@@ -71,11 +72,16 @@ def split_range(text: str, where: str = "range", form: str = "NAME=LOW:HIGH", ex
     if len(parts) != 2 or not all(parts):
         raise CaseError(where, text, expectation)
     lo, hi = parts
-    lo_num, _, lo_unit = lo.partition(" ")
-    hi_num, _, hi_unit = hi.partition(" ")
-    if not lo_unit.strip() and hi_unit.strip():
-        lo = f"{lo_num} {hi_unit.strip()}"
+    # LOW a bare number and HIGH with a unit: HIGH's unit is LOW's. "100%:120 %" had LOW's glued unit (no
+    # space) taken for none: read "100% %", 0.01, exit 0
+    m = _NUMBER.match(hi)
+    if _NUMBER.fullmatch(lo) and m is not None and hi[m.end():].strip():
+        lo = f"{lo} {hi[m.end():].strip()}"
     return name, lo, hi
+
+
+_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+
 
 
 def parse_range(text: str, spec, where: str = "range"):
@@ -85,7 +91,7 @@ def parse_range(text: str, spec, where: str = "range"):
     ps = _sweepable(spec, name, where, text)
     lo, _ = read_value(ps, lo_t, where, f"{name} LOW")
     hi, _ = read_value(ps, hi_t, where, f"{name} HIGH")
-    if not lo < hi:
+    if not (lo < hi and distinct(lo, hi)):
         raise CaseError(where, text, "LOW < HIGH")
     return name, (lo, hi)
 
