@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,6 +35,8 @@ from .limits import MAX_ITERATIONS, check_tolerance, distinct, whole_number
 from .spec import METHODS, ModelSpec, ParamSpec
 from .units import UnitError, to_si
 from .yamlread import load_yaml, read_text, shown
+
+_LEADING_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 
 TOP_KEYS = {"model", "title", "description", "options", "parameters", "initial_guess", "numerics", "reference",
             "score"}
@@ -144,7 +147,9 @@ class Case:
         rows = []
         for section, items in (("parameter", self.parameters), ("initial guess", self.initial_guess)):
             for p in items.values():
-                number, _, unit = p.written.strip().partition(" ")
+                w = p.written.strip()
+                m = _LEADING_NUMBER.match(w)          # "0.35g": the unit glued to the number (was shown as "-")
+                number, unit = (w[:m.end()], w[m.end():]) if m else (w, "")
                 rows.append({
                     "name": p.name if section == "parameter" else f"initial_guess.{p.name}",
                     "value": number,
