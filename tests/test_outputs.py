@@ -211,3 +211,17 @@ def test_sweep_and_samples_say_converged_the_same_way(written):
         assert df["converged"].dtype == bool and "reason" in df and "status" not in df
     assert {"mass_kg", "span_m"} <= set(sw.columns) and "mass" not in sw.columns
     assert sm["inside_bounds"].all()
+
+
+@pytest.mark.parametrize("name, unit", [
+    ("V_N_m_s", "m/s"), ("spin_torque_slope_n_m_s", "N·m·s"), ("disk_loading_n_m2", "N/m²"), ("dFy_n_m", "N/m"),
+    ("profile.dT_n_m", "N/m"), ("torque_n_m", "N·m"), ("reduced_spin_rate", ""), ("fold", ""),
+])
+def test_a_name_carries_its_own_unit(name, unit):
+    """An audit of the outputs: the suffix rule matched in any case and took the longest suffix, so the
+    decelerator's V_N_m_s was N·m·s, a disk loading m² and the controls' loads per span N·m (in the
+    metadata and on the plots' axes)."""
+    from samara_nlp.core.names import label, unit_of
+
+    assert unit_of(name) == unit
+    assert label(name).endswith(f"[{unit}]") if unit else "[" not in label(name)

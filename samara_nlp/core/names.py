@@ -54,6 +54,9 @@ DIMENSIONLESS = {
     "effect_size", "z", "quantile", "probability",
     "x1_x", "x1_y", "x1_z", "x2_x", "x2_y", "x2_z",          # unit vectors of a tracked seed's axes
     "weighted_residual", "omega_hat", "rtol", "atol",
+    # the spinning airplane's normalised outputs ([spin-airplane]: w = Omega b / 2V, mu = m / rho S b, ...)
+    "reduced_spin_rate", "relative_density", "inertia_iz_minus_ix", "inertia_iz_minus_iy", "inertia_ix_minus_iy",
+    "wing_stall_extent", "fuselage_apparent_mass", "fuselage_eta", "cusp_test",
 }
 
 # not quantities: indices, counts, flags and texts
@@ -61,7 +64,7 @@ BOOKKEEPING = {
     "schema_version", "point", "key", "branch", "step", "label", "stable", "n_unstable", "converged", "reason",
     "iterations", "corrector_iterations", "method", "message", "case", "model", "title", "path", "file", "output",
     "unit", "parameter", "kind", "rank", "assumed", "provenance", "source", "note", "reference", "root", "strip",
-    "chord_node", "frame", "lost", "n", "df", "df_between", "df_within", "test", "factor", "groups", "grouping", "response", "sample",
+    "chord_node", "frame", "lost", "n", "df", "fold", "df_between", "df_within", "test", "factor", "groups", "grouping", "response", "sample",
     "distribution", "located", "written", "blades", "frames", "frames_used", "frames_lost", "steady_frames",
     "steady_state_reached", "rotation_source", "rotation_harmonic", "rotation_line", "rotation_evidence", "rotation_sense", "coning_reason",
     "acceptable", "problems", "misfit_test", "done", "rate_outputs", "chi2_limit", "residual_limit", "stop_reason", "seed", "design", "solver",
@@ -89,6 +92,8 @@ LABELS = {
     "x_cp": "centre of pressure x_cp / c",
     "tip_loss": "tip-loss factor F",
     "V_N_m_s": "normal velocity V_N",
+    "disk_loading_n_m2": "disk loading", "dFy_n_m": "dFy per span", "dFz_n_m": "dFz per span",
+    "dT_n_m": "thrust per span dT",
     "V_T_m_s": "tangential velocity V_T",
     "w_cb_m_s": "centerbody interference w_CB",
     "tau_deg": "strip slope tau",
@@ -101,7 +106,9 @@ LABELS = {
     "deviation_pct": "deviation",
 }
 # where a name's suffix does not give its unit (the seed decelerator's strip loads are per length)
-UNITS = {"lift_per_span_n_m": "N/m", "drag_per_span_n_m": "N/m", "fps": "1/s"}
+UNITS = {"lift_per_span_n_m": "N/m", "drag_per_span_n_m": "N/m", "fps": "1/s",
+         # per unit span and per unit disk area (the suffix rule reads n_m as N·m and n_m2 as m²)
+         "dFy_n_m": "N/m", "dFz_n_m": "N/m", "dT_n_m": "N/m", "disk_loading_n_m2": "N/m²"}
 
 # SI units as the models declare them -> suffix
 _SI_SUFFIX = {
@@ -142,9 +149,11 @@ def split(name: str):
     stem = _INDEX.sub("", base)
     if stem in BOOKKEEPING or stem in DIMENSIONLESS or stem.rsplit("_", 1)[-1] in DIMENSIONLESS_WORDS:
         return name, ""
-    for suf in _BY_LENGTH:
-        if base.lower().endswith("_" + suf) and len(base) > len(suf) + 1:
-            return name[: -len(suf) - 1], suf
+    # the suffix as written first (V_N_m_s is m/s, not n_m_s, N·m·s), then in any case
+    for key in (lambda b: b, str.lower):
+        for suf in _BY_LENGTH:
+            if key(base).endswith("_" + suf) and len(base) > len(suf) + 1:
+                return name[: -len(suf) - 1], suf
     return name, None
 
 
@@ -152,8 +161,9 @@ def unit_of(name: str, dimensionless=()) -> str | None:
     """The unit a written name carries: ``"m/s"`` for ``sink_rate_m_s``, ``""`` for a
     dimensionless or bookkeeping name (or one listed in ``dimensionless``, e.g. a
     model's dimensionless parameters), None when the name breaks the rule."""
-    if name in UNITS:
-        return UNITS[name]
+    base = name.rsplit(".", 1)[-1]
+    if name in UNITS or base in UNITS:
+        return UNITS.get(name, UNITS.get(base))
     if name in dimensionless:
         return ""
     q, suf = split(name)
@@ -172,7 +182,10 @@ def label(name: str, unit: str | None = None) -> str:
     unit shown (the values must have been converted to it)."""
     q, suf = split(name)
     words = LABELS.get(name) or q.replace(".", " ").replace("_", " ")
-    shown = unit if unit is not None else (UNITS.get(name) or (SUFFIXES.get(suf, "") if suf else ""))
+    base = name.rsplit(".", 1)[-1]
+    if base in UNITS and name not in LABELS:        # the words without the suffix the rule misreads
+        words = LABELS.get(base) or words
+    shown = unit if unit is not None else (UNITS.get(name) or UNITS.get(base) or (SUFFIXES.get(suf, "") if suf else ""))
     return f"{words} [{shown}]" if shown else words
 
 

@@ -132,7 +132,9 @@ def table_meta(df, *, case=None, display_units=None, notes=()) -> dict:
     meta = {"schema_version": SCHEMA_VERSION, "samara_version": __version__}
     if case is not None:
         meta.update(case=case.name, model=case.model, case_path=str(case.path) if case.path else None)
-    meta["units"] = {str(c): unit_of(str(c)) for c in df.columns if unit_of(str(c)) is not None}
+    # a model's dimensionless parameters are columns too (profile_drag in the uncertainty samples)
+    dimless = {p.name for p in case.spec.parameters if p.unit == ""} if case is not None else set()
+    meta["units"] = {str(c): unit_of(str(c), dimless) for c in df.columns if unit_of(str(c), dimless) is not None}
     if display_units:
         meta["display_units"] = {str(k): str(v) for k, v in display_units.items() if v}
     if notes:
