@@ -247,3 +247,28 @@ def test_decelerator_linearised_and_sampled_agree():
     for o in out:
         assert t.loc[o, "sampled_sd"] == pytest.approx(t.loc[o, "linear_sd"], rel=0.05), o
         assert abs(t.loc[o, "sampled_mean"] - t.loc[o, "linear_mean"]) < 0.05 * t.loc[o, "linear_sd"], o
+
+
+def test_a_drop_case_ranges_of_its_release_state_are_left_out_not_refused(capsys):
+    """Every samara_drop case was refused: its release.* ranges (initial states for `simulate`, which the
+    equilibrium does not depend on) were called structural. They are left out, and said once each."""
+    from samara_nlp.interface.cli import main
+    from samara_nlp.studies import uncertainty
+
+    uncertainty._LEFT_OUT.clear()          # said once a process: another test may have said it
+    code = main(["uncertainty", str(CASES / "samara_drop" / "A41.yaml"), "--range", "mass=5 g:5.5 g",
+                 "--samples", "4", "--json"])
+    assert code in (0, 3)
+    err = capsys.readouterr().err
+    assert err.count("release.cone_angle: its range is left out") == 1 and "structural" not in err, err
+
+
+def test_uncertainty_json_says_an_incomplete_run_on_stderr(capsys):
+    """--json exited 3 with nothing on stderr (the text mode said why)."""
+    from samara_nlp.interface.cli import main
+
+    code = main(["uncertainty", str(CASES / "seed001" / "acer_palmatum_printed.yaml"), "--range", "mass=0.33:0.38 g",
+                 "--range", "air_density=1.1:1.3 kg/m^3", "--samples", "50", "--json"])
+    assert code == 3
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "did not converge" in err, err

@@ -104,6 +104,9 @@ class Uncertain:
 
 
 # ----------------------------------------------------------------------------
+_LEFT_OUT: set = set()      # (case, parameter) whose range was said to be left out (said once)
+
+
 def uncertain_parameters(case, system=None) -> list[Uncertain]:
     """The parameters of ``case`` that carry a ``range:`` or an ``sd:``, in
     the order of the case. With ``system``, each must be one of its
@@ -114,6 +117,14 @@ def uncertain_parameters(case, system=None) -> list[Uncertain]:
             continue
         ps = case.spec.parameter(name)
         if system is not None and name not in system.p_names:
+            if ps is not None and not ps.structural:    # an initial state of `simulate` (release.*): the
+                if (case.where, name) not in _LEFT_OUT:     # equilibrium does not depend on it (every drop case
+                    import logging                          # was refused, its release ranges called structural)
+
+                    _LEFT_OUT.add((case.where, name))
+                    logging.getLogger(__name__).warning("%s: parameters.%s: its range is left out: the equilibrium "
+                                                        "does not depend on it", case.where, name)
+                continue
             raise CaseError(case.where, f"parameters.{name}",
                             "a parameter that can vary without rebuilding the model; this one is structural, "
                             "so it cannot be given a range or an sd")

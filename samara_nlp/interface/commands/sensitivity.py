@@ -285,6 +285,7 @@ def cmd_uncertainty(args):
                            "complete": not (incomplete or lossy)},
                "outputs": outs}
         print(json.dumps(jsonable(doc), indent=2))
+        _say_incomplete(res, n, inside, incomplete, lossy)       # exit 3 said on stderr with --json too
         return code
     _header(case, sol, chosen)
     print()
@@ -328,14 +329,18 @@ def cmd_uncertainty(args):
         print(f"  {out}: {shares}")
     if args.samples_table:
         print(f"\nsamples written to {args.samples_table}")
+    _say_incomplete(res, n, inside, incomplete, lossy)
+    return code
+
+
+def _say_incomplete(res, n, inside, incomplete, lossy):
     if res.interrupted:       # said above, once (a second line counted the samples never started as lost)
-        pass
-    elif incomplete:
+        return
+    if incomplete:
         print(f"samara: only {res.n_converged} of {n} samples converged: no sampled statistics", file=sys.stderr)
     elif lossy:
         print(f"samara: {res.n_unconverged} of {inside} samples inside the bounds did not converge (more than "
               f"{100 * SAMPLE_LOSS_LIMIT:g} %): the sampled statistics leave them out (exit 3)", file=sys.stderr)
-    return code
 
 
 # ----------------------------------------------------------------------------
