@@ -225,3 +225,10 @@ def test_a_name_carries_its_own_unit(name, unit):
 
     assert unit_of(name) == unit
     assert label(name).endswith(f"[{unit}]") if unit else "[" not in label(name)
+
+
+def test_a_text_table_shows_a_missing_number_as_not_available():
+    """sensitivity's text printed 'nan' where its JSON says null."""
+    from samara_nlp.interface.tables import fmt
+
+    assert fmt(float("nan")) == "n/a" and fmt(float("inf")) == "inf" and fmt(-float("inf")) == "-inf"

@@ -266,3 +266,12 @@ def test_a_sidecar_that_is_not_metadata_is_ignored_with_a_warning(meta, warned, 
     err = capsys.readouterr().err
     assert warned in err and "m.csv.json" in err and "Traceback" not in err, err
     assert (tmp_path / "m.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("suffix", ["pdf", "svg", "png"])
+def test_the_same_figure_is_the_same_file(suffix, branch_csv, tmp_path):
+    """PDF and SVG figures differed between runs (their creation dates, SVG's random clip ids)."""
+    a, b = tmp_path / f"a.{suffix}", tmp_path / f"b.{suffix}"
+    assert main(["plot", str(branch_csv), "--out", str(a)]) == 0
+    assert main(["plot", str(branch_csv), "--out", str(b)]) == 0
+    assert a.read_bytes() == b.read_bytes()

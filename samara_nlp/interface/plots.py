@@ -122,7 +122,11 @@ def _save(fig, out, dpi):
     out = check_out(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     finish(fig)
-    fig.savefig(out, dpi=dpi or DPI, bbox_inches="tight")
+    # the same figure, the same file: no creation date (PDF, SVG) and no random clip-path ids (SVG)
+    suffix = str(out).lower().rsplit(".", 1)[-1]
+    meta = {"pdf": {"CreationDate": None}, "svg": {"Date": None}}.get(suffix)
+    with plt.rc_context({"svg.hashsalt": "samara"}):
+        fig.savefig(out, dpi=dpi or DPI, bbox_inches="tight", **({"metadata": meta} if meta else {}))
     plt.close(fig)
     return out
 

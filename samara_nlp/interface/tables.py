@@ -15,8 +15,10 @@ def fmt(v, digits=6):
         f = float(v)
     except (TypeError, ValueError):
         return str(v)
-    if not math.isfinite(f):
-        return "nan"
+    if math.isnan(f):        # what the JSON writes as null: not a number a reader should take ("nan")
+        return "n/a"
+    if math.isinf(f):
+        return "inf" if f > 0 else "-inf"
     a = abs(f)
     if a != 0 and (a < 1e-3 or a >= 1e6):
         return f"{f:.{digits - 1}e}"
