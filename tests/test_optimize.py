@@ -341,3 +341,22 @@ def test_the_optimum_held_by_the_fold_guard_is_not_beaten_by_a_sample_inside_it(
     assert "fold guard is active" in res.message and "worse than the best feasible sample" not in res.message
     assert res.objective <= res.best_sample["objective"] + 1e-12
     assert res.design["mass"] == pytest.approx(0.3947e-3, rel=2e-3)
+
+
+def test_the_iterates_table_follows_the_naming_rule_and_plots_by_iteration(tmp_path):
+    """`optimize --history` named its design columns without units (span, mass) and a constraint by its whole
+    text; `plot` drew bars labelled by the formulation."""
+    from samara_nlp.core.names import follows_rule
+    from samara_nlp.interface.cli import main
+    from samara_nlp.interface.plots import kind_of
+
+    h = tmp_path / "h.csv"
+    assert main(["optimize", str(PRINTED), "--design", "span=30 mm:45 mm", "--minimize", "sink_rate_m_s",
+                 "--constraint", "mass/span^2 >= 200 g/m^2", "--history", str(h), "-q"]) == 0
+    df = pd.read_csv(h)
+    assert {"span_m", "constraint_1"} <= set(df.columns) and "span" not in df.columns
+    assert all(follows_rule(c) or c in ("objective", "constraint_1", "formulation") for c in df.columns)
+    meta = json.loads((tmp_path / "h.csv.json").read_text())
+    assert meta["notes"] == ["constraint_1: mass/span^2 >= 200 g/m^2 [kg/m**2]"]
+    assert kind_of(df) == "history"
+    assert main(["plot", str(h), "--out", str(tmp_path / "h.png")]) == 0

@@ -407,6 +407,8 @@ def kind_of(df) -> str:
         return "spin"
     if {"case", "output", "reference", "deviation_pct"} <= cols:
         return "validation"
+    if {"run", "iteration", "objective", "constraint_violation"} <= cols:
+        return "history"
     return "table"
 
 
@@ -475,6 +477,11 @@ def _plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, ti
                         xunit=xunit, yunit=yunit, title=title or f"{at}uncertainty samples, {ok} of {len(df)} converged")
     if kind == "validation":
         return _validation(df, out, dpi=dpi, title=title)
+    if kind == "history":
+        fixed = {"run", "formulation", "iteration", "objective", "constraint_violation", "equilibrium_residual"}
+        design = [c for c in df.columns if c not in fixed and not str(c).startswith("constraint_")]
+        return _history(df, ys or ["objective", "constraint_violation"] + design[:2], out, dpi=dpi, yunit=yunit,
+                        title=title or f"{at}optimisation iterates, {df['run'].nunique()} run(s)")
     num = _numeric(df)
     if not num:
         raise PlotError("the table has no numeric column to plot")
@@ -902,6 +909,31 @@ def _samples(df, xs, ys, out, *, dpi=None, xunit=None, yunit=None, title=""):
             handles.append(Line2D([], [], marker="x", color="C3", mew=1.2, ls="none", ms=5,
                                   label=f"no equilibrium ({int((~ok).sum())})"))
         axes[0, 0].legend(handles=handles, loc="best")
+        if title:
+            fig.suptitle(title)
+        fig.tight_layout()
+        return _save(fig, out, dpi)
+
+
+def _history(df, ys, out, *, dpi=None, yunit=None, title=""):
+    """`optimize --history`: each column against the iteration, one line per IPOPT run (the generic table
+    drew bars labelled by the formulation)."""
+    runs = list(dict.fromkeys(df["run"]))
+    colours = palette(len(runs))
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(1, len(ys), figsize=(3.9 * len(ys) + 0.6, 3.4), squeeze=False)
+        for ax, c in zip(axes[0], ys):
+            for k, r in enumerate(runs):
+                part = df[df["run"] == r]
+                yv, yl = axis(c, part[c].to_numpy(float), yunit)
+                form = part["formulation"].iloc[0] if "formulation" in part else ""
+                ax.plot(part["iteration"].to_numpy(int), yv, "o-", ms=3, color=colours[k],
+                        label=f"run {r} ({form})" if form else f"run {r}")
+            if c == "constraint_violation" and (df[c] > 0).any():
+                ax.set_yscale("symlog", linthresh=max(float(df[c][df[c] > 0].min()), 1e-12))
+            ax.set_xlabel("IPOPT iteration")
+            ax.set_ylabel(yl if c != "objective" else "objective")
+        axes[0, 0].legend(loc="best", fontsize="small")
         if title:
             fig.suptitle(title)
         fig.tight_layout()

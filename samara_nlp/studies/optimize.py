@@ -78,6 +78,25 @@ IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
 
 
 # ============================================================================ expressions
+def history_column(case, name: str) -> str:
+    """A design parameter's column in the iterates' table: its name with its SI unit (``mass_kg``)."""
+    from ..core.names import column
+
+    ps = case.spec.parameter(name)
+    return column(name, ps.unit if ps is not None else "")
+
+
+def _history(rows, constraints):
+    df = pd.DataFrame(rows)
+    df.attrs["notes"] = history_notes(constraints)
+    return df
+
+
+def history_notes(constraints) -> list:
+    """What the iterates' constraint columns are: ``constraint_1: TEXT [SI unit]``."""
+    return [f"constraint_{k + 1}: {con.text} [{con.unit or '-'}]" for k, con in enumerate(constraints)]
+
+
 def output_unit(name: str) -> str:
     """The unit an output's name gives (``sink_rate_m_s`` -> ``m/s``), or ``""``."""
     for suffix, unit in _SUFFIX_UNITS:
@@ -424,8 +443,10 @@ class _Problem:
                "objective": float(f) * self.fs * self.sign, "constraint_violation": float(max(viol, 0.0)),
                # the scaled equilibrium residual at the iterate (the reduced space solves it at every one)
                "equilibrium_residual": float(eq)}
-        row.update({n: float(v) for n, v in zip(self.dnames, d)})
-        row.update({con.name: float(v) for con, v in zip(self.constraints, c)})
+        # columns named by the rule (a design parameter with its SI unit, mass_kg; a constraint by its number,
+        # its text and unit in the table's notes): they were "mass" and "mass/span^2 == 0.25845 kg/m**2"
+        row.update({history_column(self.case, n): float(v) for n, v in zip(self.dnames, d)})
+        row.update({f"constraint_{k + 1}": float(v) for k, v in enumerate(c)})
         self.history.append(row)
 
     def p(self, d):
@@ -908,7 +929,7 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
         else None, stability={"criterion": sol.stability_criterion, "stable": sol.stable, "n_unstable": sol.n_unstable,
                               "value": sol.stability_value} if sol.converged else None,
         fold_distance=folds, best_sample=best_sample, branch=branch,
-        history=pd.DataFrame(prob.history),
+        history=_history(prob.history, cons),
         fold_guard={"sigma_start": sigma_start, "sigma_min": prob.sigma(sol.x_vec, best["d"] / prob.ds)[0]
                     if sol.converged and sigma_start is not None else None, "floor": prob.sigma_floor},
         design_units={n: case.spec.parameter(n).unit if case.spec.parameter(n) else "" for n in dnames},
