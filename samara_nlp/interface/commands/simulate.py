@@ -163,7 +163,8 @@ def run(args) -> int:
             "converged": bool(sol.converged), "stable": sol.stable, "tolerance": sol.tolerance,
             "outputs": {c: eq[c] for c in shown} if eq else None,
             "eigenvalues": None if sol.eigenvalues is None else
-            [{"re": float(e.real), "im": float(e.imag)} for e in sol.eigenvalues[:6]]},
+            [{"re": float(e.real), "im": float(e.imag)} for e in sol.eigenvalues[:6]],     # the 6 rightmost,
+            "n_eigenvalues": None if sol.eigenvalues is None else int(len(sol.eigenvalues))},  # of how many
         "stages": summary, "reference": {k: {"source": r.source, "values": r.values} for k, r in case.reference.items()},
     }
     if args.json:
