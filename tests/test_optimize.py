@@ -289,11 +289,11 @@ def test_cli_history_and_out(tmp_path):
     assert code == 0
     hist = pd.read_parquet(h)
     assert {"run", "formulation", "iteration", "objective", "constraint_violation", "equilibrium_residual",
-            "span"} <= set(hist.columns)
+            "span_m"} <= set(hist.columns)
     doc = json.loads(o.read_text())
     assert doc["on_start_branch"] is True
     last = hist[hist["run"] == hist["run"].max()].iloc[-1]
-    assert last["span"] == pytest.approx(doc["design"]["span"], rel=1e-6) or doc["design"]["span"] in set(hist["span"])
+    assert last["span_m"] == pytest.approx(doc["design"]["span"], rel=1e-6) or doc["design"]["span"] in set(hist["span_m"])
 
 
 @pytest.mark.slow
