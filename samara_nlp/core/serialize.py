@@ -3,8 +3,11 @@ files with their metadata (a parquet file's schema metadata under :data:`TABLE_M
 from __future__ import annotations
 
 import json
+import logging
 import math
 from pathlib import Path
+
+log = logging.getLogger(__name__)
 
 # the key of a parquet file's schema metadata that holds samara's JSON (schema version, case, units)
 TABLE_META_KEY = b"samara"
@@ -61,11 +64,8 @@ def read_table_meta(path) -> dict:
             where = sidecar_path(path)
             meta = json.loads(where.read_text(encoding="utf-8")) if where.is_file() else {}
     except (OSError, ValueError) as exc:     # a damaged sidecar was left out without a word
-        import logging
-
         if path.suffix.lower() != ".parquet" and sidecar_path(path).is_file():
-            logging.getLogger(__name__).warning("%s: not readable table metadata (%s): ignored",
-                                                sidecar_path(path), type(exc).__name__)
+            log.warning("%s: not readable table metadata (%s): ignored", sidecar_path(path), type(exc).__name__)
         return {}
     return _checked_meta(meta, where)
 
@@ -77,9 +77,6 @@ _META_TYPES = {"case": str, "display_units": dict, "notes": list, "units": dict}
 def _checked_meta(meta, where) -> dict:
     """``meta`` with what a reader cannot use left out (a warning says so): not an object, or a key
     of the wrong type, or display units that are not unit strings."""
-    import logging
-
-    log = logging.getLogger(__name__)
     if not isinstance(meta, dict):
         log.warning("%s: not a table's metadata (a JSON object, got %s): ignored", where, type(meta).__name__)
         return {}

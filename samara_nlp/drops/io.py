@@ -583,9 +583,6 @@ def expand_inputs(items) -> list[Path]:
     out = []
     for item in items:
         p = Path(item)
-        if str(item).endswith("/") and p.is_file():     # "drop.csv/" was read as drop.csv (Path drops the /)
-            raise DropDataError(str(item), None, "a trajectory table named without a trailing '/' (it is a file, "
-                                "not a folder)")
         if p.is_dir():
             found = sorted(p.glob("*.csv"))
             if not found:

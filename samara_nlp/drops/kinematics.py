@@ -74,7 +74,9 @@ zero-padding x16, parabola through the log power of the three top bins):
 A peak is significant when its power is at least ``significance_threshold``
 times the median power of the band searched: white noise alone passes with
 probability at most ``FALSE_ALARM`` however long the record (at least
-``SIGNIFICANCE`` times). The frequency uncertainty is the
+``SIGNIFICANCE`` times). From orientation the rate is refined by the slope
+of the phasor's phase, with its least-squares standard error
+(:func:`_phase_rate`); otherwise the frequency uncertainty is the
 Cramer-Rao bound of a sinusoid in white noise at the fitted amplitude and
 residual (a lower bound), or, with several signals (tips), the standard
 error of their separate peaks if larger; the spectral resolution 1/T is
@@ -606,7 +608,7 @@ def _rotation(traj, window, blades, where):
         if ok.sum() >= MIN_SPECTRUM_FRAMES and ok.all():
             pk = spectral_peak(t, [np.exp(2j * a)], complex_signal=True)
             if pk is not None:
-                f2, sd2 = _phase_rate(t, np.exp(2j * a), pk)
+                f2, sd2, _ = _phase_rate(t, np.exp(2j * a), pk)
                 out.update(rotation_rate_hz=f2 / 2, rotation_rate_sd_hz=_half(sd2, 2),
                            rotation_source="orientation", rotation_harmonic=2,
                            rotation_line="axis direction e^{2 i alpha} (harmonic 2: the fitted axis is undirected)",
@@ -617,8 +619,8 @@ def _rotation(traj, window, blades, where):
             pk = spectral_peak(t, [np.cos(2 * a), np.sin(2 * a)])
             if pk is not None:
                 # a real peak has no sign: the phasor's slope is taken about +f and -f, the steadier one kept
-                f2, sd2 = min((_phase_rate(t[ok], np.exp(2j * a[ok]), dataclasses.replace(pk, frequency_hz=sg * pk.frequency_hz),
-                                           scatter=True) for sg in (1.0, -1.0)), key=lambda r: r[2])[:2]
+                about = [dataclasses.replace(pk, frequency_hz=sg * pk.frequency_hz) for sg in (1.0, -1.0)]
+                f2, sd2, _ = min((_phase_rate(t[ok], np.exp(2j * a[ok]), q) for q in about), key=lambda r: r[2])
                 out.update(rotation_rate_hz=f2 / 2, rotation_rate_sd_hz=_half(sd2, 2),
                            rotation_source="orientation", rotation_harmonic=2,
                            rotation_line="axis direction e^{2 i alpha} (harmonic 2: the fitted axis is undirected)",
@@ -742,7 +744,7 @@ def _labelled_by_position(offsets):
     return counts.max() / o.shape[1] >= 0.9
 
 
-def _phase_rate(t, s, pk, scatter=False):
+def _phase_rate(t, s, pk):
     """The frequency of the phasor ``s`` (e^{2 i alpha}) refined from the spectral peak ``pk``: the slope of
     its phase, demodulated by the peak and unwrapped against its 9-frame average (no cycle slips), by least
     squares with the standard error of :func:`_line_fit`; the maximum-likelihood estimate for phase noise.
@@ -750,7 +752,7 @@ def _phase_rate(t, s, pk, scatter=False):
     independent audit, reproduced: 3.6e-3 against 1.5e-3 Hz); the slope's scatter is 2.0e-3 with a standard
     error of 2.2e-3 (300 records, 5 deg noise; honest to 25 deg). Where the phase scatters by more than
     PHASE_SCATTER_MAX (unwrapping unsure), the peak's frequency is kept, with the larger of the two errors.
-    ``scatter``: the phase's scatter (rad) is returned too."""
+    Returns (frequency, its standard error, the phase's scatter in rad)."""
     f0 = pk.frequency_hz
     z = s * np.exp(-2j * np.pi * f0 * t)
     m = min(9, t.size)
@@ -761,10 +763,8 @@ def _phase_rate(t, s, pk, scatter=False):
     sd = float(se[0] / (2 * np.pi))
     spread = float(np.std(ph - np.polyval(coef, t - t.mean())))
     if spread > PHASE_SCATTER_MAX or not math.isfinite(f):
-        out = (f0, max(sd, pk.sd_hz or 0.0))
-    else:
-        out = (float(f), sd)
-    return out + (spread,) if scatter else out
+        return f0, max(sd, pk.sd_hz or 0.0), spread
+    return float(f), sd, spread
 
 
 def _half(sd, k):

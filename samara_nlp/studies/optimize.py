@@ -78,25 +78,6 @@ IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
 
 
 # ============================================================================ expressions
-def history_column(case, name: str) -> str:
-    """A design parameter's column in the iterates' table: its name with its SI unit (``mass_kg``)."""
-    from ..core.names import column
-
-    ps = case.spec.parameter(name)
-    return column(name, ps.unit if ps is not None else "")
-
-
-def _history(rows, constraints):
-    df = pd.DataFrame(rows)
-    df.attrs["notes"] = history_notes(constraints)
-    return df
-
-
-def history_notes(constraints) -> list:
-    """What the iterates' constraint columns are: ``constraint_1: TEXT [SI unit]``."""
-    return [f"constraint_{k + 1}: {con.text} [{con.unit or '-'}]" for k, con in enumerate(constraints)]
-
-
 def output_unit(name: str) -> str:
     """The unit an output's name gives (``sink_rate_m_s`` -> ``m/s``), or ``""``."""
     for suffix, unit in _SUFFIX_UNITS:
@@ -385,6 +366,11 @@ class _Problem:
         sym = ca.SX if isinstance(g.x_sym, ca.SX) else ca.MX
         nx, nd = system.nx, len(dnames)
         self.dnames, self.nd, self.nx = dnames, nd, nx
+        from ..core.names import column
+
+        # the iterates' columns of the design, by the naming rule: its name with its SI unit (mass_kg)
+        self.design_columns = [column(n, case.spec.parameter(n).unit if case.spec.parameter(n) else "")
+                               for n in dnames]
         self.didx = [system.p_index(n) for n in dnames]
         self.sign = 1.0 if sense == "min" else -1.0
         self.p_base = system.p0.copy()
@@ -445,7 +431,7 @@ class _Problem:
                "equilibrium_residual": float(eq)}
         # columns named by the rule (a design parameter with its SI unit, mass_kg; a constraint by its number,
         # its text and unit in the table's notes): they were "mass" and "mass/span^2 == 0.25845 kg/m**2"
-        row.update({history_column(self.case, n): float(v) for n, v in zip(self.dnames, d)})
+        row.update({n: float(v) for n, v in zip(self.design_columns, d)})
         row.update({f"constraint_{k + 1}": float(v) for k, v in enumerate(c)})
         self.history.append(row)
 
@@ -1013,6 +999,13 @@ def _report(prob, case, cons, run, c_val, active_tol, obj_text):
             if at:
                 active.append(entry)
     return active, sens, table
+
+
+def _history(rows, constraints):
+    """The iterates as a table; its notes say what the constraint columns are (``constraint_1: TEXT [unit]``)."""
+    df = pd.DataFrame(rows)
+    df.attrs["notes"] = [f"constraint_{k + 1}: {con.text} [{con.unit or '-'}]" for k, con in enumerate(constraints)]
+    return df
 
 
 def _read_box(design, case, system) -> dict:
