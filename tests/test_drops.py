@@ -640,6 +640,9 @@ def _frames(d, sizes):
     ("mixed_sizes", "frames of one size"),
     ("bad_scale", "--scale: 0.1 kg: a quantity of length"),
     ("bad_fps", "--fps: fast: one number and one unit"),
+    ("fps_rad", "--fps: 300 rad/s: a frame rate in frames per second (Hz, 1/s), without 'radian'"),
+    ("fps_percent", "--fps: 300 percent/s: a frame rate in frames per second"),
+    ("scale_px", "--scale: 0.5 px: the size of one pixel as a length"),
     ("no_seed", "frames showing the seed; it was found in none"),
 ])
 def test_track_bad_input(case, words, tmp_path, capsys):
@@ -654,8 +657,8 @@ def test_track_bad_input(case, words, tmp_path, capsys):
         _frames(front, [(40, 30), (40, 30), (41, 30)])
     else:
         _frames(front, [(40, 30)] * 3)
-        scale = "0.1 kg" if case == "bad_scale" else scale
-        fps = "fast" if case == "bad_fps" else fps
+        scale = {"bad_scale": "0.1 kg", "scale_px": "0.5 px"}.get(case, scale)
+        fps = {"bad_fps": "fast", "fps_rad": "300 rad/s", "fps_percent": "300 percent/s"}.get(case, fps)
     out = tmp_path / "traj.csv"
     rc = main(["track", "--front", str(front), "--bottom", str(bottom), "--fps", fps, "--scale", scale,
                "--out", str(out), "--no-progress"])
@@ -1052,3 +1055,124 @@ def test_track_that_loses_most_frames_exits_3(tmp_path, monkeypatch, capsys):
                  "--out", str(out), "--no-progress"])
     err = capsys.readouterr().err
     assert code == 3 and "185 of 200 frames lost" in err and out.exists()
+
+
+# ---------------------------------------------------------------------------- an independent audit's drops (round 2)
+def _helix_frames(frames=300, spin=4.0, **kw):
+    motion = R.Helix(descent_speed=0.02, spin_rate=spin, cone=math.radians(20), coning_amplitude=math.radians(4),
+                     coning_rate=3.0)
+    F, B, truth = R.render(R.Samara(), motion, fps=300, frames=frames, scale=5e-4, z_top=0.024, **kw)
+    return np.asarray(F), np.asarray(B)
+
+
+def test_a_second_object_in_view_loses_the_frame_rather_than_jumping_to_it(tmp_path, caplog):
+    F, B = _helix_frames(120)
+    # a copy of the seed lower and to the side in the front view (another seed)
+    sh = np.full_like(F, 255)
+    sh[40:, 25:, 45:] = F[40:, :-25, :-45]            # from frame 40 on
+    R.write_frames(np.minimum(F, sh), tmp_path / "front", kind="folder")
+    R.write_frames(B, tmp_path / "bottom", kind="folder")
+    df = track(tmp_path / "front", tmp_path / "bottom", fps=300, scale=5e-4, progress=False)
+    z = df["z_m"].to_numpy() / 5e-4
+    # the old tracker followed whichever blob was larger: the height jumped by 25 px between frames
+    jumps = np.abs(np.diff(z[np.isfinite(z)]))
+    assert jumps.size and jumps.max() < 5
+    assert df["lost_front"].iloc[:40].sum() == 0 and df["lost_front"].sum() > 0
+    assert "two blobs of the seed's size" in caplog.text
+    # in view together from the first frame: refused, saying why
+    sh[:40, 25:, 45:] = F[:40, :-25, :-45]
+    R.write_frames(np.minimum(F, sh), tmp_path / "front2", kind="folder")
+    with pytest.raises(DropDataError, match="two blobs of its size"):
+        track(tmp_path / "front2", tmp_path / "bottom", fps=300, scale=5e-4, progress=False)
+
+
+def test_a_seed_cut_in_two_by_the_threshold_is_one_seed():
+    from samara_nlp.drops.tracking import _pieces
+    import cv2
+
+    img = np.zeros((60, 80), np.uint8)
+    cv2.circle(img, (50, 30), 5, 255, -1)                  # the nut
+    cv2.line(img, (20, 20), (42, 28), 255, 2)              # the wing, 2 px from the nut
+    cs, _ = cv2.findContours(img, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    cs = sorted(cs, key=cv2.contourArea, reverse=True)
+    c, area, apart = _pieces(cs[0], cv2.contourArea(cs[0]), [(q, cv2.contourArea(q)) for q in cs[1:]])
+    assert not apart and len(c) > len(cs[0])               # merged: the ellipse sees nut and wing
+    far = img.copy()
+    cv2.circle(far, (10, 50), 5, 255, -1)                  # another nut, far off
+    cs, _ = cv2.findContours(far, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    cs = sorted(cs, key=cv2.contourArea, reverse=True)
+    assert _pieces(cs[0], cv2.contourArea(cs[0]), [(q, cv2.contourArea(q)) for q in cs[1:]])[2]
+
+
+def test_track_interrupted_writes_the_frames_tracked_and_exits_130(tmp_path, capsys, monkeypatch):
+    F, B = _helix_frames(60)
+    R.write_frames(F, tmp_path / "front", kind="folder")
+    R.write_frames(B, tmp_path / "bottom", kind="folder")
+    from samara_nlp.drops import tracking as T
+    from samara_nlp.numerics import interrupt
+
+    real = T.find_blob
+    calls = []
+
+    def find_blob(*a, **k):      # Ctrl-C while frame 20 is tracked (deferred to the next check)
+        calls.append(1)
+        if len(calls) == 40:
+            interrupt.request()
+        return real(*a, **k)
+
+    monkeypatch.setattr(T, "find_blob", find_blob)
+    out = tmp_path / "t.csv"
+    code = main(["track", "--front", str(tmp_path / "front"), "--bottom", str(tmp_path / "bottom"), "--fps", "300",
+                 "--scale", "0.5 mm", "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 130 and "interrupted after 20 of 60 frames" in err
+    df = pd.read_csv(out, comment="#")
+    assert len(df) == 20 and df["lost"].sum() == 0
+    assert any("interrupted after 20" in n for n in json.loads(Path(str(out) + ".json").read_text())["notes"])
+
+
+def _spinning_record(spin=0.0, lost=None, fps=300.0, n=300):
+    from samara_nlp.drops.io import Trajectory
+
+    t = np.arange(n) / fps
+    rng = np.random.default_rng(3)
+    a = np.mod(2 * np.pi * spin * t + rng.normal(0, 0.02, n), np.pi)
+    b = np.full(n, math.radians(20)) + math.radians(4) * np.sin(2 * np.pi * 3.0 * t)
+    x = 0.0085 * np.cos(2 * np.pi * spin * t) + rng.normal(0, 1e-5, n)
+    y = 0.0085 * np.sin(2 * np.pi * spin * t) + rng.normal(0, 1e-5, n)
+    z = 0.1 - 0.02 * t + rng.normal(0, 1e-5, n)
+    ok = np.ones(n, bool) if lost is None else ~lost
+    nan = lambda v: np.where(ok, v, np.nan)
+    return Trajectory(path="synthetic", t=t, height=nan(z), lost=~ok, alpha=nan(a), beta=nan(b),
+                      horizontal={"x": (nan(x), "m"), "y": (nan(y), "m")}, time_column="t_s")
+
+
+def test_no_precession_radius_without_a_rotation_to_fit_it_at():
+    from samara_nlp.drops.kinematics import _precession
+
+    rec = _spinning_record(spin=0.0)
+    k = analyse(rec, None).values
+    assert k["precession_radius_m"] is None and k["precession_reason"] == "no rotation rate"
+    # a rate zero within its error: the circle's cosine is the constant (125 km had been reported)
+    whole = np.ones(rec.n, bool)
+    out = _precession(rec, whole, -0.00067, 0.00096)
+    assert out["precession_radius_m"] is None and "turns in the window" in out["precession_reason"]
+    out = _precession(rec, whole, 149.9, 0.001)            # at half the frame rate: not sampled
+    assert out["precession_radius_m"] is None and "half the frame rate" in out["precession_reason"]
+    k = analyse(_spinning_record(spin=4.0), None).values
+    assert k["precession_radius_m"] == pytest.approx(0.0085, rel=0.05) and k["precession_reason"] is None
+
+
+def test_frames_found_at_one_phase_of_the_turn_give_no_rates():
+    n, fps, spin = 300, 300.0, 4.0
+    t = np.arange(n) / fps
+    # seen only while the wing points one way (a strut hides it otherwise): a pattern at the spin's harmonic
+    lost = np.cos(2 * np.pi * 2 * spin * t) < 0.7
+    k = analyse(_spinning_record(spin=spin, lost=lost), None).values
+    assert k["rotation_rate_hz"] is None and "repeat at" in k["rotation_evidence"]
+    assert k["cone_angle_deg"] is None and "repeat at" in k["coning_reason"]
+    assert k["rest_after_landing_s"] is None           # gaps are not the seed lying on the floor
+    # lost at random, as many: the rate stands
+    rng = np.random.default_rng(0)
+    k = analyse(_spinning_record(spin=spin, lost=rng.random(n) < 0.5), None).values
+    assert k["rotation_rate_hz"] == pytest.approx(spin, rel=0.01)

@@ -66,7 +66,7 @@ BOOKKEEPING = {
     "unit", "parameter", "kind", "rank", "assumed", "provenance", "source", "note", "reference", "root", "strip",
     "chord_node", "frame", "lost", "n", "df", "fold", "df_between", "df_within", "test", "factor", "groups", "grouping", "response", "sample",
     "distribution", "located", "written", "blades", "frames", "frames_used", "frames_lost", "steady_frames",
-    "steady_state_reached", "rotation_source", "rotation_harmonic", "rotation_line", "rotation_evidence", "rotation_sense", "coning_reason",
+    "steady_state_reached", "rotation_source", "rotation_harmonic", "rotation_line", "rotation_evidence", "rotation_sense", "coning_reason", "precession_reason",
     "acceptable", "problems", "misfit_test", "done", "rate_outputs", "chi2_limit", "residual_limit", "stop_reason", "seed", "design", "solver",
     "requested", "not_converged", "outside_bounds", "complete", "dask", "workers", "points", "failed", "computed",
     "failures", "reused", "inside_bounds", "interrupted", "fit", "free", "region", "summary_input",

@@ -103,11 +103,13 @@ FALSE_ALARM = 1e-3        # the chance that white noise alone gives a line (sign
 BETWEEN_BINS = 4.0        # independent chances per Fourier frequency of a peak sought on the oversampled grid
 MIN_SPECTRUM_FRAMES = 16
 REST_FRACTION = 0.1         # a seed slower than this fraction of its record's 90th-percentile speed is at rest
+REST_SEEN = 0.8             # ... in a stretch where at least this share of the frames found the seed
 REST_MIN_FRAMES = 5         # ... for at least this many frames before the release or after the landing
 ROUNDED_JITTER = 0.1        # time stamps within this fraction of a frame of a uniform grid are uniform samples
 MIN_CYCLES = 2.0          # a rate needs at least two cycles in the window searched
 PHASE_SCATTER_MAX = 0.7   # rad: above it a phase is not unwrapped for the rotation rate (_phase_rate)
 ALIASED_HARMONICS = 12    # spin harmonics checked, folded back by the frame rate, before a line is coning
+NYQUIST_MARGIN = 0.9      # a precession circle at a rate within 10 % of half the frame rate is not resolved
 MIN_CONING_CYCLES = 3.0   # a coning rate, three: the elevation also carries spin harmonics and drift
 
 
@@ -417,11 +419,12 @@ def _motion_span(t, v_down, ok, gravity):
         return 0, n
     first, last = int(np.flatnonzero(moving)[0]), int(np.flatnonzero(moving)[-1])
     lo, hi = 0, n
-    if rest[last + 1:].sum() >= REST_MIN_FRAMES:
+    # at rest means seen at rest: a stretch mostly lost (tracking gaps) is not a landing or a held seed
+    if rest[last + 1:].sum() >= REST_MIN_FRAMES and ok[last + 1:].mean() >= REST_SEEN:
         fast = np.flatnonzero(ok[:last + 1] & (v_down[:last + 1] >= 0.8 * vt))
         hi = max(int(fast[-1]) if fast.size else last, 1)           # the last fast frame, less one: hi excludes it
     held = rest[:first].sum()
-    if held >= REST_MIN_FRAMES and t[first] - t[0] > 3 * REST_FRACTION * vt / gravity:
+    if held >= REST_MIN_FRAMES and ok[:first].mean() >= REST_SEEN and t[first] - t[0] > 3 * REST_FRACTION * vt / gravity:
         lo = max(first - 1, 0)                                      # the last frame at rest: the release
     return (lo, hi) if hi - lo >= MIN_SPECTRUM_FRAMES else (0, n)
 
@@ -587,7 +590,7 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
     vals.update(_rotation(traj, window, blades, where))
     vals["rotation_sense"] = _sense(vals)
     vals.update(_coning(traj, window, vals.get("rotation_rate_hz"), vals.get("rotation_rate_sd_hz")))
-    vals.update(_precession(traj, window, vals.get("rotation_rate_hz")))
+    vals.update(_precession(traj, window, vals.get("rotation_rate_hz"), vals.get("rotation_rate_sd_hz")))
     series = pd.DataFrame({
         "t_s": t, "height_m": traj.height, "height_smoothed_m": sm.z, "descent_speed_m_s": v_down,
         "descent_speed_sd_m_s": v_sd, "acceleration_m_s2": a_down, "acceleration_sd_m_s2": a_sd,
@@ -595,6 +598,38 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
     if mass is not None:
         series["thrust_n"] = mass * (gravity - a_down)
     return Kinematics(vals, series)
+
+
+SAMPLING_SIDELOBE = 0.5   # frames found in a pattern whose spectral window reaches this share at some frequency
+
+
+def sampling_alias(found) -> tuple[float, float] | None:
+    """The largest sidelobe of the spectral window of the frames found (a boolean per uniform frame) and its
+    frequency in cycles per frame, when it is at least SAMPLING_SIDELOBE: every line of a signal sampled so
+    appears again shifted by that frequency, as tall (times the sidelobe). Frames lost at one phase of the
+    seed's turn (a strut it passes behind) gave 10.06 +- 0.03 Hz for a 4 Hz spin (an independent audit);
+    frames lost at random have sidelobes of about 1 / sqrt(frames found)."""
+    found = np.asarray(found, bool)
+    n, k = found.size, int(found.sum())
+    if k == n or k < 2:
+        return None
+    m = 1 << int(np.ceil(np.log2(4 * n)))            # oversampled 4 x
+    w = np.abs(np.fft.rfft(found.astype(float), m)) / k
+    freqs = np.arange(w.size) / m
+    far = freqs >= MIN_CYCLES / n                    # beyond the main lobe (the record's length)
+    if not far.any():
+        return None
+    j = int(np.argmax(np.where(far, w, 0.0)))
+    return (float(w[j]), float(freqs[j])) if w[j] >= SAMPLING_SIDELOBE else None
+
+
+def _aliasing_note(found, fps):
+    hit = sampling_alias(found)
+    if hit is None:
+        return None
+    side, f = hit
+    return (f"the frames found repeat at {f * fps:.4g} Hz (spectral window {side:.2f} there; frames lost at one "
+            f"phase of the seed's turn?): every line is aliased by that pattern")
 
 
 def _rotation(traj, window, blades, where):
@@ -614,6 +649,9 @@ def _rotation(traj, window, blades, where):
                            rotation_line="axis direction e^{2 i alpha} (harmonic 2: the fitted axis is undirected)",
                            spectral_resolution_hz=pk.resolution_hz / 2)
                 return out
+        elif ok.sum() >= MIN_SPECTRUM_FRAMES and (note := _aliasing_note(ok, traj.fps)) is not None:
+            out["rotation_evidence"] = f"no rotation rate from orientation: {note}"
+            return out
         elif ok.sum() >= MIN_SPECTRUM_FRAMES:
             # gaps: the undirected axis as cos 2 alpha (real), Lomb-Scargle
             pk = spectral_peak(t, [np.cos(2 * a), np.sin(2 * a)])
@@ -807,6 +845,10 @@ def _coning(traj, window, rotation=None, rotation_sd=None):
     if fin.sum() < MIN_SPECTRUM_FRAMES:
         out["coning_reason"] = f"elevation known in {int(fin.sum())} frames of the window (at least {MIN_SPECTRUM_FRAMES})"
         return out
+    note = _aliasing_note(fin, traj.fps)
+    if note is not None:        # the mean of an elevation sampled at one phase of the turn is not its mean
+        out["coning_reason"] = f"no cone angle or coning rate: {note}"
+        return out
     out["cone_angle_deg"] = float(np.degrees(np.nanmean(b)))
     out["cone_angle_sd_deg"] = float(np.degrees(np.nanstd(b)))
     t = traj.t[window]
@@ -849,13 +891,30 @@ def _coning(traj, window, rotation=None, rotation_sd=None):
     return out
 
 
-def _precession(traj, window, rate):
-    """Radius of the horizontal circle the seed describes at the rotation rate."""
-    out = {"precession_radius_m": None, "precession_radius_px": None}
-    if rate is None or not traj.horizontal:
+def _precession(traj, window, rate, rate_sd=None):
+    """Radius of the horizontal circle the seed describes at the rotation rate: only for a rate that
+    makes ``MIN_CYCLES`` turns in the window, stands above its own error and lies below half the frame
+    rate (else ``precession_reason`` says why: at a rate near zero the circle's cosine is the constant,
+    and radii of 125 km were reported for a seed that did not spin)."""
+    out = {"precession_radius_m": None, "precession_radius_px": None, "precession_reason": None}
+    if not traj.horizontal:
+        out["precession_reason"] = "no horizontal position in the record"
+        return out
+    if rate is None:
+        out["precession_reason"] = "no rotation rate"
         return out
     t = traj.t[window]
     f = abs(rate)
+    duration = float(t[-1] - t[0]) if t.size > 1 else 0.0
+    fs = 1.0 / float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    if f * duration < MIN_CYCLES or (rate_sd is not None and f <= 3 * rate_sd):
+        out["precession_reason"] = (f"the rotation rate {rate:.3g} Hz makes {f * duration:.3g} turns in the window "
+                                    f"(at least {MIN_CYCLES:g}, and three times its error)")
+        return out
+    if f >= NYQUIST_MARGIN * fs / 2:
+        out["precession_reason"] = (f"the rotation rate {f:.4g} Hz is within {100 * (1 - NYQUIST_MARGIN):g} % of "
+                                    f"half the frame rate ({fs / 2:.4g} Hz): its circle is not sampled")
+        return out
     comps = {}
     for axis, (vals, unit) in traj.horizontal.items():
         v = vals[window]

@@ -60,6 +60,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..numerics.interrupt import check as check_stop
 from .io import DropDataError, FrameSource
 
 log = logging.getLogger(__name__)
@@ -203,14 +204,20 @@ def _seed_owned(part, frames, gains, light, contrast=0.25, fraction=0.8):
     return float(np.mean(touched)) >= fraction
 
 
-def find_blob(img, opts: TrackOptions = TrackOptions(), roi=None, background: Background | None = None) -> Blob | None:
+def find_blob(img, opts: TrackOptions = TrackOptions(), roi=None, background: Background | None = None,
+              counts: dict | None = None) -> Blob | None:
     """The seed's ellipse in one greyscale frame, or None (lost). With a
     ``background``, the frame is segmented after dividing it out, and a blob
-    touching a static occluder is lost (partly hidden)."""
+    touching a static occluder is lost (partly hidden). Two blobs of the seed's
+    size apart from each other: lost too (``counts["ambiguous"]`` counts them)."""
     import cv2
 
     gain = background.gain(img) if background is not None else None
     b = _find(img, opts, roi, background, gain)
+    if b is AMBIGUOUS:
+        if counts is not None:
+            counts["ambiguous"] = counts.get("ambiguous", 0) + 1
+        return None
     if b is None or background is None or not background.occluder.any():
         return b
     H, W = img.shape
@@ -246,10 +253,15 @@ def _find(img, opts, roi, background, gain):
     contours, _ = cv2.findContours(binary, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     if not contours:
         return None
-    c = max(contours, key=cv2.contourArea)
-    area = cv2.contourArea(c)
+    areas = [cv2.contourArea(q) for q in contours]
+    order = np.argsort(areas)[::-1]
+    c = contours[order[0]]
+    area = areas[order[0]]
     if area < opts.min_area or len(c) < 5:
         return None
+    c, area, other = _pieces(c, area, [(contours[j], areas[j]) for j in order[1:] if areas[j] >= opts.min_area])
+    if other:
+        return AMBIGUOUS
     x, y, w, h = cv2.boundingRect(c)
     gx, gy = x + c0, y + r0
     if gx <= 0 or gy <= 0 or gx + w >= W or gy + h >= H:
@@ -260,6 +272,42 @@ def _find(img, opts, roi, background, gain):
     # fitEllipse: ``ang`` is the direction of the first axis (d1); the major axis is the longer one
     theta = math.radians(ang + (90.0 if d2 > d1 else 0.0)) % math.pi
     return Blob(cx + c0, cy + r0, max(d1, d2), min(d1, d2), theta, float(area))
+
+
+def _outline(c, most=400):
+    """An outline's points, at most ``most`` of them (the gap between two outlines to a few pixels)."""
+    p = c.reshape(-1, 2).astype(float)
+    return p[:: max(1, p.shape[0] // most)]
+
+
+AMBIGUOUS = "ambiguous"        # _find's answer when two blobs of the seed's size are in view
+SECOND_BLOB_AREA = 0.5         # another blob at least this share of the largest's area, apart from it: another object
+PIECE_GAP = 0.25               # blobs closer than this share of the seed's length (+ 2 px) are pieces of it
+
+
+def _pieces(c, area, others):
+    """The seed's outline from the largest blob and the blobs near it (a thin wing cut from its nut by the
+    threshold: the ellipse of the nut alone had the wrong axis), and whether another blob of the seed's size
+    lies apart from them (another object, a second seed, a reflection: which is the seed is not known, so the
+    view is lost in that frame; the track had jumped between two seeds)."""
+    import cv2
+
+    if not others:
+        return c, area, False
+    pts = _outline(c)
+    length = max(cv2.minAreaRect(c)[1])
+    merged, total, apart = [c], area, False
+    for q, a in others:
+        qp = _outline(q)
+        gap = float(np.sqrt(np.min(((pts[:, None, :] - qp[None, :, :]) ** 2).sum(-1))))
+        if gap <= PIECE_GAP * max(length, max(cv2.minAreaRect(q)[1])) + 2.0:
+            merged.append(q)
+            total += a
+        elif a >= SECOND_BLOB_AREA * area:
+            apart = True
+    if len(merged) > 1:
+        c = np.concatenate(merged)
+    return c, total, apart
 
 
 def _roi(blob: Blob | None, shape, margin):
@@ -282,10 +330,12 @@ def _backgrounds(fs, bs, total, opts):
     keep_f, keep_b = [], []
     if fs.files is not None and bs.files is not None:      # folders: read only the sampled images
         for i in range(0, n, step):
+            check_stop()
             keep_f.append(fs.frame(i))
             keep_b.append(bs.frame(i))
     else:
         for i, (imf, imb) in enumerate(zip(fs, bs)):
+            check_stop()
             if i % step == 0:
                 keep_f.append(imf)
                 keep_b.append(imb)
@@ -326,13 +376,25 @@ def track(front, bottom, *, fps: float, scale: float, opts: TrackOptions = Track
     rows = []
     last_f = last_b = None
     Hf = fs.shape[0]
-    for i, (imf, imb) in enumerate(zip(fs, bs)):
-        bf = find_blob(imf, opts, _roi(last_f, imf.shape, opts.roi_margin), bg_f)
-        bb = find_blob(imb, opts, _roi(last_b, imb.shape, opts.roi_margin), bg_b)
-        last_f, last_b = bf, bb
-        rows.append((i, bf, bb))
-        if report is not None:
-            report("tracking", i + 1, total, "frames")
+    counts_f, counts_b = {}, {}
+    interrupted = False
+    try:
+        for i, (imf, imb) in enumerate(zip(fs, bs)):
+            check_stop()        # a deferred Ctrl-C / SIGTERM stops between frames: the frames tracked are kept
+            bf = find_blob(imf, opts, _roi(last_f, imf.shape, opts.roi_margin), bg_f, counts_f)
+            bb = find_blob(imb, opts, _roi(last_b, imb.shape, opts.roi_margin), bg_b, counts_b)
+            last_f, last_b = bf, bb
+            rows.append((i, bf, bb))
+            if report is not None:
+                report("tracking", i + 1, total, "frames")
+    except KeyboardInterrupt:
+        if not rows:
+            raise
+        interrupted = True
+    for view, counts in (("front", counts_f), ("bottom", counts_b)):
+        if counts.get("ambiguous"):
+            log.warning("%s: %d frames lost because two blobs of the seed's size were in view (another object or "
+                        "a reflection): which is the seed is not known", view, counts["ambiguous"])
     if not rows:
         raise DropDataError("front", str(fs.path), "frames to track; none could be read")
     n = len(rows)
@@ -363,9 +425,17 @@ def track(front, bottom, *, fps: float, scale: float, opts: TrackOptions = Track
         "front_major_px": cols["f_major"], "front_minor_px": cols["f_minor"], "theta_front_rad": theta_f,
         "bottom_major_px": cols["b_major"], "bottom_minor_px": cols["b_minor"], "theta_bottom_rad": theta_b,
     })
+    if interrupted:
+        df.attrs["interrupted"] = (n, total)
+        return df
     if df["lost"].all():
-        raise DropDataError("front" if lost_f.all() else "bottom", str(fs.path if lost_f.all() else bs.path),
-                            "frames showing the seed; it was found in none")
+        view = "front" if lost_f.all() else "bottom"
+        two = (counts_f if view == "front" else counts_b).get("ambiguous", 0)
+        raise DropDataError(view, str(fs.path if lost_f.all() else bs.path),
+                            "frames showing the seed; it was found in none" + (
+                                f" (in {two} of them two blobs of its size were in view: another object?)" if two
+                                else "; a seed that does not move is part of the background: try --background "
+                                     "none" if opts.background == "median" else ""))
     if uneven:      # said once the record is tracked (before, it was a second line beside a refusal)
         log.warning("front has %d frames, bottom %d: the shorter length is used", fs.count, bs.count)
     return df

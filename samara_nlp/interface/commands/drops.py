@@ -82,8 +82,24 @@ def _scale(text):
     return _quantity(body, "m", "--scale") if body != str(text) and body.strip() else _quantity(text, "m", "--scale")
 
 
+def _plain_units(text, flag, expected):
+    """A camera's frame rate and pixel size are plain times and lengths: pint reads ``300 rad/s`` as a rate
+    (47.7 frames/s), ``300 percent/s`` as 3 and ``0.5 px`` as a CSS pixel (0.13 mm); refused."""
+    from ...core.units import UnitError, _registry, parse_quantity
+    try:
+        q = parse_quantity(text)
+    except UnitError:
+        return                                   # to_si says what is wrong
+    ureg = _registry()["ureg"]
+    for name in q.units._units:
+        if not ureg.Unit(name).dimensionality or "pixel" in name or name == "dot":
+            raise CaseError(flag, str(text), f"{expected}, without {name!r} in its unit")
+
+
 def _quantity(text, unit, flag, *, positive=True):
     from ...core.units import UnitError, to_si
+    _plain_units(text, flag, {"Hz": "a frame rate in frames per second (Hz, 1/s)",
+                              "m": "the size of one pixel as a length (e.g. '0.1 mm')"}.get(unit, f"a quantity in {unit}"))
     try:
         v, _ = to_si(text, unit)
     except UnitError as exc:
@@ -159,7 +175,20 @@ def run_track(args) -> int:
               "lost = 1 where the seed was not found in a view, or was partly behind a static object "
               "(its positions left empty)",
               f"background: {args.background}"]
+    stopped = df.attrs.get("interrupted")
+    if stopped:
+        done, total = stopped
+        header.append(f"interrupted after {done} of {total if total is not None else 'the'} frames: "
+                      "the frames tracked up to then only")
     write_table(df, args.out, header_lines=header)
+    if stopped:
+        from ...numerics.interrupt import consume
+
+        consume()
+        print(f"samara track: interrupted after {done}{f' of {total}' if total is not None else ''} frames; the "
+              f"frames tracked are written to {args.out} (the notes of its .json sidecar say so); run the command again for the "
+              "whole record", file=sys.stderr)
+        return 130
     lost = int(df["lost"].sum())
     from ...core.names import SCHEMA_VERSION
     lossy = len(df) > 0 and lost > LOST_FRAMES_LIMIT * len(df)
@@ -426,7 +455,7 @@ def _print_drop(r):
         print(f"  coning rate n/a    {r['coning_reason']}")
     rad = (f"{_fmt(r['precession_radius_m'], None, 1e3)} mm" if r["precession_radius_m"] is not None else
            f"{_fmt(r['precession_radius_px'])} px" if r["precession_radius_px"] is not None else "n/a")
-    print(f"  precession radius  {rad}")
+    print(f"  precession radius  {rad}" + (f"   ({r['precession_reason']})" if r.get("precession_reason") else ""))
     tt = "none (the record starts in steady descent)" if r["transition_time_s"] is None else \
         f"{r['transition_time_s']:.4g} s (free fall until {_fmt(r['free_fall_end_s'])} s)"
     print(f"  transition time    {tt}")
