@@ -252,7 +252,7 @@ def test_resume_rejects_another_case(tmp_path):
     parts = tmp_path / "x.parquet.parts"
     parts.mkdir()
     (parts / "meta.json").write_text(json.dumps({"case_hash": "0000", "names": ["mass"]}))
-    with pytest.raises(CaseError, match="another case or grid"):
+    with pytest.raises(CaseError, match="another case, grid or tolerance"):
         sweep(PRINTED, grid={"mass": "0.30 g:0.31 g:2"}, out=out, resume=True, progress=False)
 
 
@@ -442,3 +442,15 @@ def test_a_pool_broken_by_a_killed_worker_is_replaced_when_a_task_is_handed_to_i
 
 def _pid(_):
     return os.getpid()
+
+
+def test_resume_at_another_tolerance_does_not_keep_rows_met_at_the_old_one(tmp_path):
+    out = tmp_path / "t.parquet"
+    sweep(PRINTED, grid={"mass": "0.30 g:0.34 g:5"}, out=out, tol=1e-4, progress=False)
+    # the rows met to 1e-4 were reused and reported as met to 1e-13 (an independent audit)
+    try:
+        b = sweep(PRINTED, grid={"mass": "0.30 g:0.34 g:5"}, out=out, tol=1e-12, resume=True, progress=False)
+    except CaseError as exc:
+        assert "another case, grid or tolerance" in str(exc)
+    else:
+        assert (b.loc[b["converged"], "residual_norm"] <= 1e-12).all()

@@ -400,6 +400,10 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
     if method is not None:
         check_method(base, method, "method")
     chash = case_hash(case)
+    # rows met at another tolerance are not this run's (a resume at 1e-13 kept rows met to 1e-4)
+    import hashlib
+    chash = hashlib.sha1(f"{chash}|tol={float(tol if tol is not None else case_tolerance(case))!r}".encode()
+                         ).hexdigest()[:16]
     if start is not None:
         if structural:
             raise CaseError("start", None, "a sweep of non-structural parameters only (a chosen equilibrium is "
@@ -407,7 +411,6 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
         if len(start) != base.nx:
             raise CaseError("start", None, f"{base.nx} unknowns ({', '.join(base.x_names)}), not {len(start)}")
         # another start is another branch: its rows are not this one's (journal keys)
-        import hashlib
         chash = hashlib.sha1((chash + repr(start)).encode()).hexdigest()[:16]
     vals = table.to_numpy(float)
     keys = [point_key(chash, i, row) for i, row in enumerate(vals)]

@@ -84,7 +84,7 @@ class Journal:
                                 "journal's record); run without --resume to start again")
             if old.get("case_hash") != meta["case_hash"] or old.get("names") != meta["names"]:
                 raise CaseError("resume", str(self.out),
-                                f"the results in {self.dir} are of another case or grid (case hash "
+                                f"the results in {self.dir} are of another case, grid or tolerance (case hash "
                                 f"{old.get('case_hash')} over {', '.join(old.get('names', []))}); "
                                 "run without resuming to start again")
             if old.get("version") != meta.get("version"):
