@@ -579,6 +579,32 @@ def test_solve_max_iter_is_honoured_by_the_ipopt_fallback():
     assert samara_nlp.solve(system, method="ipopt").converged
 
 
+def test_solve_max_iter_caps_inner_outer_and_the_homotopy():
+    # inner/outer "converged in 12 iterations" and the homotopy in 23 points with max_iterations 1 (an audit)
+    dec = samara_nlp.build(samara_nlp.load_case(CASES / "decelerator" / "test6.yaml"))
+    sol = samara_nlp.solve(dec, max_iter=1, method="inner_outer")
+    assert not sol.converged
+    assert samara_nlp.solve(dec, max_iter=50, method="inner_outer").converged
+    import importlib
+
+    H = importlib.import_module("samara_nlp.solve.homotopy")     # samara_nlp.solve is also a function
+    ctl = samara_nlp.build(samara_nlp.load_case(CASES / "samara_controls" / "A41.yaml"))
+    calls = []
+    real = H.follow
+
+    def follow(prob, first, t_min, t_max, opts):
+        calls.append(opts.max_corrector)
+        return real(prob, first, t_min, t_max, opts)
+
+    H.follow = follow
+    try:
+        H.global_homotopy(ctl, max_iter=1)
+        H.global_homotopy(ctl)
+    finally:
+        H.follow = real
+    assert calls == [1, 7]
+
+
 def test_continue_json_keeps_every_digit(capsys):
     mass = "0.351234567891 g"
     assert main(["continue", str(PRINTED), "--set", f"mass={mass}", "--param", "mass", "--to", "0.352 g",

@@ -112,7 +112,7 @@ def _newton(system, x0, p, tol, max_iter, hints, notes, warm=False):
 
 def _scan(system, x0, p, tol, max_iter, hints, notes, warm=False):
     if hints.scan is None:          # the 2-D scan: the root of the rectangle nearest the start
-        res = scan2d_roots(system, hints.scan2d, x0, p, tol=tol)
+        res = scan2d_roots(system, hints.scan2d, x0, p, tol=tol, max_iter=max_iter)
         if not res.solutions:
             notes.append(f"the 2-D scan in {', '.join(hints.scan2d.hold)} found no root")
         return res.solutions[0] if res.solutions else None
@@ -123,11 +123,14 @@ def _scan(system, x0, p, tol, max_iter, hints, notes, warm=False):
 
 
 def _inner_outer(system, x0, p, tol, max_iter, hints, notes, warm=False):
-    return inner_outer(system, x0, p, hold=list(hints.inner.hold), release=list(hints.inner.release), tol=tol)
+    # the case's max_iterations caps the outer steps and each inner Newton (it was ignored: "converged in
+    # 12 iterations" with max_iterations 1)
+    return inner_outer(system, x0, p, hold=list(hints.inner.hold), release=list(hints.inner.release), tol=tol,
+                       max_outer=min(40, max_iter), inner_max_iter=min(40, max_iter))
 
 
 def _homotopy(system, x0, p, tol, max_iter, hints, notes, warm=False):
-    return global_homotopy(system, x0, p, tol=tol)
+    return global_homotopy(system, x0, p, tol=tol, max_iter=max_iter)
 
 
 def _ipopt(system, x0, p, tol, max_iter, hints, notes, warm=False):

@@ -253,10 +253,15 @@ def scan2d(system, x0=None, p=None, *, hold, release, values, tol=TOLERANCE, max
     return Scan2DResult(found, hold, release, (va, vb), R, ok, wind, complete, cells, unexplained, outside)
 
 
-def scan2d_roots(system, spec, x0=None, p=None, *, tol=TOLERANCE) -> Scan2DResult:
+def scan2d_roots(system, spec, x0=None, p=None, *, tol=TOLERANCE, max_iter=None) -> Scan2DResult:
     """The 2-D scan a model declares (a :class:`~samara_nlp.core.spec.Scan2D` hint), its roots
     nearest the start ``x0`` first."""
-    res = scan2d(system, x0, p, hold=spec.hold, release=spec.release, values=spec.grids, tol=tol)
+    if max_iter is None:
+        res = scan2d(system, x0, p, hold=spec.hold, release=spec.release, values=spec.grids, tol=tol)
+    else:   # a case's max_iterations caps every node's Newton and the full system's
+        m = int(max_iter)
+        res = scan2d(system, x0, p, hold=spec.hold, release=spec.release, values=spec.grids, tol=tol,
+                     max_iter=min(30, m), full_solver=lambda s, x, pp, t: newton(s, x, pp, tol=t, max_iter=min(50, m)))
     start = system.x0 if x0 is None else np.asarray(x0, float)
     xs, _ = system.scales(system.p0 if p is None else np.asarray(p, float))
     res.solutions.sort(key=lambda s: float(np.linalg.norm((s.x_vec - start) / xs)))
