@@ -21,7 +21,9 @@ REGISTRY = {
 
 def get_model(name: str):
     if name not in REGISTRY:
-        raise KeyError(f"a known model ({', '.join(sorted(REGISTRY))}), not {name!r}")
+        from samara_nlp.core.yamlread import shown      # a 300 000-character name was a 300 kB error line
+
+        raise KeyError(f"a known model ({', '.join(sorted(REGISTRY))}), not {shown(name)}")
     return importlib.import_module(REGISTRY[name]).MODEL
 
 

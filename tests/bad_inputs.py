@@ -525,6 +525,15 @@ CORPUS += [
 # ---------------------------------------------------------------- issue 29: encodings and characters
 CORPUS += [
     E("case-nul", SHOW, "U+0000", case=SEED_TEXT.replace("title:", "title: a\x00b #", 1)),
+    # round 2 of the audits: a "\r" in a title overwrote the printed line, a "\n" in a source forged a row of
+    # show's table, U+202E reversed the text after it (all exit 0)
+    E("title-with-cr-escape", SHOW, "U+000D", case=SEED_TEXT.replace("title:", 'title: "a\\rforged" #', 1),
+      misread=True),
+    E("source-with-newline-escape", SHOW, "U+000A", misread=True,
+      case=SEED_TEXT.replace('"[samara-flex] Table 1; App. B mass = 0.00035"', '"a\\nspan 99 m forged"', 1)),
+    E("title-with-bidi-override", SHOW, "U+202E", case=SEED_TEXT.replace("title:", "title: \u202eabc #", 1),
+      misread=True),
+    E("model-name-300k", SHOW, "characters)", case=SEED_TEXT.replace("model: samara_seed", "model: " + "m" * 300000, 1)),
     E("case-bel-in-comment", SHOW, "U+0007", case=SEED_TEXT + "# ring \x07\n"),
     E("case-esc-in-comment", SHOW, "U+001B", case=SEED_TEXT + "# \x1b[31mred\x1b[0m\n"),
     E("case-del", SHOW, "U+007F", case=SEED_TEXT.replace("title:", "title: a\x7fb #", 1)),

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import os
 import re
+import unicodedata
 import stat
 
 import yaml
@@ -176,6 +177,10 @@ def read_text(path, where: str | None = None, *, max_bytes: int = MAX_FILE_BYTES
 
 # what YAML does not allow in a document, even in a comment (C0 controls but tab, LF and CR; DEL;
 # C1 controls but NEL; surrogates; U+FFFE, U+FFFF): PyYAML's reader raises on them while it is made
+# in a text: line breaks (a block scalar's final newline aside) and invisible format characters (bidi
+# overrides, zero-width ones: Unicode category Cf)
+_LINE_OR_FORMAT = re.compile("[\r\n\x85\u2028\u2029\u00ad\u0600-\u0605\u061c\u06dd\u070f\u180e"
+                             "\u200b-\u200f\u202a-\u202e\u2060-\u2064\u2066-\u206f\ufeff\ufff9-\ufffb]")
 _CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x84\x86-\x9f\ud800-\udfff\ufffe\uffff]")
 
 
@@ -204,6 +209,12 @@ def _check_strings(v, where, path):
         if m is not None:
             raise CaseError(where, ".".join(path) or None, f"text without control characters or surrogates; "
                             f"U+{ord(m.group()):04X} at character {m.start() + 1} (from an escape in quotes)")
+        m = _LINE_OR_FORMAT.search(v.rstrip("\n"))
+        if m is not None:
+            # a "\r" in a title overwrote the printed line, a "\n" in a source forged a row of `show`'s
+            # table, U+202E reversed what followed: one line of visible text each
+            raise CaseError(where, ".".join(path) or None, f"one line of visible text; U+{ord(m.group()):04X} "
+                            f"({unicodedata.name(m.group(), 'a line break')}) at character {m.start() + 1}")
 
 
 def load_yaml(text: str, where: str):
