@@ -220,3 +220,28 @@ def test_a_low_end_with_its_unit_glued_keeps_it():
     assert split_range("mass=300mg:0.4 g")[1:] == ("300mg", "0.4 g")
     assert split_range("mass=0.3:0.4 g")[1:] == ("0.3 g", "0.4 g")
     assert split_range("mass=0.3:0.4")[1:] == ("0.3", "0.4")
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_a_signal_after_the_results_are_written_keeps_the_run_exit_code(sig):
+    # SIGTERM once the JSON was out killed the process in its shutdown (exit 143; SIGINT: a traceback, exit 0)
+    import signal
+    import time
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    p = subprocess.Popen([sys.executable, "-m", "samara_nlp", "solve", str(CASES / "seed001" / "acer_palmatum_printed.yaml"),
+                          "--json", "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    out = b""
+    while not out.rstrip().endswith(b"}") or out.count(b"{") != out.count(b"}"):
+        chunk = p.stdout.read1(65536)
+        if not chunk:
+            break
+        out += chunk
+    for _ in range(3):              # during the interpreter's shutdown, three times
+        if p.poll() is not None:
+            break
+        p.send_signal(getattr(signal, sig))
+        time.sleep(0.02)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 0, (p.returncode, err.decode()[-500:])
+    assert b"Traceback" not in err

@@ -195,6 +195,7 @@ def _file_with_slash(argv):
 
 
 def main(argv=None) -> int:
+    entry = argv is None        # the process's own command (console script, python -m), not a caller's
     argv = _negative_values(sys.argv[1:] if argv is None else list(argv))
     if _file_with_slash(argv):
         return 2
@@ -276,6 +277,13 @@ def main(argv=None) -> int:
         finally:
             out.bar.close()
             release(locks)
+            from ..numerics.interrupt import final, requested
+
+            if entry:
+                final()
+            if requested() and locals().get("code") == 0:   # Ctrl-C after the last check: the work was done
+                print("samara: interrupted after the results were complete: they are written in full",
+                      file=sys.stderr)
         out.flush()
         try:
             err.flush()

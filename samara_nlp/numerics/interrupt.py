@@ -89,10 +89,17 @@ def deferred_interrupt():
     finally:
         _STATE["depth"] -= 1
         if old is not None:
-            for sig, h in old.items():
-                signal.signal(sig, h)
+            for sig, h in old.items():     # a process about to exit ignores them (:func:`final`)
+                signal.signal(sig, signal.SIG_IGN if _STATE.get("final") else h)
         if _STATE["depth"] == 0:
             _STATE["flag"] = _STATE["seen"] = False
+
+
+def final():
+    """The process only exits after this context: the outermost :func:`deferred_interrupt` leaves SIGINT and
+    SIGTERM ignored instead of restoring Python's handlers (a signal in the shutdown had killed a complete
+    run: exit 143, or a KeyboardInterrupt traceback with exit 0)."""
+    _STATE["final"] = True
 
 
 @contextmanager
