@@ -254,3 +254,13 @@ def test_a_failed_start_step_is_replaced_by_its_otherwise_steps():
     hopeless = StartStep("newton", max_iter=1, otherwise=(StartStep("newton", max_iter=2),))
     x, done = run_start(s, s.p0, (hopeless,))
     assert done == 0 and x[0] == 100.0
+
+
+def test_worst_equations_where_the_residual_is_not_finite_say_so():
+    from samara_nlp.solve.result import worst_text
+
+    names = ["a", "b", "c", "d"]
+    # NaNs ranked first named arbitrary equations "= nan (scaled nan)" (an audit)
+    assert worst_text(names, [1.0, np.nan, 2.0, np.inf], [1.0, np.nan, 2.0, np.inf]) == \
+        "the residual is not finite (outside the model's domain) in b, d"
+    assert worst_text(names, [1.0, -5.0, 2.0, 0.0], [0.1, -0.5, 0.2, 0.0], 2) == "b = -5 (scaled -0.5), c = 2 (scaled 0.2)"

@@ -105,9 +105,12 @@ def _worst_at(system, x, p, n=3) -> str:
     """The worst residuals at the point predicted from the branch's last point (how far off it is)."""
     r = system.eval_residual(x, p)
     sc = r / np.maximum(system.scales(p)[1], 1e-300)
-    order = np.argsort(-np.nan_to_num(np.abs(sc), nan=np.inf))[:n]
-    return "predicted from there, the point's residual is not converged: worst: " + ", ".join(
-        f"{system.r_names[i]} = {r[i]:.3g} (scaled {sc[i]:.2g})" for i in order)
+    from .result import worst_text
+
+    text = worst_text(system.r_names, r, sc, n)
+    if text.startswith("the residual is not finite"):
+        return f"predicted from there, {text}"
+    return "predicted from there, the point's residual is not converged: worst: " + text
 
 
 def _arclength_rest(system, x, t0, ps, dp, tol):

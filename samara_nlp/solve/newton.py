@@ -16,7 +16,7 @@ import numpy as np
 from ..numerics.linalg import DENSE_LIMIT, DenseSolve, SparseFactory
 from ..numerics.newton import NewtonOptions
 from ..numerics.newton import newton as newton_kernel
-from .result import Solution
+from .result import Solution, worst_text
 
 
 class _Unscaled:
@@ -157,8 +157,9 @@ def finish(system, x, p, method, iterations, message, tol, n_res=0, n_jac=0, his
         what = message or "not converged"
         if message == "converged":  # the solver's own test passed but the re-check did not
             what = "the solver reported success but the re-checked residual is above tolerance"
-        msg = (f"not converged ({what}) after {iterations} iterations: scaled residual {norm:.3g} > {tol:g}; "
-               "worst: " + ", ".join(f"{n} = {raw:.3g} (scaled {sc:.2g})" for n, raw, sc in worst[:3]))
+        text = worst_text(system.r_names, r, s)
+        msg = (f"not converged ({what}) after {iterations} iterations: " + (
+            f"{text}" if not finite else f"scaled residual {norm:.3g} > {tol:g}; worst: {text}"))
     try:
         y = system.eval_outputs(x, p) if finite else {k: float("nan") for k in system.y_names}
     except Exception:  # outputs may be undefined where the residual is

@@ -66,3 +66,16 @@ class Solution:
     def summary(self, n: int = 3) -> str:
         worst = ", ".join(f"{name} = {raw:.3g} (scaled {s:.2g})" for name, raw, s in self.worst[:n])
         return worst
+
+
+def worst_text(names, raw, scaled, n: int = 3) -> str:
+    """The worst equations by their scaled residual, ``name = raw (scaled s)``; where the residual is not
+    finite, which equations are (a ranking of NaNs named arbitrary equations "= nan (scaled nan)")."""
+    raw, scaled = np.asarray(raw, float), np.asarray(scaled, float)
+    bad = np.flatnonzero(~np.isfinite(raw) | ~np.isfinite(scaled))
+    if bad.size:
+        shown = ", ".join(str(names[i]) for i in bad[:n])
+        more = f" and {bad.size - n} more" if bad.size > n else ""
+        return f"the residual is not finite (outside the model's domain) in {shown}{more}"
+    order = np.argsort(-np.abs(scaled))[:n]
+    return ", ".join(f"{names[i]} = {raw[i]:.3g} (scaled {scaled[i]:.2g})" for i in order)
