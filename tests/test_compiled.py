@@ -87,6 +87,24 @@ def test_a_damaged_library_is_ignored(cache, caplog):
     assert solve(coupled(), method="newton").converged
 
 
+@needs_cc
+def test_a_truncated_or_foreign_library_is_not_loaded(cache, caplog):
+    # a truncated library crashed every command with SIGBUS at dlopen; another structure's library copied
+    # under this key solved another model, exit 0 (an audit)
+    s = coupled()
+    path, _ = s.graph.compile(s.x0, s.p0)
+    other = coupled(a=2.5)
+    other_path, _ = other.graph.compile(other.x0, other.p0)
+    assert coupled().graph.compiled is not None
+    shutil.copy(other_path, path)
+    assert coupled().graph.compiled is None and "damaged or replaced" in caplog.text
+    path.write_bytes(other_path.read_bytes()[:2000])
+    assert coupled().graph.compiled is None
+    assert solve(coupled(), method="newton").converged
+    coupled().graph.compile(s.x0, s.p0)                    # compiling again restores it
+    assert coupled().graph.compiled is not None
+
+
 def test_cache_off_and_no_compiler(cache, monkeypatch):
     s = coupled()
     monkeypatch.setenv("CC", "no-such-compiler-here")

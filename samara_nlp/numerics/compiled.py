@@ -98,11 +98,40 @@ def lookup(residual: ca.Function) -> dict | None:
     path = folder / library_name(residual)
     if not path.is_file():
         return None
+    why = _unverified(path)
+    if why:     # a truncated library crashed every command (SIGBUS at dlopen), a foreign one solved another model
+        log.warning("ignoring the compiled library %s: %s (samara compile makes it again)", path, why)
+        return None
     try:
         return {name: ca.external(name, str(path)) for name in FUNCTIONS}
     except RuntimeError as exc:           # a damaged or foreign file: ignored, the VM is used
         log.warning("ignoring the compiled library %s: %s", path, str(exc).splitlines()[0])
         return None
+
+
+def _digest(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _seal_path(path: Path) -> Path:
+    return path.with_name(path.name + ".sha256")
+
+
+def _unverified(path: Path) -> str | None:
+    """Why the library at ``path`` is not the one ``samara compile`` checked and installed there (None: it
+    is): its seal, written at install, holds the library's name and SHA-256."""
+    try:
+        seal = _seal_path(path).read_text(encoding="utf-8").split()
+        digest = _digest(path)
+    except (OSError, UnicodeDecodeError):
+        return "no readable seal beside it"
+    if seal != [path.name, digest]:
+        return "its content is not the library installed under its name (damaged or replaced)"
+    return None
 
 
 def too_large(residual: ca.Function) -> str | None:
@@ -176,7 +205,10 @@ def compile_functions(residual: ca.Function, build, x, p) -> tuple[Path, dict]:
         for name in FUNCTIONS:
             _check(name, functions[name], ca.external(name, str(lib)), x, p)
         target = folder / lib.name
+        seal = Path(tmp) / (lib.name + ".sha256")
+        seal.write_text(f"{target.name} {_digest(lib)}\n", encoding="utf-8")
         os.replace(lib, target)
+        os.replace(seal, _seal_path(target))     # after the library: a library without its seal is not used
     timings["vm_ms"] = _evaluation_ms(functions["newton_data"], x, p)
     timings["compiled_ms"] = _evaluation_ms(ca.external("newton_data", str(target)), x, p)
     return target, timings
