@@ -17,6 +17,7 @@ import time
 import numpy as np
 
 from ..core.dynamics import column_name
+from ..numerics.interrupt import check as check_stop
 
 log = logging.getLogger(__name__)
 
@@ -85,6 +86,7 @@ def simulate(system, t_end, *, x0=None, p=None, n_out=200, rtol=1e-8, atol=1e-8,
     t0 = time.perf_counter()
     try:
         for k in range(n_chunks):
+            check_stop()        # a deferred Ctrl-C / SIGTERM stops between chunks (it ran to t_end, 64 s on)
             try:
                 out = F(x0=u, z0=z, p=pe)
             except RuntimeError as exc:
