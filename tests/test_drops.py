@@ -818,6 +818,69 @@ def test_stats_says_which_rows_it_leaves_out_and_refuses_an_empty_response(tmp_p
     assert len(err.splitlines()) == 1 and f"{mean}: a response with values; it is empty in all" in err, err
 
 
+def _mass_table(y):
+    mass = np.repeat([0.2, 0.3, 0.4], 8)
+    return pd.DataFrame({"mass_g": mass, "area_mm2": np.linspace(50, 150, mass.size), "speed_m_s": y(mass)})
+
+
+@pytest.mark.parametrize("y, words", [
+    (lambda m: np.full(m.size, 0.7), ["constant response (0.7 in all 24 drops"] * 2),
+    (lambda m: 1e20 + m * 1e5, ["constant response (1e+20 in all 24 drops"] * 2),     # one ulp of 1e20 apart
+    (lambda m: m + 0.5, [None, "no spread within the groups"]),
+], ids=["constant", "constant-to-rounding", "constant-within"])
+def test_stats_a_response_without_spread_is_no_test(y, words, tmp_path, capsys):
+    """F = inf, p = 0 and t = NaN (with numpy's warnings) were printed as results, exit 0; 1e20 + 1e5 m gave
+    t = +0, p = 1 beside F = inf, p = 0."""
+    import warnings
+
+    p = tmp_path / "d.csv"
+    _mass_table(y).to_csv(p, index=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        rc = main(["stats", str(p), "--response", "speed_m_s", "--by", "mass_g", "--json"])
+    cap = capsys.readouterr()
+    assert rc == 3 and "Warning" not in cap.err and "NaN" not in cap.out and "Infinity" not in cap.out
+    t, a = json.loads(cap.out)["tests"]
+    for row, w in zip((t, a), words):
+        if w is None:
+            assert "error" not in row and math.isfinite(row["statistic"])
+        else:
+            assert w in row["error"] and "statistic" not in row, row
+
+
+def test_stats_on_a_large_offset_equal_the_tests_on_the_deviations():
+    """Sums of squares from centred data: 3e15 + whole numbers (exact in doubles) give the tests of the whole
+    numbers (naive sums gave t = -1.707 for -1.733)."""
+    from scipy import stats
+
+    rng = np.random.default_rng(3)
+    dev = lambda m: rng.integers(0, 40, m.size) + 10.0 * (m > 0.25)
+    df = _mass_table(dev)
+    ref = {"t": stats.ttest_ind(df.speed_m_s[df.mass_g <= 0.3], df.speed_m_s[df.mass_g > 0.3], equal_var=False),
+           "F": stats.f_oneway(*(df.speed_m_s[df.mass_g == m] for m in (0.2, 0.3, 0.4)))}
+    shifted = df.assign(speed_m_s=df.speed_m_s + 3e15)
+    t = t_test(Data(shifted, "speed_m_s").groups("mass_g", "two"))
+    a = anova(Data(shifted, "speed_m_s").groups("mass_g", "several"))
+    assert t["statistic"] == pytest.approx(ref["t"].statistic, rel=1e-12)
+    assert a["statistic"] == pytest.approx(ref["F"].statistic, rel=1e-12)
+    assert a["mean"][0] == pytest.approx(3e15 + df.speed_m_s[df.mass_g == 0.2].mean(), abs=1)
+
+
+def test_stats_says_a_header_only_table_has_no_rows_and_bins_are_too_many(tmp_path, capsys):
+    p = tmp_path / "h.csv"
+    p.write_text("file,mass_g,speed_m_s\n")
+    assert main(["stats", str(p), "--response", "speed_m_s", "--by", "mass_g"]) == 2
+    err = capsys.readouterr().err.strip()         # was "rows matching the filter; none do", with no filter
+    assert err.splitlines() == [f"samara: error: {p}: a table with rows; it has its header only"], err
+    q = tmp_path / "d.csv"
+    _mass_table(lambda m: m + np.random.default_rng(0).normal(0, 0.01, m.size)).to_csv(q, index=False)
+    assert main(["stats", str(q), "--response", "speed_m_s", "--by", "area_mm2", "--bins", "30", "--json"]) == 3
+    cap = capsys.readouterr()                     # was "ANOVA needs at least two non-empty groups"
+    err = json.loads(cap.out)["tests"][1]["error"]
+    assert "quantile bins of area_mm2 are empty: too many bins for its 24 drops (--bins 23 leaves none" in err, err
+    assert main(["stats", str(q), "--response", "speed_m_s", "--by", "area_mm2", "--bins", "23"]) == 0
+
+
 # ---------------------------------------------------------------------------- fitting
 @pytest.fixture(scope="module")
 def seed001():

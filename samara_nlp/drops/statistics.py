@@ -12,7 +12,9 @@ median for the t-test (values <= median against values above) and into
 Tests: Welch's t-test (unequal variances; Student's with ``equal_var``) with
 Cohen's d on the pooled standard deviation and Hedges' g = d (1 - 3 / (4
 (n1 + n2) - 9)); one-way ANOVA with eta^2 = SS_between / SS_total and
-omega^2 = (SS_b - (k - 1) MS_w) / (SS_t + MS_w).
+omega^2 = (SS_b - (k - 1) MS_w) / (SS_t + MS_w). Sums of squares come from
+the response less its median (centred); a response without spread (within
+and between the groups, or within them), to rounding, gets no test.
 
 Two kinds of input:
 
@@ -49,9 +51,16 @@ _MEAN = re.compile(r"^(?P<r>.+)_mean(?P<unit>_.+)?$")
 class Groups:
     labels: list
     n: np.ndarray
-    mean: np.ndarray
+    mean: np.ndarray        # group means less ``centre``: sums of squares from centred data
     sd: np.ndarray          # sample standard deviation (ddof 1)
     how: str
+    centre: float = 0.0
+    scale: float = 1.0      # the largest |response| of the groups: what "below rounding" is relative to
+
+
+# a standard deviation below this share of the response's size is rounding (a few units in the last place):
+# 1e20 + 2e4 against 1e20 + 4e4 (one ulp apart) gave F = inf, p = 0
+ROUNDING = 4 * np.finfo(float).eps
 
 
 def _pool(n, m, s):
@@ -131,6 +140,9 @@ class Data:
         keep = np.isfinite(self.y) & np.isfinite(self.n) & (self.n > 0)
         self.dropped = int((~keep).sum())
         self.keep = keep
+        # the tests see y less its median (exact for close values), so the means of 1e20 + 1e5 m
+        # keep their differences (naive sums lost them: t = 0 beside F = inf)
+        self.centre = float(np.median(self.y[keep])) if keep.any() else 0.0
 
     def factor(self, name):
         if name not in self.df.columns:
@@ -141,7 +153,8 @@ class Data:
     def groups(self, factor: str, mode: str, *, max_levels=12, bins=3) -> Groups:
         x = self.factor(factor)
         ok = self.keep & np.isfinite(x)
-        x, y, n, s = x[ok], self.y[ok], self.n[ok], self.s[ok]
+        x, y, n, s = x[ok], self.y[ok] - self.centre, self.n[ok], self.s[ok]
+        scale = float(np.max(np.abs(self.y[ok]))) if ok.any() else 0.0
         levels = np.unique(x)
         if levels.size < 2:
             raise DropDataError(self.where, factor, "at least two different values to form groups")
@@ -164,10 +177,13 @@ class Data:
                 labels = [f"{factor}={v:g}" for v in levels]
                 how = f"{levels.size} levels"
             else:
-                w = np.repeat(x, n.astype(int))
-                edges = np.unique(np.quantile(w, np.linspace(0, 1, bins + 1)))
-                idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, edges.size - 2)
-                keys = [idx == k for k in range(edges.size - 1)]
+                edges, keys = _bins(x, n, bins)
+                empty = sum(1 for key in keys if not n[key].sum())
+                if empty:       # was "ANOVA needs at least two non-empty groups"
+                    fits = next((b for b in range(bins - 1, 1, -1) if _usable(n, _bins(x, n, b)[1])), None)
+                    raise ValueError(f"{empty} of the {len(keys)} quantile bins of {factor} are empty: too many bins "
+                                     f"for its {int(n.sum())} drops" + (f" (--bins {fits} leaves none empty)"
+                                                                      if fits else ""))
                 labels = [f"{edges[k]:g}<={factor}<{'=' if k == edges.size - 2 else ''}{edges[k + 1]:g}"
                           for k in range(edges.size - 1)]
                 how = f"{len(keys)} quantile bins"
@@ -182,16 +198,45 @@ class Data:
             gn.append(N)
             gm.append(M)
             gs.append(S)
-        return Groups(labels, np.array(gn), np.array(gm), np.array(gs), how)
+        return Groups(labels, np.array(gn), np.array(gm), np.array(gs), how, self.centre, scale)
+
+
+def _bins(x, n, bins):
+    w = np.repeat(x, n.astype(int))
+    edges = np.unique(np.quantile(w, np.linspace(0, 1, bins + 1)))
+    idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, edges.size - 2)
+    return edges, [idx == k for k in range(edges.size - 1)]
+
+
+def _usable(n, keys):
+    """No bin empty, and fewer bins than drops (the ANOVA's within-group degrees of freedom)."""
+    return all(n[k].sum() for k in keys) and len(keys) < n.sum()
+
+
+def _testable(g: Groups):
+    """ValueError for a response without spread: within and between the groups (constant), or within them only
+    (no error to test against). Both gave F = inf, p = 0, and the t-test NaN with numpy's warnings."""
+    n, m, s = g.n.astype(float), g.mean, g.sd
+    N = n.sum()
+    M = (n * m).sum() / N
+    ss_b = float((n * (m - M) ** 2).sum())
+    ss_w = float(np.nansum((n - 1) * s ** 2))
+    tiny = (ROUNDING * g.scale) ** 2
+    if ss_b + ss_w <= tiny * (N - 1):
+        raise ValueError(f"constant response ({g.centre + M:.6g} in all {int(N)} drops, to rounding): "
+                         "nothing to test")
+    if ss_w <= tiny * (N - n.size):
+        raise ValueError("no spread within the groups (each holds one value): no error to test the difference against")
 
 
 def t_test(g: Groups, *, equal_var=False) -> dict:
     (n1, n2), (m1, m2), (s1, s2) = g.n, g.mean, g.sd
     if min(n1, n2) < 2:
         raise ValueError("each group needs at least two drops")
+    _testable(g)
     t, p = stats.ttest_ind_from_stats(m1, s1, n1, m2, s2, n2, equal_var=equal_var)
     sp = math.sqrt(((n1 - 1) * s1 ** 2 + (n2 - 1) * s2 ** 2) / (n1 + n2 - 2))
-    d = (m1 - m2) / sp if sp > 0 else float("nan")
+    d = (m1 - m2) / sp
     J = 1 - 3 / (4 * (n1 + n2) - 9)
     if equal_var:
         df = n1 + n2 - 2
@@ -199,7 +244,7 @@ def t_test(g: Groups, *, equal_var=False) -> dict:
         v1, v2 = s1 ** 2 / n1, s2 ** 2 / n2
         df = (v1 + v2) ** 2 / (v1 ** 2 / (n1 - 1) + v2 ** 2 / (n2 - 1))
     return {"test": "welch_t" if not equal_var else "student_t", "groups": g.labels, "grouping": g.how,
-            "n": [int(n1), int(n2)], "mean": [float(m1), float(m2)], "sd": [float(s1), float(s2)],
+            "n": [int(n1), int(n2)], "mean": [float(g.centre + m1), float(g.centre + m2)], "sd": [float(s1), float(s2)],
             "statistic": float(t), "df": float(df), "p_value": float(p),
             "cohens_d": float(d), "hedges_g": float(d * J)}
 
@@ -215,18 +260,20 @@ def anova(g: Groups) -> dict:
     df_b, df_w = k - 1, N - k
     if df_w <= 0:
         raise ValueError("ANOVA needs more drops than groups")
+    _testable(g)
     ms_w = ss_w / df_w
-    F = (ss_b / df_b) / ms_w if ms_w > 0 else float("inf")
+    F = (ss_b / df_b) / ms_w
     p = float(stats.f.sf(F, df_b, df_w))
     ss_t = ss_b + ss_w
     return {"test": "one_way_anova", "groups": g.labels, "grouping": g.how, "n": [int(v) for v in n],
-            "mean": [float(v) for v in m], "sd": [float(v) for v in s],
+            "mean": [float(g.centre + v) for v in m], "sd": [float(v) for v in s],
             "statistic": float(F), "df": [int(df_b), int(df_w)], "p_value": p,
-            "eta_squared": ss_b / ss_t if ss_t > 0 else float("nan"),
-            "omega_squared": float((ss_b - df_b * ms_w) / (ss_t + ms_w)) if ss_t > 0 else float("nan")}
+            "eta_squared": ss_b / ss_t, "omega_squared": float((ss_b - df_b * ms_w) / (ss_t + ms_w))}
 
 
 def filter_rows(df: pd.DataFrame, where: dict, *, source="table") -> pd.DataFrame:
+    if df.empty:            # a header only was "rows matching the filter; none do", with no filter
+        raise DropDataError(source, None, "a table with rows; it has its header only")
     out = df
     for k, v in where.items():
         if k not in df.columns:
