@@ -790,6 +790,10 @@ CORPUS += [
       files={"d.csv": "mass_g,sink_rate_m_s,descent_speed_m_s\n0.32,1.2,2.0\n0.38,1.3,2.0\n"}),
     E("fit-free-twice", ["fit", str(_AP), "--data", "{tmp}/d.csv", "--free", "lift_slope_2d,lift_slope_2d"],
       "each parameter once", files={"d.csv": "mass_g,sink_rate_m_s\n0.32,1.2\n0.38,1.3\n"}),
+    E("fit-outputs-twice", _FIT + ["--outputs", "sink_rate_m_s,sink_rate_m_s"], "each output once", misread=True,
+      files={"d.csv": "mass_g,sink_rate_m_s\n0.32,1.2\n0.38,1.3\n"}),
+    E("fit-outputs-empty", _FIT + ["--outputs", ""], "--outputs: one or more output names", misread=True,
+      files={"d.csv": "mass_g,sink_rate_m_s\n0.32,1.2\n0.38,1.3\n"}),
 ]
 
 

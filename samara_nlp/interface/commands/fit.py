@@ -38,7 +38,15 @@ def run(args) -> int:
         raise CaseError("--free", args.free, "one or more parameter names separated by commas")
     if len(set(free)) < len(free):         # the parameter fitted twice: a singular covariance, exit 3
         raise CaseError("--free", args.free, "each parameter once")
-    outputs = [o.strip() for o in args.outputs.split(",")] if args.outputs else None
+    outputs = None
+    if args.outputs is not None:           # "" fitted every output; a repeated one ran once, silently
+        outputs = [o.strip() for o in args.outputs.split(",") if o.strip()]
+        if not outputs:
+            raise CaseError("--outputs", args.outputs, "one or more output names separated by commas (leave "
+                            "--outputs out to fit every measured output)")
+        twice = next((o for i, o in enumerate(outputs) if o in outputs[:i]), None)
+        if twice is not None:
+            raise CaseError("--outputs", args.outputs, f"each output once ({twice} is given twice)")
     case = load_from_args(args)
     system = samara_nlp.build(case)
     for f in free:
