@@ -790,6 +790,11 @@ CORPUS += [
       files={"d.csv": "mass_g,sink_rate_m_s,descent_speed_m_s\n0.32,1.2,2.0\n0.38,1.3,2.0\n"}),
     E("fit-free-twice", ["fit", str(_AP), "--data", "{tmp}/d.csv", "--free", "lift_slope_2d,lift_slope_2d"],
       "each parameter once", files={"d.csv": "mass_g,sink_rate_m_s\n0.32,1.2\n0.38,1.3\n"}),
+    # sds for some outputs only: the others were weighted by 100 % of their value, the misfit test off
+    E("fit-sd-for-some-outputs", _FIT, "spin_rate_hz: an sd column for every fitted output or for none", misread=True,
+      files={"d.csv": "mass_g,sink_rate_m_s,sink_rate_sd_m_s,spin_rate_hz\n0.32,1.2,0.01,12\n0.38,1.3,0.01,13\n"}),
+    E("fit-sd-cell-empty", _FIT, "sink_rate_sd_m_s row 2: the sd of every measured sink_rate_m_s", misread=True,
+      files={"d.csv": "mass_g,sink_rate_m_s,sink_rate_sd_m_s\n0.32,1.2,0.01\n0.38,1.3,\n0.35,1.25,0.01\n"}),
     E("fit-outputs-twice", _FIT + ["--outputs", "sink_rate_m_s,sink_rate_m_s"], "each output once", misread=True,
       files={"d.csv": "mass_g,sink_rate_m_s\n0.32,1.2\n0.38,1.3\n"}),
     E("fit-outputs-empty", _FIT + ["--outputs", ""], "--outputs: one or more output names", misread=True,

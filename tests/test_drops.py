@@ -1045,12 +1045,48 @@ def test_fit_the_controls_model_to_synthetic_drops(tmp_path, capsys):
     assert res["converged"] and lo < 0.04 < hi and hi - lo < 0.005
 
 
+def test_fit_with_measured_sds_scales_its_interval_by_them_and_flags_overstated_ones(tmp_path, capsys):
+    """Weighted least squares: with measured sds the covariance is (J^T W J)^-1, not rescaled by SSR / dof (sds
+    twice as large gave the same interval), and an SSR far below chi-square (sds of 100 m/s on 1.5 m/s sink rates:
+    3.5e-8 on 7) is flagged; relative weights keep s2 (J^T W J)^-1 and no misfit test."""
+    import samara_nlp
+    from conftest import CASES
+
+    case = CASES / "samara_controls" / "A41.yaml"
+    rng = np.random.default_rng(1)
+    rows = []
+    for m_g in (4.5, 5.26, 6.0, 7.0):
+        o = samara_nlp.solve(samara_nlp.build(samara_nlp.load_case(case, overrides={"mass": f"{m_g} g",
+                                                                                    "profile_drag": 0.04}))).outputs
+        rows.append({"mass_g": m_g, "sink_rate_m_s": o["sink_rate_m_s"] * (1 + 0.01 * rng.standard_normal()),
+                     "sink_rate_m_s_sd": 0.01 * o["sink_rate_m_s"],
+                     "spin_rate_rad_s": o["spin_rate_rad_s"] * (1 + 0.01 * rng.standard_normal()),
+                     "spin_rate_rad_s_sd": 0.01 * abs(o["spin_rate_rad_s"])})
+    df = pd.DataFrame(rows)
+    res = {}
+    for name, scale in (("sd", 1.0), ("sd2", 2.0), ("huge", 1e4), ("none", None)):
+        d = df.copy() if scale else df.drop(columns=["sink_rate_m_s_sd", "spin_rate_rad_s_sd"])
+        if scale:
+            d[["sink_rate_m_s_sd", "spin_rate_rad_s_sd"]] *= scale
+        d.to_csv(tmp_path / f"{name}.csv", index=False)
+        rc = main(["fit", str(case), "--data", str(tmp_path / f"{name}.csv"), "--free", "profile_drag", "--json"])
+        res[name] = (rc, json.loads(capsys.readouterr().out))
+    (rc1, a), (rc3, b), (rch, h), (rcn, n) = res["sd"], res["sd2"], res["huge"], res["none"]
+    assert rc1 == rc3 == rcn == 0 and "measured sds (unscaled)" in a["covariance_kind"]
+    assert b["sd"]["profile_drag"] == pytest.approx(2 * a["sd"]["profile_drag"], rel=1e-3)
+    assert a["misfit_test"]["chi2_lower_limit"] < a["ssr"] < a["misfit_test"]["chi2_limit"]
+    assert rch == 3 and h["ssr"] < h["misfit_test"]["chi2_lower_limit"] and h["misfit_test"]["p_value_below"] < 1e-20
+    assert any(p.startswith("misfit far within the data's errors") and "overstated" in p for p in h["problems"])
+    assert n["covariance_kind"].startswith("s2 (J^T W J)^-1, relative weights") and not n["misfit_test"]["done"]
+
+
 @needs_data
 def test_fit_on_the_shared_real_drop_exits_3_naming_the_misfit(tmp_path, capsys):
     """The Rabault example drop (a 2.16 g double-winged seed in water) fitted by
     the A41 maple's controls model through C_D0: the model misses the sink and
-    the spin by hundreds of standard deviations and the interval of C_D0 reaches
-    below 0. Exit 3 with both reasons, never a fit (issue 28)."""
+    the spin by hundreds of standard deviations. Exit 3 with the reason, never a fit
+    (issue 28); its interval, from the measured sds, is said to hold only for a fit
+    (scaled by SSR / dof, as before, it reached below 0)."""
     from conftest import CASES
 
     drop = tmp_path / "drop.csv"
@@ -1060,7 +1096,7 @@ def test_fit_on_the_shared_real_drop_exits_3_naming_the_misfit(tmp_path, capsys)
     err = capsys.readouterr().err
     assert rc == 3
     assert "misfit far beyond the data's errors" in err and "spin_rate_hz" in err and "sink_rate_m_s" in err
-    assert "interval of profile_drag" in err and "below its bound 0" in err
+    assert "the intervals, from the measured sds, hold only for a model that fits" in err
     assert "Traceback" not in err
 
 

@@ -51,7 +51,7 @@ DIMENSIONLESS = {
     "cl", "cd", "tip_loss", "mass_fraction", "aspect_ratio", "x_cp", "elasticity", "share",
     "max_chordwise_strain", "min_chordwise_strain", "max_spanwise_strain", "residual_norm", "tolerance",
     "t", "ds", "step_length", "statistic", "p_value", "eta_squared", "omega_squared", "cohens_d", "hedges_g",
-    "effect_size", "z", "quantile", "probability",
+    "effect_size", "z", "quantile", "probability", "p_value_below",
     "x1_x", "x1_y", "x1_z", "x2_x", "x2_y", "x2_z",          # unit vectors of a tracked seed's axes
     "weighted_residual", "omega_hat", "rtol", "atol",
     # the spinning airplane's normalised outputs ([spin-airplane]: w = Omega b / 2V, mu = m / rho S b, ...)
@@ -67,7 +67,7 @@ BOOKKEEPING = {
     "chord_node", "frame", "lost", "n", "df", "fold", "df_between", "df_within", "test", "factor", "groups", "grouping", "response", "sample",
     "distribution", "located", "written", "blades", "frames", "frames_used", "frames_lost", "steady_frames",
     "steady_state_reached", "rotation_source", "rotation_harmonic", "rotation_line", "rotation_evidence", "rotation_sense", "coning_reason",
-    "acceptable", "problems", "misfit_test", "done", "rate_outputs", "chi2_limit", "residual_limit", "stop_reason", "seed", "design", "solver",
+    "acceptable", "problems", "misfit_test", "done", "rate_outputs", "chi2_limit", "chi2_lower_limit", "residual_limit", "stop_reason", "seed", "design", "solver",
     "requested", "not_converged", "outside_bounds", "complete", "dask", "workers", "points", "failed", "computed",
     "failures", "reused", "inside_bounds", "interrupted", "fit", "free", "region", "summary_input",
     "rows_without_response", "rows_without_factor", "lost_front", "lost_bottom", "stage", "wake_state", "windmill_brake",

@@ -12,16 +12,20 @@ gets the exact Hessian of the Lagrangian from the graph. Any model works:
 only ``residual``, ``outputs`` and their Jacobians are used.
 
 Weights: a column ``<output>_sd`` (or the kinematics' ``<name>_sd_<unit>``)
-gives sigma_kj; without one, sigma_kj = |y_kj| (relative errors).
+gives sigma_kj; without one, sigma_kj = |y_kj| (relative errors). Every
+fitted output has its sds or none does: a mixture is refused (the outputs
+without one were weighted by 100 % of their value and the misfit test was
+lost for all).
 
 Confidence intervals: the reduced residuals e(theta) = (y(x*(theta),
 p(theta)) - y_meas) / sigma have the exact Jacobian J = (Y_x dx/dtheta +
 Y_p dp/dtheta) / sigma, with dx/dtheta = -R_x^{-1} R_p from the implicit
-function theorem at every converged equilibrium. The Gauss-Newton
-covariance is s^2 (J^T J)^{-1} with s^2 = SSR / (n - m) when there are more
-data than parameters; with as many, (J^T J)^{-1} if the sigmas are
-measured, else no interval. Intervals are theta +- t_{0.975, n-m} sd
-(1.96 sd without residual degrees of freedom).
+function theorem at every converged equilibrium. With measured sigmas the
+covariance is (J^T J)^{-1} (J^T W J with W = 1/sigma^2: weighted least
+squares, not rescaled by the misfit, which the chi-square test judges) and
+intervals are theta +- 1.96 sd; with relative weights it is s^2 (J^T J)^{-1},
+s^2 = SSR / (n - m), and theta +- t_{0.975, n-m} sd, no interval without
+residual degrees of freedom.
 
 Measured names are matched to model outputs directly (``sink_rate_m_s``,
 ``spin_rate_hz``, ``cone_angle_deg``, ...) or through the kinematics'
@@ -41,7 +45,8 @@ any): with measured errors (``<output>_sd`` columns) the weighted misfit
 SSR follows chi-square with n - m degrees of freedom when the model fits;
 an SSR beyond its 99.9 % quantile (with no degrees of freedom left: a
 weighted residual beyond 3.29) is a misfit far beyond the data's errors,
-named with its worst points. A 95 % interval reaching past a parameter's
+named with its worst points; one below its 0.1 % quantile is a misfit far
+within them (the sds overstated: the intervals, unscaled, too wide). A 95 % interval reaching past a parameter's
 bound (``ParamSpec.min``/``max``) says the data do not hold the parameter
 inside its admissible values. Without measured errors no misfit test is
 possible, and the result says so (``misfit_test``).
@@ -178,6 +183,25 @@ def read_points(system, case, df: pd.DataFrame, outputs=None, *, where="data"):
     return measured, cond, Y, S
 
 
+def _all_or_no_sds(df, measured, finite, S, where) -> bool:
+    """True when every measured value has its sd, False when none has; a mixture is bad input."""
+    has = np.isfinite(S) & finite
+    cols = list(measured)
+    with_sd = [c for j, c in enumerate(cols) if has[:, j].any()]
+    without = [c for j, c in enumerate(cols) if finite[:, j].any() and not has[:, j].any()]
+    if with_sd and without:      # the outputs without were weighted by 100 % of their value, the misfit test off
+        raise CaseError(where, ",".join(without), f"an sd column for every fitted output or for none (sds are given "
+                        f"for {', '.join(with_sd)}; without, these would be weighted by 100 % of their value and the "
+                        "misfit test lost): add their sds, or leave them out with --outputs")
+    gap = finite & ~np.isfinite(S) & has.any(axis=0)[None, :]
+    if gap.any():
+        k, j = (int(v[0]) for v in np.nonzero(gap))
+        sc = _sd_column(df, cols[j])
+        raise CaseError(where, f"{sc} row {k + 1}", f"the sd of every measured {cols[j]} (this row's value is given, "
+                        "its sd is empty)")
+    return bool(with_sd)
+
+
 def _same(a, b) -> bool:
     """Two columns of one quantity (in SI) agree: empty in the same rows, equal to 1e-6."""
     fa, fb = np.isfinite(a), np.isfinite(b)
@@ -241,7 +265,7 @@ def fit(system, case, df: pd.DataFrame, free, *, outputs=None, where="data", tol
     if finite.sum() < len(free):
         raise CaseError(where, None, f"at least as many measured values ({int(finite.sum())}) as free parameters "
                         f"({len(free)})")
-    sigma_measured = bool(np.all(np.isfinite(S[finite]) & (S[finite] > 0)))
+    sigma_measured = _all_or_no_sds(df, measured, finite, S, where)
     W = np.where(np.isfinite(S) & (S > 0), S, np.abs(Y))
     W = np.where(W > 0, W, 1.0)
     fi = [system.p_index(f) for f in free]
@@ -371,14 +395,16 @@ def fit(system, case, df: pd.DataFrame, free, *, outputs=None, where="data", tol
     s2 = ssr / dof if dof > 0 else None
     try:
         inv = np.linalg.inv(JTJ)
-        if dof > 0:
-            cov, kind = s2 * inv, "s2 (J^T J)^-1"
-        elif sigma_measured:
-            cov, kind = inv, "(J^T J)^-1 with measured sigma"
+        # measured sigmas: their scale is the data's, not SSR's (s2 made sds of 100 m/s give the interval of
+        # sds of 0.01 m/s); relative weights have no scale but s2's
+        if sigma_measured:
+            cov, kind = inv, "(J^T W J)^-1, W from the measured sds (unscaled)"
+        elif dof > 0:
+            cov, kind = s2 * inv, "s2 (J^T W J)^-1, relative weights scaled by s2 = SSR / dof"
     except np.linalg.LinAlgError:
         kind = "singular J^T J: parameters not identifiable from these data"
     sd, ci, corr = {}, {}, None
-    q = stats.t.ppf(0.975, dof) if dof > 0 else 1.959963984540054
+    q = stats.t.ppf(0.975, dof) if dof > 0 and not sigma_measured else 1.959963984540054   # known sigmas: normal
     for j, f in enumerate(free):
         if cov is not None and cov[j, j] >= 0:
             sd[f] = float(math.sqrt(cov[j, j]))
@@ -414,12 +440,18 @@ def _honesty(case, free, theta, ci, e, table, ssr, dof, sigma_measured):
         worst = sorted(table, key=lambda r: -abs(r["weighted_residual"]))[:3]
         names = ", ".join(f"row {r['row']} {r['output']} {r['weighted_residual']:+.3g} sd" for r in worst)
         if dof > 0:
-            limit = float(stats.chi2.ppf(1 - CHI2_ALPHA, dof))
-            pval = float(stats.chi2.sf(ssr, dof))
-            test = {"done": True, "ssr": ssr, "dof": dof, "chi2_limit": limit, "p_value": pval}
+            limit, low = float(stats.chi2.ppf(1 - CHI2_ALPHA, dof)), float(stats.chi2.ppf(CHI2_ALPHA, dof))
+            pval, below = float(stats.chi2.sf(ssr, dof)), float(stats.chi2.cdf(ssr, dof))
+            test = {"done": True, "ssr": ssr, "dof": dof, "chi2_limit": limit, "p_value": pval,
+                    "chi2_lower_limit": low, "p_value_below": below}
             if ssr > limit:
                 problems.append(f"misfit far beyond the data's errors: SSR {ssr:.4g} on {dof} degrees of freedom "
-                                f"(chi-square 99.9 % limit {limit:.3g}, p = {pval:.2g}); worst: {names}")
+                                f"(chi-square 99.9 % limit {limit:.3g}, p = {pval:.2g}); worst: {names}; the "
+                                "intervals, from the measured sds, hold only for a model that fits")
+            elif ssr < low:     # 3.5e-8 on 7 passed: sds of 100 m/s on 1.5 m/s sink rates
+                problems.append(f"misfit far within the data's errors: SSR {ssr:.4g} on {dof} degrees of freedom "
+                                f"(chi-square 0.1 % limit {low:.3g}, P(chi2 <= SSR) = {below:.2g}): the sds are "
+                                "overstated, and the intervals from them too wide")
         else:
             limit = float(stats.norm.ppf(1 - CHI2_ALPHA / 2))
             big = float(np.max(np.abs(e))) if e.size else 0.0
