@@ -821,6 +821,69 @@ def test_stats_says_which_rows_it_leaves_out_and_refuses_an_empty_response(tmp_p
     assert len(err.splitlines()) == 1 and f"{mean}: a response with values; it is empty in all" in err, err
 
 
+def _mass_table(y):
+    mass = np.repeat([0.2, 0.3, 0.4], 8)
+    return pd.DataFrame({"mass_g": mass, "area_mm2": np.linspace(50, 150, mass.size), "speed_m_s": y(mass)})
+
+
+@pytest.mark.parametrize("y, words", [
+    (lambda m: np.full(m.size, 0.7), ["constant response (0.7 in all 24 drops"] * 2),
+    (lambda m: 1e20 + m * 1e5, ["constant response (1e+20 in all 24 drops"] * 2),     # one ulp of 1e20 apart
+    (lambda m: m + 0.5, [None, "no spread within the groups"]),
+], ids=["constant", "constant-to-rounding", "constant-within"])
+def test_stats_a_response_without_spread_is_no_test(y, words, tmp_path, capsys):
+    """F = inf, p = 0 and t = NaN (with numpy's warnings) were printed as results, exit 0; 1e20 + 1e5 m gave
+    t = +0, p = 1 beside F = inf, p = 0."""
+    import warnings
+
+    p = tmp_path / "d.csv"
+    _mass_table(y).to_csv(p, index=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        rc = main(["stats", str(p), "--response", "speed_m_s", "--by", "mass_g", "--json"])
+    cap = capsys.readouterr()
+    assert rc == 3 and "Warning" not in cap.err and "NaN" not in cap.out and "Infinity" not in cap.out
+    t, a = json.loads(cap.out)["tests"]
+    for row, w in zip((t, a), words):
+        if w is None:
+            assert "error" not in row and math.isfinite(row["statistic"])
+        else:
+            assert w in row["error"] and "statistic" not in row, row
+
+
+def test_stats_on_a_large_offset_equal_the_tests_on_the_deviations():
+    """Sums of squares from centred data: 3e15 + whole numbers (exact in doubles) give the tests of the whole
+    numbers (naive sums gave t = -1.707 for -1.733)."""
+    from scipy import stats
+
+    rng = np.random.default_rng(3)
+    dev = lambda m: rng.integers(0, 40, m.size) + 10.0 * (m > 0.25)
+    df = _mass_table(dev)
+    ref = {"t": stats.ttest_ind(df.speed_m_s[df.mass_g <= 0.3], df.speed_m_s[df.mass_g > 0.3], equal_var=False),
+           "F": stats.f_oneway(*(df.speed_m_s[df.mass_g == m] for m in (0.2, 0.3, 0.4)))}
+    shifted = df.assign(speed_m_s=df.speed_m_s + 3e15)
+    t = t_test(Data(shifted, "speed_m_s").groups("mass_g", "two"))
+    a = anova(Data(shifted, "speed_m_s").groups("mass_g", "several"))
+    assert t["statistic"] == pytest.approx(ref["t"].statistic, rel=1e-12)
+    assert a["statistic"] == pytest.approx(ref["F"].statistic, rel=1e-12)
+    assert a["mean"][0] == pytest.approx(3e15 + df.speed_m_s[df.mass_g == 0.2].mean(), abs=1)
+
+
+def test_stats_says_a_header_only_table_has_no_rows_and_bins_are_too_many(tmp_path, capsys):
+    p = tmp_path / "h.csv"
+    p.write_text("file,mass_g,speed_m_s\n")
+    assert main(["stats", str(p), "--response", "speed_m_s", "--by", "mass_g"]) == 2
+    err = capsys.readouterr().err.strip()         # was "rows matching the filter; none do", with no filter
+    assert err.splitlines() == [f"samara: error: {p}: a table with rows; it has its header only"], err
+    q = tmp_path / "d.csv"
+    _mass_table(lambda m: m + np.random.default_rng(0).normal(0, 0.01, m.size)).to_csv(q, index=False)
+    assert main(["stats", str(q), "--response", "speed_m_s", "--by", "area_mm2", "--bins", "30", "--json"]) == 3
+    cap = capsys.readouterr()                     # was "ANOVA needs at least two non-empty groups"
+    err = json.loads(cap.out)["tests"][1]["error"]
+    assert "quantile bins of area_mm2 are empty: too many bins for its 24 drops (--bins 23 leaves none" in err, err
+    assert main(["stats", str(q), "--response", "speed_m_s", "--by", "area_mm2", "--bins", "23"]) == 0
+
+
 # ---------------------------------------------------------------------------- fitting
 @pytest.fixture(scope="module")
 def seed001():
@@ -985,12 +1048,48 @@ def test_fit_the_controls_model_to_synthetic_drops(tmp_path, capsys):
     assert res["converged"] and lo < 0.04 < hi and hi - lo < 0.005
 
 
+def test_fit_with_measured_sds_scales_its_interval_by_them_and_flags_overstated_ones(tmp_path, capsys):
+    """Weighted least squares: with measured sds the covariance is (J^T W J)^-1, not rescaled by SSR / dof (sds
+    twice as large gave the same interval), and an SSR far below chi-square (sds of 100 m/s on 1.5 m/s sink rates:
+    3.5e-8 on 7) is flagged; relative weights keep s2 (J^T W J)^-1 and no misfit test."""
+    import samara_nlp
+    from conftest import CASES
+
+    case = CASES / "samara_controls" / "A41.yaml"
+    rng = np.random.default_rng(1)
+    rows = []
+    for m_g in (4.5, 5.26, 6.0, 7.0):
+        o = samara_nlp.solve(samara_nlp.build(samara_nlp.load_case(case, overrides={"mass": f"{m_g} g",
+                                                                                    "profile_drag": 0.04}))).outputs
+        rows.append({"mass_g": m_g, "sink_rate_m_s": o["sink_rate_m_s"] * (1 + 0.01 * rng.standard_normal()),
+                     "sink_rate_m_s_sd": 0.01 * o["sink_rate_m_s"],
+                     "spin_rate_rad_s": o["spin_rate_rad_s"] * (1 + 0.01 * rng.standard_normal()),
+                     "spin_rate_rad_s_sd": 0.01 * abs(o["spin_rate_rad_s"])})
+    df = pd.DataFrame(rows)
+    res = {}
+    for name, scale in (("sd", 1.0), ("sd2", 2.0), ("huge", 1e4), ("none", None)):
+        d = df.copy() if scale else df.drop(columns=["sink_rate_m_s_sd", "spin_rate_rad_s_sd"])
+        if scale:
+            d[["sink_rate_m_s_sd", "spin_rate_rad_s_sd"]] *= scale
+        d.to_csv(tmp_path / f"{name}.csv", index=False)
+        rc = main(["fit", str(case), "--data", str(tmp_path / f"{name}.csv"), "--free", "profile_drag", "--json"])
+        res[name] = (rc, json.loads(capsys.readouterr().out))
+    (rc1, a), (rc3, b), (rch, h), (rcn, n) = res["sd"], res["sd2"], res["huge"], res["none"]
+    assert rc1 == rc3 == rcn == 0 and "measured sds (unscaled)" in a["covariance_kind"]
+    assert b["sd"]["profile_drag"] == pytest.approx(2 * a["sd"]["profile_drag"], rel=1e-3)
+    assert a["misfit_test"]["chi2_lower_limit"] < a["ssr"] < a["misfit_test"]["chi2_limit"]
+    assert rch == 3 and h["ssr"] < h["misfit_test"]["chi2_lower_limit"] and h["misfit_test"]["p_value_below"] < 1e-20
+    assert any(p.startswith("misfit far within the data's errors") and "overstated" in p for p in h["problems"])
+    assert n["covariance_kind"].startswith("s2 (J^T W J)^-1, relative weights") and not n["misfit_test"]["done"]
+
+
 @needs_data
 def test_fit_on_the_shared_real_drop_exits_3_naming_the_misfit(tmp_path, capsys):
     """The Rabault example drop (a 2.16 g double-winged seed in water) fitted by
     the A41 maple's controls model through C_D0: the model misses the sink and
-    the spin by hundreds of standard deviations and the interval of C_D0 reaches
-    below 0. Exit 3 with both reasons, never a fit (issue 28)."""
+    the spin by hundreds of standard deviations. Exit 3 with the reason, never a fit
+    (issue 28); its interval, from the measured sds, is said to hold only for a fit
+    (scaled by SSR / dof, as before, it reached below 0)."""
     from conftest import CASES
 
     drop = tmp_path / "drop.csv"
@@ -1000,7 +1099,7 @@ def test_fit_on_the_shared_real_drop_exits_3_naming_the_misfit(tmp_path, capsys)
     err = capsys.readouterr().err
     assert rc == 3
     assert "misfit far beyond the data's errors" in err and "spin_rate_hz" in err and "sink_rate_m_s" in err
-    assert "interval of profile_drag" in err and "below its bound 0" in err
+    assert "the intervals, from the measured sds, hold only for a model that fits" in err
     assert "Traceback" not in err
 
 
