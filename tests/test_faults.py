@@ -980,3 +980,15 @@ def test_a_full_disk_at_the_lock_names_it_and_leaves_no_lock(tmp_path, capsys, m
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and f"could not write {out}.lock: No space left on device" in err, err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_plot_refuses_a_text_column_on_an_axis(tmp_path, capsys):
+    # --y naming a text column (a stage, a label) was a ValueError traceback for every kind of table
+    import pandas as pd
+
+    p = tmp_path / "t.csv"
+    pd.DataFrame({"t_s": [0.0, 1.0, 2.0], "sink_rate_m_s": [0.0, 1.0, 1.5], "stage": ["a", "b", "b"]}).to_csv(p, index=False)
+    assert main(["plot", str(p), "--y", "stage", "--out", str(tmp_path / "o.png")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--y: 'stage': a numeric column" in err
+    assert not (tmp_path / "o.png").exists()

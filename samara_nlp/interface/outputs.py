@@ -150,10 +150,17 @@ def write_table(df, path, *, case=None, display_units=None, header_lines=()):
 
     path = Path(path)
     meta = table_meta(df, case=case, display_units=display_units, notes=header_lines)
-    with atomic_path(path) as tmp:
-        write_table_file(df, tmp, meta)
-    if path.suffix.lower() != ".parquet":
-        write_json(sidecar_path(path), meta)
+    side = sidecar_path(path) if path.suffix.lower() != ".parquet" else None
+    existed = side is not None and side.exists()
+    try:
+        with atomic_path(path) as tmp:
+            write_table_file(df, tmp, meta)
+            if side is not None:     # before the table is renamed into place: a full disk left a CSV without it
+                write_json(side, meta)
+    except BaseException:
+        if side is not None and not existed and side.exists() and not path.exists():
+            side.unlink()
+        raise
 
 
 def annotate_table(path, *, case=None, display_units=None, notes=()):

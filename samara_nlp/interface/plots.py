@@ -451,9 +451,11 @@ def _plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, ti
     if ys and (len(set(ys)) < len(ys) or x in ys):      # a panel drawn twice, a column against itself
         raise PlotError(f"--y: {y}: each column once, and not the --x column" if x in ys else
                         f"--y: {y}: each column once")
-    for c in ([x] if x else []) + (ys or []):
+    for flag, c in ([("--x", x)] if x else []) + [("--y", c) for c in ys or []]:
         if c not in df.columns:
             raise PlotError(f"no column {shown(c)} (columns: {listed(df.columns)})")
+        if df[c].dtype.kind not in "fiub":    # a text column (a stage, a label) was a ValueError traceback
+            raise PlotError(f"{flag}: {shown(c)}: a numeric column (it holds text)")
     if kind == "branch":
         xcol = x or _parameter_column(df)
         return plot_branches(df, xcol, ys or _key_columns(df, 3, exclude=(xcol,)), out, dpi=dpi,

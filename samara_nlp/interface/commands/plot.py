@@ -31,6 +31,10 @@ def run(args):
             if args.alpha is not None and not is_rotary_table(df):     # it was ignored
                 raise InputError(f"--alpha: {args.alpha}: an option of a rotary-coefficient table (samara "
                                  f"coefficients --out), not of {path}")
+            if is_rotary_table(df) and any(getattr(args, k, None) for k in ("x", "y", "x_unit", "y_unit")):
+                # its figure is fixed: the options were ignored and the same figure drawn
+                raise InputError(f"--x, --y, --x-unit, --y-unit: options of other tables; a rotary-coefficient "
+                                 f"table ({path}) is drawn against alpha, one line per omega (--alpha chooses)")
             with atomic_path(out) as tmp:
                 if is_rotary_table(df):
                     plot_rotary_coefficients(_alphas(df, args.alpha, path), tmp, dpi=dpi)
