@@ -21,9 +21,9 @@ REGISTRY = {
 
 def get_model(name: str):
     if name not in REGISTRY:
-        from samara_nlp.core.yamlread import shown      # a 300 000-character name was a 300 kB error line
-
-        raise KeyError(f"a known model ({', '.join(sorted(REGISTRY))}), not {shown(name)}")
+        text = repr(name)           # cut as core's messages are: a 300 000-character name was a 300 kB line
+        text = text if len(text) <= 60 else f"{text[:60]}... ({len(str(name))} characters)"
+        raise KeyError(f"a known model ({', '.join(sorted(REGISTRY))}), not {text}")
     return importlib.import_module(REGISTRY[name]).MODEL
 
 
