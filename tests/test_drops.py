@@ -640,7 +640,7 @@ def _frames(d, sizes):
     ("mixed_sizes", "frames of one size"),
     ("bad_scale", "--scale: 0.1 kg: a quantity of length"),
     ("bad_fps", "--fps: fast: one number and one unit"),
-    ("fps_rad", "--fps: 300 rad/s: a frame rate in frames per second (Hz, 1/s), without 'radian'"),
+    ("fps_rad", "--fps: 300 rad/s: a frame rate in frames per second (Hz, 1/s), without 'rad'"),
     ("fps_percent", "--fps: 300 percent/s: a frame rate in frames per second"),
     ("scale_px", "--scale: 0.5 px: the size of one pixel as a length"),
     ("no_seed", "frames showing the seed; it was found in none"),

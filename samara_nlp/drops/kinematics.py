@@ -550,6 +550,11 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
         a_ss, a_ss_se = -2 * coef2[0], 2 * se2[0]
     else:
         a_ss, a_ss_se = float("nan"), float("nan")
+    if steady_reached and np.isfinite(a_ss) and np.isfinite(a_ss_se) and abs(a_ss) > 4 * a_ss_se and \
+            abs(a_ss) > 0.01 * gravity:
+        # a gradual transition the band missed biased the descent speed (-2.6 sd, an audit): said
+        log.warning("%s: the descent is not steady where it is taken as steady: acceleration %.3g +- %.2g m/s^2 "
+                    "there (the descent speed is its mean over that stretch)", where, a_ss, a_ss_se)
     vals = {
         "schema_version": SCHEMA_VERSION,
         "file": where,
@@ -588,6 +593,15 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
     if window.sum() < MIN_SPECTRUM_FRAMES:
         window[:] = True
     vals.update(_rotation(traj, window, blades, where))
+    rate = vals.get("rotation_rate_hz")
+    if rate is not None and vals.get("rotation_source") == "orientation" and abs(rate) > 0.8 * traj.fps / 4:
+        # an undirected axis repeats twice a turn: a spin faster than fps / 4 folds back to here (80 Hz at 300
+        # frames/s read -70 Hz); the record cannot tell, so it is said
+        note = (f"{abs(rate):.4g} Hz is near the fastest spin {traj.fps:.4g} frames/s resolve from an undirected "
+                f"axis ({traj.fps / 4:.4g} Hz): a faster spin would read as {traj.fps / 2 - abs(rate):.4g} Hz the "
+                "other way")
+        log.warning("%s: rotation rate %s", where, note)
+        vals["rotation_evidence"] = "; ".join(v for v in (vals.get("rotation_evidence"), note) if v)
     vals["rotation_sense"] = _sense(vals)
     vals.update(_coning(traj, window, vals.get("rotation_rate_hz"), vals.get("rotation_rate_sd_hz")))
     vals.update(_precession(traj, window, vals.get("rotation_rate_hz"), vals.get("rotation_rate_sd_hz")))
@@ -858,9 +872,14 @@ def _coning(traj, window, rotation=None, rotation_sd=None):
         return out
     f = abs(pk.frequency_hz)
     cycles = f / pk.resolution_hz
+    fs_w = 1.0 / float(np.median(np.diff(t)))
+    if f >= NYQUIST_MARGIN * fs_w / 2:      # a line at half the frame rate: a folded spin, not coning (149.97 Hz)
+        out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz is within {100 * (1 - NYQUIST_MARGIN):g} % of half "
+                                f"the frame rate ({fs_w / 2:.4g} Hz): not resolved")
+        return out
     if cycles < MIN_CONING_CYCLES:
-        out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz makes {cycles:.2g} cycles in the record "
-                                f"(at least {MIN_CONING_CYCLES:g})")
+        out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz makes {math.floor(cycles * 100) / 100:.2f} "
+                                f"cycles in the record (at least {MIN_CONING_CYCLES:g})")   # 2.97 was shown as 3
         return out
     if rotation is None:
         out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz cannot be told from a spin harmonic without "

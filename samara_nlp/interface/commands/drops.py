@@ -82,18 +82,22 @@ def _scale(text):
     return _quantity(body, "m", "--scale") if body != str(text) and body.strip() else _quantity(text, "m", "--scale")
 
 
+_NOT_PLAIN = None
+
+
 def _plain_units(text, flag, expected):
     """A camera's frame rate and pixel size are plain times and lengths: pint reads ``300 rad/s`` as a rate
-    (47.7 frames/s), ``300 percent/s`` as 3 and ``0.5 px`` as a CSS pixel (0.13 mm); refused."""
-    from ...core.units import UnitError, _registry, parse_quantity
-    try:
-        q = parse_quantity(text)
-    except UnitError:
-        return                                   # to_si says what is wrong
-    ureg = _registry()["ureg"]
-    for name in q.units._units:
-        if not ureg.Unit(name).dimensionality or "pixel" in name or name == "dot":
-            raise CaseError(flag, str(text), f"{expected}, without {name!r} in its unit")
+    (47.7 frames/s), ``300 percent/s`` as 3 and ``0.5 px`` as a CSS pixel (0.13 mm); refused (by name:
+    pint is not imported for this)."""
+    import re
+
+    global _NOT_PLAIN
+    if _NOT_PLAIN is None:
+        _NOT_PLAIN = re.compile(r"(?<![a-z])(rad|radians?|deg|degrees?|turns?|rev|revolutions?|cycles?|rpm|percent|"
+                                r"permille|ppm|ppb|count|px|pixels?|dots?|arcmin|arcsec)(?![a-z])|[%°‰]", re.I)
+    m = _NOT_PLAIN.search(str(text))
+    if m is not None:
+        raise CaseError(flag, str(text), f"{expected}, without {m.group()!r} in its unit")
 
 
 def _quantity(text, unit, flag, *, positive=True):
