@@ -75,7 +75,8 @@ PARAMETERS = [p for p in controls.PARAMETERS if p.name != "panels"] + [
     ParamSpec("inflow_smoothing", "m/s", "width of the smoothed |v0 - v_i| in the momentum thrust", min=0,
               required=False),
     # at most 200 annuli (10x the default: 20 -> 200 moves the sink at 0.3 s by 0.05 %; 400 built in 11 s, 1e6 hung)
-    ParamSpec("annuli", "", "annuli of the dynamic inflow (blade quadrature panels)", min=1, max=200, integer=True,
+    ParamSpec("annuli", "", "annuli of the dynamic inflow (blade quadrature panels)", min=1, min_inclusive=True,
+              max=200, integer=True,
               structural=True, required=False),
     ParamSpec("blades", "", "identical blades (wings) spaced evenly around the spin axis", min=1, min_inclusive=True,
               max=64, integer=True,                   # as samara kinematics --blades (1e6 blades ran, exit 0)
@@ -188,7 +189,8 @@ def template(planform: str, inertia: str, inflow: str, n_annuli: int, annulus_ra
         x = ca.SX.sym("x", 4)
         v0, spin, theta, theta_dot = x[0], x[1], x[2], x[3]
     vi = ca.SX.sym("vi", n_annuli)
-    vi_at = vi[[int(k) for k in b.panel]]                     # the inflow each blade element sees
+    # the inflow each blade element sees (a column: CasADi indexes a 1x1 by a list into a row)
+    vi_at = ca.reshape(vi[[int(k) for k in b.panel]], len(b.panel), 1)
     L = b.loads(v0, spin, theta, theta_dot, vi_at)
     _, spin_acc, th_acc = b.accelerations(spin, theta, theta_dot, L)
     v0_acc = b.g - n_blades * L["thrust"] / b.m                  # every blade carries the same thrust

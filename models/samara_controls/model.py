@@ -54,7 +54,8 @@ PARAMETERS = [
     ParamSpec("air_density", "kg/m^3", "air density rho", min=0),
     ParamSpec("gravity", "m/s^2", "gravitational acceleration g", min=0),
     # at most 1000 (25x the default 40; 100, 400 and 2000 give the same sink to 6 digits; 1e6 hung)
-    ParamSpec("panels", "", "quadrature panels along the span (two Gauss points each)", min=1, max=1000, integer=True,
+    ParamSpec("panels", "", "quadrature panels along the span (two Gauss points each)", min=1, min_inclusive=True,
+              max=1000, integer=True,
               structural=True, required=False),
 ]
 

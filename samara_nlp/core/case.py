@@ -33,7 +33,7 @@ from pathlib import Path
 from .errors import CaseError
 from .limits import MAX_ITERATIONS, check_tolerance, distinct, whole_number
 from .spec import METHODS, ModelSpec, ParamSpec
-from .units import UnitError, to_si
+from .units import UnitError, _split, to_si
 from .yamlread import load_yaml, read_text, shown
 
 _LEADING_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
@@ -290,6 +290,14 @@ def read_value(ps: ParamSpec, raw, where, key):
     Raises CaseError naming ``where`` and ``key``."""
     if isinstance(raw, bool) or raw is None or isinstance(raw, (list, dict)):
         raise CaseError(where, key, ps.expectation())
+    if ps.integer and isinstance(raw, str):
+        # a count is a bare number: pint reads '1000 %' as 10, '1e7 ppm' as 10 and '10 count' as 10
+        try:
+            unit_text = _split(raw)[1]
+        except UnitError:
+            unit_text = ""                   # not one number: to_si below gives the reason
+        if unit_text:
+            raise CaseError(where, key, f"{ps.expectation()}: a bare whole number, without a unit; got {raw!r}")
     try:
         value, written_unit = to_si(raw, ps.unit)
     except UnitError as exc:
@@ -402,7 +410,7 @@ def _read_numerics(block, where):
         elif k == "tolerance":
             v = check_tolerance(v, where, f"numerics.{k}")
         elif isinstance(typ, str):                          # a quantity with a unit, e.g. "10 min"
-            from .units import UnitError, to_si
+            from .units import UnitError, _split, to_si
             try:
                 if isinstance(v, (int, float)) and not isinstance(v, bool):   # "5": seconds or minutes?
                     raise UnitError(f"a number with its unit, not the bare number {v!r}")
