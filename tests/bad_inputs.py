@@ -902,7 +902,7 @@ CORPUS += [        # each was a KeyError traceback
                                       "{tmp}/s.csv", "--no-progress"], "held_cone_angle", timeout=60),
     E("sweep-grid-initial-state", ["sweep", str(DROP), "--grid", "release.spin_rate=0 rad/s:1 rad/s:2", "--out",
                                    "{tmp}/s.csv", "--no-progress"], "release.spin_rate", timeout=60),
-    E("continue-fold-in-unused-parameter", ["continue", str(_A41), "--param", "mass", "--to", "0.3 g", "--fold-in",
+    E("continue-fold-in-unused-parameter", ["continue", str(_A41), "--param", "mass", "--to", "4 g", "--fold-in",
                                             "roll_inertia=1e-9 kg*m^2:2e-9 kg*m^2"], "roll_inertia", timeout=60),
 ]
 
@@ -1298,4 +1298,34 @@ CORPUS += [
       setup="big-csv", timeout=120),
     E("fold-margin-denormal", _OPT + ["--fold-margin", "1e-320"], "--fold-margin", misread=True),
     E("fold-margin-tiny", _OPT + ["--fold-margin", "1e-9"], "--fold-margin", misread=True),
+]
+
+# ---------------------------------------------------------------- the audit of cases (tests/test_case_checks.py)
+CORPUS += [
+    # counts with a dimensionless unit: '1000 %' was 10 strips
+    E("count-percent", ["show", str(_A41), "--set", "panels=1000 %"], "without a unit", misread=True),
+    E("count-ppm", ["show", str(DEC), "--set", "mesh.strips=1e7 ppm"], "without a unit", misread=True),
+    E("count-count", ["show", str(_A41), "--set", "panels=10 count"], "without a unit", misread=True),
+    # values each in bounds, impossible together (solved, exit 0)
+    E("airplane-Iz-above-Ix-plus-Iy", ["show", str(AIRPLANE), "--set", "inertia.Iz=5000 kg*m^2"], "--set: inertia.Iz",
+      misread=True),
+    E("airplane-Ixz-not-positive-definite", ["show", str(AIRPLANE), "--set", "inertia.Ixz=2000 kg*m^2"],
+      "--set: inertia.Ixz", misread=True),
+    E("decelerator-cg-above-the-body", ["show", str(DEC), "--set", "centerbody.cg_height=20 in"],
+      "--set: centerbody.cg_height", misread=True),
+    E("decelerator-roll-above-twice-pitch", ["show", str(DEC), "--set", "centerbody.roll_inertia=1 slug*ft**2"],
+      "--set: centerbody.roll_inertia", misread=True),
+    E("decelerator-hems-overlap", ["show", str(DEC), "--set", "fabric.hem_width=4 in"], "--set: fabric.hem_width",
+      misread=True),
+    E("controls-pitch-inertia-above-m-R2", ["show", str(_A41), "--set", "pitch_inertia=1e-2 kg*m^2"],
+      "--set: pitch_inertia", misread=True),
+    E("controls-lamina-I33-above-the-sum", ["show", str(_A41), "--set", "inertia=lamina", "--set",
+                                            "normal_inertia=1e-4 kg*m^2"], "--set: normal_inertia", misread=True),
+    # continue and sweep past the model's checks (traced and solved, exit 0); show never ran them
+    E("continue-to-past-a-check", ["continue", str(AIRPLANE), "--param", "controls.aileron_inboard", "--to", "0.99",
+                                   "--out", "{tmp}/c.csv"], "--to: controls.aileron_inboard", misread=True),
+    E("sweep-grid-past-a-check", ["sweep", str(AIRPLANE), "--grid", "controls.aileron_inboard=0.9:0.99:3", "--out",
+                                  "{tmp}/s.csv", "--no-progress"], "--grid: controls.aileron_inboard", misread=True),
+    E("show-set-past-a-check", ["show", str(AIRPLANE), "--set", "fuselage.cabin_length=10 m"],
+      "--set: fuselage.cabin_length", misread=True),
 ]

@@ -10,7 +10,7 @@ import numpy as np
 
 from samara_nlp.core import ModelSpec
 
-from .model import HOMOTOPY, OPTIONS, OUTPUTS, PARAMETERS, STRIP_COLUMNS, UNKNOWNS, template
+from .model import HOMOTOPY, OPTIONS, OUTPUTS, PARAMETERS, STRIP_COLUMNS, UNKNOWNS, check, template
 from .plots import plot
 from .start import _structure, estimate, hints, to_outer
 
@@ -18,6 +18,7 @@ from .start import _structure, estimate, hints, to_outer
 def build(case):
     """The case's system (its structure's graph, built once) with the case's parameters and the seed-style
     estimate as its start."""
+    check(case)
     Nc, Ns, cp = _structure(case)
     o = case.options
     outer = o["outer_unknowns"]
@@ -42,7 +43,7 @@ MODEL = ModelSpec(
     title="Samara-wing decelerator: finite-element fabric wing, centerbody and tip mass",
     parameters=PARAMETERS, options=OPTIONS, unknowns=UNKNOWNS, outputs=OUTPUTS, build=build,
     citation="[decelerator-FE] Formulations, Method of Solution, Results of Computations",
-    profile_x="span_position_m", plot=plot, scores=SCORES,
+    profile_x="span_position_m", plot=plot, scores=SCORES, check=check,
     # the tension-only switch smoothed over a strain of 1e-3 instead of 1e-7, which difference quotients cannot resolve
     derivative_check={"mesh.strips": 3, "mesh.chord_nodes": 3, "fabric.slack_strain_width": 1e-3},
 )

@@ -104,6 +104,7 @@ import numpy as np
 
 from samara_nlp.core import EquilibriumSystem, OptionSpec, ParamSpec, UnknownSpec
 from samara_nlp.core.assembly import assemble
+from samara_nlp.core.case import require
 
 from .components import (Params, centerbody_aero, element_groups, normal_load_shares, rod_variance,
                          segment_strain_groups, strip_table_groups, tip_rod_aero)
@@ -163,6 +164,8 @@ PARAMETERS = [
               integer=True, structural=True),
 ]
 
+PARAMETERS_BY_NAME = {p.name: p for p in PARAMETERS}
+
 OPTIONS = [
     OptionSpec("cp_law", ("tn3361", "khan_nahon"), "tn3361",
                "centre-of-pressure law: NACA 0012 turned round, from TN 3361 (the data the seed names), or the flat-plate law of Khan & Nahon (2015)"),
@@ -204,6 +207,26 @@ OUTPUTS = [
 STRIP_COLUMNS = ["strip", "span_position_m", "midchord_ordinate_m", "twist_deg", "tau_deg", "V_N_m_s", "V_T_m_s",
                  "alpha_deg",
                  "cl", "cd", "x_cp", "lift_per_span_n_m", "drag_per_span_n_m", "w_cb_m_s"]
+
+
+def check(case):
+    """Values each inside its bounds but impossible together: one line naming the one set on the command line."""
+    # the c.g. lies in the body's convex hull: on the cylinder's axis between its base and its top
+    require(case, case["centerbody.cg_height"] <= case["centerbody.length"],
+            "centerbody.cg_height at most centerbody.length (the c.g. lies within the body)",
+            "centerbody.cg_height", "centerbody.length")
+    # a rigid body's principal moments satisfy I_roll <= 2 I_pitch (int (x^2 + y^2) dm <= int (y^2 + z^2) dm
+    # + int (x^2 + z^2) dm, equal for a flat disk); I_pitch <= I_pitch + I_roll always holds
+    ip = case["centerbody.pitch_inertia"] * (1 + case["centerbody.pitch_inertia_error"])
+    require(case, case["centerbody.roll_inertia"] <= 2 * ip * (1 + 1e-12),
+            "centerbody.roll_inertia at most twice centerbody.pitch_inertia (1 + pitch_inertia_error) (the "
+            "triangle inequality of a rigid body's principal moments)",
+            "centerbody.roll_inertia", "centerbody.pitch_inertia", "centerbody.pitch_inertia_error")
+    if PARAMETERS_BY_NAME["fabric.hem_width"].is_needed(case.options):
+        # the leading- and the trailing-edge hem are edge strips of the chord: both fit on it
+        require(case, 2 * case["fabric.hem_width"] < case["wing.chord"],
+                "2 fabric.hem_width less than wing.chord (a hem at the leading and one at the trailing edge)",
+                "fabric.hem_width", "wing.chord")
 
 
 # ----------------------------------------------------------------------------

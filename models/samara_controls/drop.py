@@ -283,7 +283,16 @@ def estimate(case, names):
     return {"sink_rate": v, "spin_rate": v / (0.2 * P["span"]), "cone_angle": 0.3, "cone_rate": 0.0, "inflow": 0.5 * vh}
 
 
+def check(case):
+    """Values each inside its bounds but impossible together (build and simulate call it; so do show,
+    continue, sweep). The pitch inertia is about the mass centre, mass_centre_offset R from the root."""
+    o = case.options
+    offset = case["mass_centre_offset"] if o["mass_centre"] == "offset" and o["inertia"] != "samara_flex_mass" else 0.0
+    controls.check_inertia(case, PARAMETERS, offset)
+
+
 def dynamics(case) -> DynamicSystem:
+    check(case)
     o = case.options
     n = int(case.get("annuli", DEFAULT_ANNULI))
     nb = int(case.get("blades", N_BLADES))
@@ -376,5 +385,5 @@ MODEL = ModelSpec(
     title="Rigid samara blade with unsteady BEM inflow: the drop from rest to autorotation",
     parameters=PARAMETERS, options=OPTIONS, unknowns=UNKNOWNS, outputs=OUTPUTS, build=build,
     citation="[samara-dyn] 'Monocopter model using unsteady BEM theory' and 'Stability analysis'",
-    profile_x="r_m", trajectory=summarize,
+    profile_x="r_m", trajectory=summarize, check=check,
 )

@@ -29,6 +29,7 @@ import numpy as np
 
 from samara_nlp.core import (DynamicSystem, EquilibriumSystem, ModelSpec, OptionSpec, ParamSpec, Scan, SolveHints,
                              SpinBalance, UnknownSpec)
+from samara_nlp.core.case import require
 
 from .blade import OUTPUTS, Blade
 
@@ -119,7 +120,43 @@ def estimate(case, names):
     return {"sink_rate": v, "spin_rate": v / (0.2 * P["span"]), "cone_angle": 0.3, "cone_rate": 0.0}
 
 
+# a plane lamina has I33 = I11 + I22 exactly; Table 2 gives each moment to three digits, so the sum of the
+# rounded I11 and I22 may fall short of the rounded I33 by half a unit in the third digit of each
+LAMINA_ROUNDING = 5e-3
+
+
+def check_inertia(case, parameters, offset=0.0):
+    """The blade's inertias against rigid-body mechanics (``parameters``: the model's specs, for which
+    are used). The pitch inertia is about the chordwise axis y3 through the pivot (the mass centre at
+    ``offset`` R from the root, 0 <= offset < 1): with every point of the blade within R of it (the span from
+    root to tip, a thin blade), int r^2 dm <= m R^2."""
+    used = {p.name for p in parameters if p.is_needed(case.options)}
+    if "pitch_inertia" in used and offset >= 0:       # behind the root, the blade alone is not the whole body
+        bound = case["mass"] * case["span"] ** 2
+        require(case, case["pitch_inertia"] <= bound * (1 + 1e-12),
+                f"pitch_inertia at most mass span^2 = {bound:.4g} kg m^2 (no point of the blade farther than the "
+                "span from its pivot: int r^2 dm <= m R^2)", "pitch_inertia", "mass", "span")
+    if case.options.get("inertia") == "lamina" and {"roll_inertia", "normal_inertia"} <= used:
+        # any body: each of three moments about perpendicular axes at most the sum of the other two
+        # (int (x^2 + y^2) dm <= int (y^2 + z^2) dm + int (x^2 + z^2) dm); equal for I33 of a plane lamina
+        I = {"pitch_inertia": case["pitch_inertia"], "roll_inertia": case["roll_inertia"],
+             "normal_inertia": case["normal_inertia"]}
+        names = {"pitch_inertia": "I11", "roll_inertia": "I22", "normal_inertia": "I33"}
+        for k in ("normal_inertia", "pitch_inertia", "roll_inertia"):
+            others = [o for o in I if o != k]
+            require(case, I[k] <= (I[others[0]] + I[others[1]]) * (1 + LAMINA_ROUNDING),
+                    f"{k} at most {others[0]} + {others[1]} ({names[k]} <= {names[others[0]]} + "
+                    f"{names[others[1]]}, to {100 * LAMINA_ROUNDING:g} % for rounding: the perpendicular-axis "
+                    "relation of a lamina, the triangle inequality of any body)", k, *others)
+
+
+def check(case):
+    """Values each inside its bounds but impossible together (build calls it; so do show, continue, sweep)."""
+    check_inertia(case, PARAMETERS)
+
+
 def dynamics(case) -> DynamicSystem:
+    check(case)
     opts = case.options
     n = int(case.get("panels", DEFAULT_PANELS))
     t = template(opts["planform"], opts["inertia"], n)
@@ -145,5 +182,5 @@ MODEL = ModelSpec(
     title="Rigid samara blade, steady autorotation of the [samara-dyn] controls model",
     parameters=PARAMETERS, options=OPTIONS, unknowns=UNKNOWNS, outputs=OUTPUTS, build=build,
     citation="[samara-dyn] 'Stability analysis', 'Steady state autorotation', appendix 'Stability model details'",
-    profile_x="r_m",
+    profile_x="r_m", check=check,
 )

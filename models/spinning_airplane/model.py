@@ -41,7 +41,7 @@ import numpy as np
 
 from samara_nlp.core import (EquilibriumSystem, ModelSpec, OptionSpec, ParamSpec, Scan2D, SolveHints, SpinBalance,
                              UnknownSpec)
-from samara_nlp.core.case import CaseError
+from samara_nlp.core.case import CaseError, require
 
 from . import components as comp
 from . import tables
@@ -432,38 +432,68 @@ def search_grid(n_alpha=36, n_w=30):
     return np.linspace(a0, a1, n_alpha), np.linspace(w1 / n_w, w1, n_w)
 
 
-def _check(case):
-    """Geometry the formulas need, beyond each parameter's own bounds: one line per problem."""
-    def need(ok, key, expected):
-        if not ok:
-            raise CaseError(case.where, f"parameters.{key}", expected)
+def check(case):
+    """Geometry the formulas need and an inertia a body can have, beyond each parameter's own bounds: one
+    line per problem, naming the value set on the command line if one of those involved was."""
+    def need(ok, relation, key, *others):
+        require(case, ok, relation, key, *others)
     need(case["fuselage.nose_length"] + case["fuselage.cabin_length"] < case["fuselage.length"],
-         "fuselage.cabin_length", "nose_length + cabin_length shorter than fuselage.length (the tail cone needs a length)")
-    need(case["fuselage.length"] > case["fuselage.max_width"], "fuselage.max_width",
-         "less than fuselage.length (Allen's apparent mass needs a body longer than wide)")
-    need(case["wake.full_model_angle"] > case["section.stall_angle"], "wake.full_model_angle",
-         "an angle above section.stall_angle (the shielded area is extrapolated between them)")
-    need(case["vtail.tip_chord"] <= 2 * case["vtail.root_chord"], "vtail.tip_chord", "a fin tip chord up to twice the root chord")
-    need(case["controls.aileron_inboard"] < case["controls.aileron_outboard"], "controls.aileron_inboard",
-         "a span fraction inboard of controls.aileron_outboard")
-    need(case["fuselage.max_width"] < case["wing.span"], "fuselage.max_width",
-         "less than wing.span (the exposed wing starts at the fuselage's side)")
+         "fuselage.nose_length + cabin_length shorter than fuselage.length (the tail cone needs a length)",
+         "fuselage.cabin_length", "fuselage.nose_length", "fuselage.length")
+    need(case["fuselage.length"] > case["fuselage.max_width"],
+         "fuselage.max_width less than fuselage.length (Allen's apparent mass needs a body longer than wide)",
+         "fuselage.max_width", "fuselage.length")
+    need(case["wake.full_model_angle"] > case["section.stall_angle"],
+         "wake.full_model_angle above section.stall_angle (the shielded area is extrapolated between them)",
+         "wake.full_model_angle", "section.stall_angle")
+    need(case["vtail.tip_chord"] <= 2 * case["vtail.root_chord"], "vtail.tip_chord up to twice vtail.root_chord",
+         "vtail.tip_chord", "vtail.root_chord")
+    need(case["controls.aileron_inboard"] < case["controls.aileron_outboard"],
+         "controls.aileron_inboard a span fraction inboard of controls.aileron_outboard",
+         "controls.aileron_inboard", "controls.aileron_outboard")
+    need(case["fuselage.max_width"] < case["wing.span"],
+         "fuselage.max_width less than wing.span (the exposed wing starts at the fuselage's side)",
+         "fuselage.max_width", "wing.span")
+    # the inertia tensor the equations use (fuselage_ballast added to Iy and Iz): with r = (x, y, z) from the
+    # c.g., Ix = int(y^2 + z^2) dm etc., so each moment is at most the sum of the other two (equal for a plane
+    # body), the tensor is positive definite (Ixz^2 < Ix Iz) and, by Cauchy-Schwarz,
+    # Ixz^2 = (int xz dm)^2 <= int x^2 dm int z^2 dm = (Iy + Iz - Ix)(Ix + Iy - Iz) / 4
+    b = case["inertia.fuselage_ballast"]
+    Ix, Iy, Iz, Ixz = case["inertia.Ix"], case["inertia.Iy"] + b, case["inertia.Iz"] + b, case["inertia.Ixz"]
+    ballast = ("inertia.fuselage_ballast",) if b != 0 else ()
+    need(Iy > 0 and Iz > 0, "inertia.Iy and Iz plus inertia.fuselage_ballast positive (a moment of inertia)",
+         "inertia.fuselage_ballast", "inertia.Iy", "inertia.Iz")
+    slack = 1e-12 * (Ix + Iy + Iz)                      # rounding of the sums, not of the data
+    need(Iz <= Ix + Iy + slack, "inertia.Iz at most inertia.Ix + Iy (the yaw moment of a body: int (x^2 + y^2) dm "
+         "<= int (y^2 + z^2) dm + int (x^2 + z^2) dm)", "inertia.Iz", "inertia.Ix", "inertia.Iy", *ballast)
+    need(Iy <= Ix + Iz + slack, "inertia.Iy at most inertia.Ix + Iz (the triangle inequality of the principal "
+         "moments of a body)", "inertia.Iy", "inertia.Ix", "inertia.Iz", *ballast)
+    need(Ix <= Iy + Iz + slack, "inertia.Ix at most inertia.Iy + Iz (the triangle inequality of the principal "
+         "moments of a body)", "inertia.Ix", "inertia.Iy", "inertia.Iz", *ballast)
+    need(Ixz ** 2 < Ix * Iz, "inertia.Ixz^2 below inertia.Ix Iz (a positive definite inertia tensor)",
+         "inertia.Ixz", "inertia.Ix", "inertia.Iz", *ballast)
+    need(Ixz ** 2 <= (Iy + Iz - Ix) * (Ix + Iy - Iz) / 4 + slack ** 2,
+         "inertia.Ixz^2 at most (Iy + Iz - Ix)(Ix + Iy - Iz) / 4 (int xz dm bounded by int x^2 dm and int z^2 dm, "
+         "Cauchy-Schwarz)", "inertia.Ixz", "inertia.Ix", "inertia.Iy", "inertia.Iz", *ballast)
     if case.options.get("post_stall") == "aerodas":
         sec = {"cl_max": case["section.max_lift_coefficient"], "stall_deg": case["section.stall_angle"] / DEG,
                "cd_stall": case["section.drag_at_stall"], "cd0": case["section.zero_lift_drag"],
                "slope_deg": case["section.lift_slope"] * DEG}
+        section = ("section.max_lift_coefficient", "section.stall_angle", "section.lift_slope")
         for surf, AR, tc in (("wing", case["wing.span"] / case["wing.mean_chord"], case["wing.thickness_ratio"]),
                              ("htail", case["htail.span"] / case["htail.mean_chord"], case["htail.thickness_ratio"])):
             k = {n: float(v) for n, v in comp.aerodas_constants({**sec, "AR": AR, "tc": tc}).items()}
-            need(k["RCL1"] > 0, f"{surf}.span", f"an aspect ratio at which AERODAS' finite-wing lift peaks (eq. 6c: "
-                 f"S1 A_CL1 > C_L1max; here {k['S1'] * k['ACL1']:.3g} <= {k['CL1max']:.3g})")
+            need(k["RCL1"] > 0, f"{surf}.span at an aspect ratio at which AERODAS' finite-wing lift peaks (eq. 6c: "
+                 f"S1 A_CL1 > C_L1max; here {k['S1'] * k['ACL1']:.3g} <= {k['CL1max']:.3g})",
+                 f"{surf}.span", f"{surf}.mean_chord", *section)
             if surf == "htail":
-                need(case["wake.full_model_angle"] / DEG > k["ACL1"], "wake.full_model_angle",
-                     f"an angle above the tail's finite-wing stall A_CL1 = {k['ACL1']:.3g} deg (AERODAS eq. 5a)")
+                need(case["wake.full_model_angle"] / DEG > k["ACL1"], "wake.full_model_angle above the tail's "
+                     f"finite-wing stall A_CL1 = {k['ACL1']:.3g} deg (AERODAS eq. 5a)",
+                     "wake.full_model_angle", "htail.span", "htail.mean_chord", *section)
 
 
 def build(case) -> EquilibriumSystem:
-    _check(case)
+    check(case)
     t = template(*_structure(case))
     guess = estimate(case)
     guess.update({k: v.value for k, v in case.initial_guess.items()})
@@ -490,7 +520,7 @@ MODEL = ModelSpec(
     title="Steadily spinning airplane: strip-theory coefficients and steady spin modes",
     parameters=PARAMETERS, options=OPTIONS, unknowns=UNKNOWNS, outputs=OUTPUTS, build=build,
     citation="[spin-airplane] eqs. 1-56, 'Input Data', 'Results and Discussion'",
-    rotary_coefficients=coefficients,
+    rotary_coefficients=coefficients, check=check,
     shown_outputs=("alpha_deg", "reduced_spin_rate", "sideslip_deg", "descent_speed_m_s", "spin_rate_deg_s",
                    "spin_radius_m"),
 )

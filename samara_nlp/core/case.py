@@ -64,6 +64,7 @@ class Param:
     provenance: str
     range: tuple | None = None   # plausible range of an assumed value (SI)
     sd: float | None = None      # standard deviation of an assumed value (SI)
+    origin: str | None = None    # the option that set an override (--set, --to, --grid); None: the case file
 
     @property
     def assumed(self) -> bool:
@@ -123,7 +124,8 @@ class Case:
             value, written = read_value(ps, raw, origin, key)
             old = self.parameters.get(key)
             new.parameters[key] = Param(key, value, ps.unit, written, "override",
-                                        f"set from {origin}" + (f" (file: {old.written})" if old else ""))
+                                        f"set from {origin}" + (f" (file: {old.written})" if old else ""),
+                                        origin=origin)
         _check_complete(new, origin)
         if refuse_unused:               # the user's own overrides: one these options do not use was ignored, exit 0
             for key in overrides:
@@ -133,6 +135,24 @@ class Case:
                     raise CaseError(origin, key, f"a parameter the case's options use; {key} is not used with "
                                     f"{shown}")
         return new
+
+    def with_values(self, values: dict, origin: str) -> "Case":
+        """A copy with parameters set to SI values already read and bounded (a sweep's point), set from
+        ``origin``."""
+        new = copy.copy(self)
+        new.parameters = dict(self.parameters)
+        for key, value in values.items():
+            ps = self.spec.parameter(key)
+            old = self.parameters.get(key)
+            new.parameters[key] = Param(key, float(value), ps.unit, f"{float(value):.6g} {ps.unit}".strip(),
+                                        "override", f"set from {origin}" + (f" (file: {old.written})" if old else ""),
+                                        origin=origin)
+        return new
+
+    def origin_of(self, key: str) -> str | None:
+        """The option that set parameter ``key`` (``--set``, ``--to``, ...), or None if the case file did."""
+        p = self.parameters.get(key)
+        return None if p is None else p.origin
 
     TABLE_COLUMNS = ("name", "value", "unit", "si_value", "si_unit", "provenance")
 
@@ -213,6 +233,26 @@ def load_case(path, overrides: dict | None = None, *, origin: str = "overrides",
         case.score = doc["score"]
     _check_complete(case, where)
     return case.with_overrides(overrides, origin=origin, refuse_unused=refuse_unused) if overrides else case
+
+
+def check_case(case: Case) -> None:
+    """The model's checks of values that are each in bounds but impossible together (ModelSpec.check)."""
+    if case.spec.check is not None:
+        case.spec.check(case)
+
+
+def require(case: Case, ok, relation: str, key: str, *others: str) -> None:
+    """Refuse the case unless ``ok``: one line naming the value's origin and key, the relation it breaks
+    and the values involved. ``relation`` reads the same whichever of ``key`` and ``others`` is blamed:
+    the first of them set on the command line (``--set``, ``--to``, ...), else ``key`` in the case file."""
+    if ok:
+        return
+    keys = (key, *others)
+    blamed = next((k for k in keys if case.origin_of(k) is not None), key)
+    origin = case.origin_of(blamed)
+    where, shown_key = (origin, blamed) if origin else (case.where, f"parameters.{blamed}")
+    here = ", ".join(f"{k} = {case.parameters[k].written}" for k in keys if k in case.parameters)
+    raise CaseError(where, shown_key, f"{relation}; here {here}" if here else relation)
 
 
 def parse_assignments(items, where: str = "overrides") -> dict:

@@ -284,6 +284,10 @@ class ModelSpec:
     # trajectory(table, dynamic_system, equilibrium_outputs or None) -> (table with added columns, summary dict):
     # a model's reading of a simulated trajectory (flight stages, ...), used by `samara simulate`
     trajectory: Callable | None = None
+    # check(case): raise CaseError for values each inside its own bounds but impossible together (an inertia
+    # no body has, a c.g. outside the body); build calls it, and so do the commands that change values
+    # without building (show, the target of continue, the points of sweep): samara_nlp.core.case.check_case
+    check: Callable | None = None
 
     def parameter(self, name: str) -> ParamSpec | None:
         for p in self.parameters:

@@ -216,6 +216,14 @@ def cmd_continue(args):
     if args.param not in system.p_names:      # a case value the equilibrium does not depend on (an initial state)
         from ...core.errors import CaseError
         raise CaseError("--param", args.param, "a parameter of the equilibrium (known: " + ", ".join(system.p_names) + ")")
+    # the trace changes the value without building again: its ends get the model's checks across parameters
+    # (an aileron inboard end past the outboard one was traced, exit 0); the limits are monotone in one
+    # parameter, so valid ends leave the trace between them valid
+    from ...core.case import check_case
+
+    check_case(case.with_overrides({args.param: args.to}, origin="--to"))
+    if args.frm:
+        check_case(case.with_overrides({args.param: args.frm}, origin="--from"))
     unit = _si_unit(system, args.param)
     p0 = frm if frm is not None else system.parameters().get(args.param)
     from ...core.limits import distinct
@@ -236,12 +244,16 @@ def cmd_continue(args):
         from ...core.errors import CaseError
         from ...studies.sweep.grid import parse_range
 
-        q, _ = parse_range(args.fold_in, case.spec, where="--fold-in")
+        q, q_range = parse_range(args.fold_in, case.spec, where="--fold-in")
         if q == args.param:
             raise CaseError("--fold-in", args.fold_in, f"a second parameter, not {args.param} (--param)")
         if q not in system.p_names:       # one these options do not use was a KeyError traceback
             raise CaseError("--fold-in", args.fold_in, f"a parameter of the equilibrium with these options "
                             f"(known: {', '.join(system.p_names)})")
+        from ...core.case import check_case
+
+        for end in q_range:                  # the fold curve's range, at either end
+            check_case(case.with_values({q: end}, origin="--fold-in"))
     start = None
     if args.root is not None:
         from .sensitivity import _int

@@ -8,7 +8,10 @@ from ..tables import table
 
 
 def run(args):
+    from ...core.case import check_case
+
     case = load_from_args(args)
+    check_case(case)            # the model's checks across parameters, as solve's build runs them
     rows = case.rows()          # not case.table(): pandas is a third of this command's time
     if args.json:
         from ...core.names import SCHEMA_VERSION

@@ -118,6 +118,10 @@ def run(args) -> int:
             ranges[name] = rng
         samples = latin_hypercube(ranges, _whole(args.samples, "--samples", 1, MAX_GRID_POINTS),
                                   seed)
+    if grid is not None:
+        _check_points(case, grid, None, "--grid")
+    else:
+        _check_points(case, {c: samples[c].to_numpy() for c in samples.columns}, len(samples), "--lhs")
     if args.method:
         from ... import build
         from ...solve import check_method
@@ -202,6 +206,34 @@ def run(args) -> int:
               "are written", file=sys.stderr)
         return 3
     return 0
+
+
+# points checked one by one up to this many (30 us each for the airplane: 3 s); a larger sweep has the
+# corners of its box checked (each axis at its least and greatest value), which hold every point between
+# them for limits monotone in each parameter, as the models' are
+MAX_CHECKED_POINTS = 100_000
+
+
+def _check_points(case, axes, n_samples, flag):
+    """The model's checks across parameters (ModelSpec.check) at the sweep's points, before any is solved:
+    the sweep sets values without building again (an aileron inboard end past the outboard one was solved,
+    exit 0). ``axes``: {name: values}, a grid's axes (``n_samples`` None) or the columns of samples."""
+    import itertools
+
+    import numpy as np
+
+    from ...core.case import check_case
+
+    if case.spec.check is None:
+        return
+    names = list(axes)
+    total = n_samples if n_samples is not None else int(np.prod([len(v) for v in axes.values()]))
+    if total <= MAX_CHECKED_POINTS:
+        points = zip(*axes.values()) if n_samples is not None else itertools.product(*axes.values())
+    else:
+        points = itertools.product(*[(float(np.min(v)), float(np.max(v))) for v in axes.values()])
+    for point in points:
+        check_case(case.with_values(dict(zip(names, point)), origin=flag))
 
 
 def _axis_text(values, column, unit):
