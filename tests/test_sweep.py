@@ -409,7 +409,7 @@ def test_a_structural_parameter_the_case_leaves_to_its_default_is_swept_per_stru
     its default): each structure anchored at its own solve of the case, labelled A@panels=N, every row with
     its stability (a KeyError before)."""
     case = CASES / "samara_controls" / "A41.yaml"
-    df = sweep(case, grid={"panels": [4, 6], "mass": "0.1 g:0.2 g:3"}, progress=False)
+    df = sweep(case, grid={"panels": [4, 6], "mass": "5 g:6 g:3"}, progress=False)   # a body: I11 <= m R^2
     assert df["converged"].all()
     assert set(df["branch"]) == {"A@panels=4", "A@panels=6"}
     assert df["stable"].notna().all()
