@@ -84,6 +84,7 @@ KEY_OUTPUTS = ("sink_rate_m_s", "descent_speed_m_s", "spin_rate_hz", "rotation_r
 PROFILE_OUTPUTS = ("alpha_deg", "cl", "thrust_element_n", "torque_element_n_m", "deflection_m",
                    "local_cone_angle_deg", "inflow_angle_deg", "upflow_m_s")
 DPI = 200
+MAX_PIXELS = 100 * 10**6      # a PNG's pixels: 100 M (about 0.4 GB of RGBA)
 STYLE = {
     "axes.formatter.useoffset": False,     # no "+2.251" above an axis: the values as they are
     "axes.formatter.limits": (-4, 5),
@@ -125,6 +126,14 @@ def _save(fig, out, dpi):
     # the same figure, the same file: no creation date (PDF, SVG) and no random clip-path ids (SVG)
     suffix = str(out).lower().rsplit(".", 1)[-1]
     meta = {"pdf": {"CreationDate": None}, "svg": {"Date": None}}.get(suffix)
+    w, h = fig.get_size_inches()
+    d = dpi or DPI
+    if suffix == "png" and w * h * d * d > MAX_PIXELS:
+        # 2400 dpi on a 13 x 7 in figure was 534 M pixels, 4.8 GB (a MemoryError traceback under 3 GB)
+        plt.close(fig)
+        top = int((MAX_PIXELS / (w * h)) ** 0.5)
+        raise PlotError(f"--dpi: {d}: at most {top} for this {w:.3g} x {h:.3g} in figure (a PNG of at most "
+                        f"{MAX_PIXELS // 10**6} M pixels; PDF and SVG have no pixels)")
     with plt.rc_context({"svg.hashsalt": "samara"}):
         fig.savefig(out, dpi=dpi or DPI, bbox_inches="tight", **({"metadata": meta} if meta else {}))
     plt.close(fig)

@@ -73,7 +73,10 @@ def run(args) -> int:
         check_writable(args.out, "--out", TABLE_SUFFIXES)
     alphas = grid_values(args.alpha, "--alpha", "rad")
     omegas = grid_values(args.omega, "--omega", "")
-    beta = float(grid_values(args.beta, "--beta", "rad")[0]) if args.beta is not None else 0.0
+    betas = grid_values(args.beta, "--beta", "rad") if args.beta is not None else [0.0]
+    if len(betas) != 1:     # a range was taken and only its first value used
+        raise CaseError("--beta", args.beta, "one sideslip angle (run the command once per angle)")
+    beta = float(betas[0])
     if np.max(np.abs(omegas)) > MAX_OMEGA_HAT:    # 1e20 gave "coefficients" with exit 0
         raise CaseError("--omega", args.omega, f"reduced spin rates with |omega_hat| <= {MAX_OMEGA_HAT:g} "
                         "(rotary-balance data span |omega_hat| < 1)")
