@@ -889,6 +889,8 @@ CORPUS += [
     E("n-out-underscore", _SIMD[:4] + ["--n-out", "1_0", "--out", "{tmp}/d.csv"], "--n-out", misread=True),  # int(): 10
     E("dpi-underscore", ["plot", str(SEED), "--dpi", "1_00", "--out", "{tmp}/p.png"], "--dpi", misread=True),
     # round 2 of the audits: 2400 dpi drew a 534 M-pixel PNG (4.8 GB); a --beta range used its first angle
+    E("uncertainty-range-without-the-value", ["uncertainty", str(SEED), "--range", "mass=0.30 g:0.34 g"],
+      "a range that holds the case's value", misread=True),
     E("dpi-too-many-pixels", ["plot", str(SEED), "--dpi", "2400", "--out", "{tmp}/p.png"], "M pixels"),
     E("coefficients-beta-range", ["coefficients", str(AIRPLANE), "--alpha", "60 deg", "--omega", "0.3", "--beta",
                                   "0 deg:5 deg:3"], "one sideslip angle", misread=True),

@@ -100,7 +100,9 @@ def lookup(residual: ca.Function) -> dict | None:
         return None
     why = _unverified(path)
     if why:     # a truncated library crashed every command (SIGBUS at dlopen), a foreign one solved another model
-        log.warning("ignoring the compiled library %s: %s (samara compile makes it again)", path, why)
+        # without a seal: a library of a version before seals (info: every command would warn), else a warning
+        (log.info if why.startswith("no readable seal") else log.warning)(
+            "ignoring the compiled library %s: %s (samara compile makes it again)", path, why)
         return None
     try:
         return {name: ca.external(name, str(path)) for name in FUNCTIONS}

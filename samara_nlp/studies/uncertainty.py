@@ -182,6 +182,10 @@ def with_uncertainty(case, ranges=None, sds=None, *, origin="range", sd_origin="
         hi, _ = read_value(ps, hi_raw, origin, f"{name} (high)")
         if not (lo < hi and distinct(lo, hi)):
             raise CaseError(origin, name, f"LO < HI; got {lo_raw!r}:{hi_raw!r}")
+        value = float(new.parameters[name].value)
+        if not lo <= value <= hi:      # as a case file's range: it holds the value (0.30:0.34 g about 0.35 g ran)
+            raise CaseError(origin, name, f"a range that holds the case's value ({value:g} SI is outside "
+                            f"{lo_raw}:{hi_raw}); move the value with --set")
         new.parameters[name] = dataclasses.replace(new.parameters[name], range=(lo, hi), sd=None)
     for name, raw in sds.items():
         ps = _spec(case, name, sd_origin)
