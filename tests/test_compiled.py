@@ -79,6 +79,7 @@ def test_a_held_system_evaluates_through_its_compiled_parent(cache):
 
 
 def test_a_damaged_library_is_ignored(cache, caplog):
+    caplog.set_level("INFO")        # without its seal: said at info level (an older version's library)
     s = coupled()
     cache.mkdir(parents=True)
     (cache / compiled.library_name(s.residual)).write_bytes(b"not a library")
