@@ -124,7 +124,8 @@ def test_multistart_uses_solved_samples(case):
     assert res.converged
     # the case's design, then the best feasible Latin-hypercube designs (at most three), all on the start's branch
     from samara_nlp.studies.optimize import MAX_SAMPLE_STARTS
-    assert res.best_sample["samples"] == 6 and 2 <= len(res.starts) <= 1 + MAX_SAMPLE_STARTS
+    full = [st for st in res.starts if st["formulation"] == "full-space"]     # then compared with the reduced space
+    assert res.best_sample["samples"] == 6 and 2 <= len(full) <= 1 + MAX_SAMPLE_STARTS
     assert all(s["success"] for s in res.starts)
     best = min(s["objective"] for s in res.starts if s["success"] and s["accepted"] or s["recheck"] and
                s["recheck"].get("on_start_branch") and s["recheck"]["feasible"])
@@ -360,3 +361,13 @@ def test_the_iterates_table_follows_the_naming_rule_and_plots_by_iteration(tmp_p
     assert meta["notes"] == ["constraint_1: mass/span^2 >= 200 g/m^2 [kg/m**2]"]
     assert kind_of(df) == "history"
     assert main(["plot", str(h), "--out", str(tmp_path / "h.png")]) == 0
+
+
+def test_a_local_full_space_optimum_is_compared_with_the_reduced_space():
+    # the full space stopped at the span's bound, 1.31024 m/s; the reduced space, on the same branch and inside
+    # the same box, reached 1.30694 m/s at 34.73 mm (an audit; samara continue confirms the sink falls toward
+    # the fold)
+    res = optimize(samara_nlp.load_case(PRINTED), {"span": ("30 mm", "45 mm")}, objective="sink_rate_m_s")
+    assert res.converged and res.design["span"] < 0.040
+    assert res.objective == pytest.approx(1.30694, abs=2e-5)
+    assert "the reduced space found a better optimum" in res.message

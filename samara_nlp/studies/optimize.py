@@ -659,6 +659,8 @@ FORMULATIONS = ("full", "reduced", "auto")
 
 
 BRANCHES = ("start", "any")
+COMPARE_MARGIN = 1e-6             # ... kept when better by more than this (relative): not by its constraints' tolerance
+COMPARE_REDUCED_MAX_NX = 200      # up to this many unknowns an accepted full-space optimum is compared with the reduced space's
 FOLD_GUARD = 0.1                   # the reduced space keeps sigma_min(scaled dr/dx) >= this x its start value
 FOLD_GUARD_MAX_UNKNOWNS = 3000     # a dense SVD per evaluation: meshes up to this size
 AUTO_MULTISTART_MAX_DESIGN = 4     # boxes of up to this many design parameters get a sampled global start
@@ -868,6 +870,19 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
         runs += more
         if best2.get("accepted") or not best.get("accepted"):
             best, (sol, feas) = best2, checked2
+    elif formulation == "auto" and not stopped and best.get("accepted") and system.nx <= COMPARE_REDUCED_MAX_NX:
+        # IPOPT's optimum is local: on the seed, the full space stopped at the span's bound (1.31024 m/s) where
+        # the reduced space, which follows the branch, reached 1.30694 m/s inside the box (an audit); the
+        # better of the two accepted optima is kept, and said
+        more, best2, checked2 = attempt("reduced")
+        runs += more
+        if best2.get("accepted") and prob.sign * (best2["f"] - best["f"]) < -COMPARE_MARGIN * max(abs(best["f"]), prob.fs):
+            notes.append(f"the reduced space found a better optimum on the same branch than the full space "
+                         f"({best2['f']:.6g} against {best['f']:.6g})")
+            best, (sol, feas) = best2, checked2
+    elif formulation == "auto" and not stopped and best.get("accepted"):
+        notes.append(f"a local optimum of the full-space NLP (not compared with the reduced space: {system.nx} "
+                     f"unknowns, above {COMPARE_REDUCED_MAX_NX})")
     converged = bool(best.get("accepted"))
     if sol.converged and sol.stability_criterion is None:      # a large system's stability, once
         from ..solve.newton import attach_stability
