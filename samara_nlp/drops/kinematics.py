@@ -848,7 +848,8 @@ def _coning(traj, window, rotation=None, rotation_sd=None):
     whose tilt, and so beta, repeats at multiples of the rotation rate (the
     simulated A. palmatum drop: a peak at twice the spin). Otherwise
     ``coning_rate_hz`` is None and ``coning_reason`` says why."""
-    out = {"cone_angle_deg": None, "cone_angle_sd_deg": None, "coning_rate_hz": None, "coning_rate_sd_hz": None,
+    out = {"cone_angle_deg": None, "cone_angle_sd_deg": None, "cone_angle_spread_deg": None, "coning_rate_hz": None,
+           "coning_rate_sd_hz": None,
            "coning_amplitude_deg": None, "coning_reason": None}
     if traj.alpha is None or traj.beta is None:
         out["coning_reason"] = "no orientation columns (alpha, beta) in the record"
@@ -864,7 +865,11 @@ def _coning(traj, window, rotation=None, rotation_sd=None):
         out["coning_reason"] = f"no cone angle or coning rate: {note}"
         return out
     out["cone_angle_deg"] = float(np.degrees(np.nanmean(b)))
-    out["cone_angle_sd_deg"] = float(np.degrees(np.nanstd(b)))
+    # the mean's standard error (as every other _sd_ of the table), with the frames' correlation: the
+    # frame-to-frame spread (about 5 deg) was given as the sd and weighted fits 20 x too loosely (an audit)
+    _, se = _line_fit(traj.t[window][fin], b[fin], 0)
+    out["cone_angle_sd_deg"] = float(np.degrees(se[0]))
+    out["cone_angle_spread_deg"] = float(np.degrees(np.nanstd(b)))
     t = traj.t[window]
     pk = spectral_peak(t, [b - np.nanmean(b)])
     if pk is None:
