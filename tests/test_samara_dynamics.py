@@ -636,3 +636,15 @@ def test_cli_solve_json_reports_stability(_samara):
     res = json.loads(r.stdout)
     assert res["eigenvalues"] is None and res["stability"]["criterion"] == "spin torque slope"
     assert res["stable"] is True and res["stability"]["value"] < 0
+
+
+def test_cli_simulate_writes_no_inf(tmp_path):
+    from samara_nlp.interface.cli import main
+
+    out = tmp_path / "drop.csv"
+    assert main(["simulate", str(DROP / "acer_palmatum.yaml"), "--t-end", "0.2 s", "--n-out", "20", "--out",
+                 str(out), "--no-progress"]) == 0
+    df = pd.read_csv(out)
+    # implied_cl was inf at rest: the table is samara fit's input, which refuses inf
+    assert not np.isinf(df.select_dtypes("number").to_numpy(float)).any()
+    assert df["implied_cl"].isna().iloc[0]

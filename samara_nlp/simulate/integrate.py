@@ -150,6 +150,9 @@ def trajectory_table(system, t, X, Z, p):
     if system.y_names and n:
         Y = np.asarray(g.outputs.map(n)(X.T, Z.T if system.nz else np.zeros((0, n)), np.tile(p[:, None], (1, n))),
                        float).reshape(len(system.y_names), n)
+        # an output undefined where the state is (a lift coefficient at rest: inf) is missing, not a number
+        # (samara fit refused samara's own table)
+        Y[~np.isfinite(Y)] = np.nan
         for j, name in enumerate(system.y_names):
             if name not in cols:
                 cols[name] = Y[j]

@@ -199,6 +199,9 @@ def run(args) -> int:
               f"{attrs['message'] or 'the integrator stopped'}; the {len(traj)} points computed are in {out}",
               file=sys.stderr)
         return 3
+    if sol is not None and not sol.converged:   # the trajectory is complete; the steady state beside it is not
+        print(f"samara simulate: warning: the steady state was not found ({sol.message.split(';')[0]}): the "
+              "table beside the run has no equilibrium column", file=sys.stderr)
     return 0
 
 
