@@ -86,5 +86,6 @@ def write_columns(cols, out, records, frame, **meta):
                 w.writerow(["" if v is None or (isinstance(v, float) and math.isnan(v)) else v
                             for v in rec.values()])
     write_json(sidecar_path(Path(out)), table_meta(SimpleNamespace(columns=list(cols)), case=meta.get("case"),
-                                                   display_units=meta.get("display_units")))
+                                                   display_units=meta.get("display_units"),
+                                                   notes=meta.get("header_lines", ())))
     return out

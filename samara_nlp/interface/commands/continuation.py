@@ -290,7 +290,12 @@ def cmd_continue(args):
     pts = points_table(branch, args.param, unit, outputs)
     extra_json, extra_text = _more_branches(args, system, branch, unit)
     if args.out:
-        write_columns(pts, args.out, _records, _frame, **meta)   # interrupts are deferred: the file is whole or absent
+        # a trace that stopped short says so in its file (an interrupted or incomplete one looked complete)
+        stop = ("interrupted" if branch.stop_reason == "interrupted" or interrupt.interrupted() else
+                f"incomplete: {branch.meta.get('incomplete_reason')}" if not branch.meta.get("complete", True) else
+                f"complete: {branch.stop_reason}")
+        write_columns(pts, args.out, _records, _frame, **meta,     # interrupts are deferred: whole or absent
+                      header_lines=[f"samara continue {args.param} to {args.to}: {stop}"])
     if args.json:
         print(json.dumps(jsonable({"schema_version": SCHEMA_VERSION, "model": case.model, "case": case.name,
                                     "tolerance": branch.meta.get("tolerance"), "x_units": _x_units(case, system),
