@@ -122,7 +122,7 @@ def write_json(path, obj, indent=2):
     write_text(path, json.dumps(obj, indent=indent) + "\n")
 
 
-def table_meta(df, *, case=None, display_units=None, notes=()) -> dict:
+def table_meta(df, *, case=None, display_units=None, notes=(), units=None) -> dict:
     """What a table file says about itself: the schema version, the samara version, the case
     (name, model, file), each column's unit (from its name, :mod:`samara_nlp.core.names`),
     the unit the user typed for a column (``display_units``: figures and echoes show it), notes."""
@@ -135,6 +135,9 @@ def table_meta(df, *, case=None, display_units=None, notes=()) -> dict:
     # a model's dimensionless parameters are columns too (profile_drag in the uncertainty samples)
     dimless = {p.name for p in case.spec.parameters if p.unit == ""} if case is not None else set()
     meta["units"] = {str(c): unit_of(str(c), dimless) for c in df.columns if unit_of(str(c), dimless) is not None}
+    for c, u in (units or {}).items():      # columns whose unit the name cannot say (an optimiser's objective)
+        if str(c) in meta["units"] or c in getattr(df, "columns", ()):
+            meta["units"][str(c)] = str(u)
     if display_units:
         meta["display_units"] = {str(k): str(v) for k, v in display_units.items() if v}
     if notes:
@@ -142,14 +145,14 @@ def table_meta(df, *, case=None, display_units=None, notes=()) -> dict:
     return meta
 
 
-def write_table(df, path, *, case=None, display_units=None, header_lines=()):
+def write_table(df, path, *, case=None, display_units=None, header_lines=(), units=None):
     """A table by suffix, atomically: ``.parquet`` with :func:`table_meta` in its schema metadata
     (key ``b"samara"``), else a plain CSV (``pandas.read_csv`` reads it as it is) with the same
     metadata in the sidecar ``F.csv.json``. ``header_lines``: notes about the columns."""
     from ..core.serialize import sidecar_path, write_table_file
 
     path = Path(path)
-    meta = table_meta(df, case=case, display_units=display_units, notes=header_lines)
+    meta = table_meta(df, case=case, display_units=display_units, notes=header_lines, units=units)
     side = sidecar_path(path) if path.suffix.lower() != ".parquet" else None
     existed = side is not None and side.exists()
     try:

@@ -930,7 +930,7 @@ def optimize(case, design: dict, objective: str = "sink_rate_m_s", sense: str = 
         else None, stability={"criterion": sol.stability_criterion, "stable": sol.stable, "n_unstable": sol.n_unstable,
                               "value": sol.stability_value} if sol.converged else None,
         fold_distance=folds, best_sample=best_sample, branch=branch,
-        history=_history(prob.history, cons),
+        history=_history(prob.history, cons, output_unit(obj.text) if re.fullmatch(r"[\w.]+", obj.text) else None),
         fold_guard={"sigma_start": sigma_start, "sigma_min": prob.sigma(sol.x_vec, best["d"] / prob.ds)[0]
                     if sol.converged and sigma_start is not None else None, "floor": prob.sigma_floor},
         design_units={n: case.spec.parameter(n).unit if case.spec.parameter(n) else "" for n in dnames},
@@ -1016,10 +1016,15 @@ def _report(prob, case, cons, run, c_val, active_tol, obj_text):
     return active, sens, table
 
 
-def _history(rows, constraints):
-    """The iterates as a table; its notes say what the constraint columns are (``constraint_1: TEXT [unit]``)."""
+def _history(rows, constraints, objective_unit=None):
+    """The iterates as a table; its notes say what the constraint columns are (``constraint_1: TEXT [unit]``);
+    ``attrs["units"]`` the objective's and the constraints' units (they had none in the file)."""
     df = pd.DataFrame(rows)
     df.attrs["notes"] = [f"constraint_{k + 1}: {con.text} [{con.unit or '-'}]" for k, con in enumerate(constraints)]
+    units = {f"constraint_{k + 1}": con.unit for k, con in enumerate(constraints) if con.unit}
+    if objective_unit:
+        units["objective"] = objective_unit
+    df.attrs["units"] = units
     return df
 
 

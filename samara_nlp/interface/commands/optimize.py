@@ -109,7 +109,8 @@ def run(args) -> int:
     if args.history and res.history is not None:
         from ..outputs import write_table
 
-        write_table(res.history, args.history, case=case, header_lines=res.history.attrs.get("notes", ()))
+        write_table(res.history, args.history, case=case, header_lines=res.history.attrs.get("notes", ()),
+                    units=res.history.attrs.get("units"))
         written.append(f"{len(res.history)} iterates written to {args.history}")
     if args.out:
         from ..outputs import write_json
