@@ -1275,3 +1275,20 @@ def test_frames_found_at_one_phase_of_the_turn_give_no_rates():
     rng = np.random.default_rng(0)
     k = analyse(_spinning_record(spin=spin, lost=rng.random(n) < 0.5), None).values
     assert k["rotation_rate_hz"] == pytest.approx(spin, rel=0.01)
+
+
+def test_track_says_one_line_where_the_c_libraries_would_add_theirs(tmp_path, capfd):
+    # the AVI parser ("Unexpected element. Expected: LIST") wrote to fd 2 beside the refusal
+    F, B = _helix_frames(20)
+    R.write_frames(F, tmp_path / "front.avi", kind="video", fps=300)
+    R.write_frames(B, tmp_path / "bottom", kind="folder")
+    cut = tmp_path / "cut.avi"
+    cut.write_bytes((tmp_path / "front.avi").read_bytes()[:4096])
+    code = main(["track", "--front", str(cut), "--bottom", str(tmp_path / "bottom"), "--fps", "300",
+                 "--scale", "0.5 mm", "--out", str(tmp_path / "t.csv"), "--no-progress"])
+    err = capfd.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1, err
+    # a header's frame rate unlike --fps is said
+    code = main(["track", "--front", str(tmp_path / "front.avi"), "--bottom", str(tmp_path / "bottom"), "--fps",
+                 "30", "--scale", "0.5 mm", "--out", str(tmp_path / "t.csv"), "--no-progress"])
+    assert "its header gives 300 frames/s, --fps 30" in capfd.readouterr().err

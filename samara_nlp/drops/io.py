@@ -24,6 +24,8 @@ convention are ignored.
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import logging
 import re
 from dataclasses import dataclass, field
@@ -164,6 +166,31 @@ def read_table(path) -> pd.DataFrame:
 
 
 # ============================================================================ frames
+@contextmanager
+def _quiet_stderr():
+    """The C libraries under OpenCV write to the process's stderr themselves (libpng's "Not enough image
+    data", the AVI parser's "Unexpected element"), a second line beside a refusal: muted while they run."""
+    import os
+    import sys
+
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError, AttributeError):
+        yield
+        return
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(null, 2)
+        finally:
+            os.close(null)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
 class FrameSource:
     """Greyscale frames from a video file or a folder of images, in order.
 
@@ -174,6 +201,8 @@ class FrameSource:
     def __init__(self, path, *, what="frames"):
         import os
         import stat
+
+        self.fps = None         # a video's frame rate from its header (None: a folder, or not given)
 
         # OpenCV checks the pixels an image's header claims against this before it decodes anything
         os.environ.setdefault("OPENCV_IO_MAX_IMAGE_PIXELS", str(MAX_FRAME_PIXELS))
@@ -208,8 +237,11 @@ class FrameSource:
             self._first = first
         else:
             self.files = None
-            cap = cv2.VideoCapture(str(self.path))
+            with _quiet_stderr():
+                cap = cv2.VideoCapture(str(self.path))
             try:
+                rate = float(cap.get(cv2.CAP_PROP_FPS)) if cap.isOpened() else 0.0
+                self.fps = rate if rate > 0 and rate == rate else None
                 size = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)) * int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
                 n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) if cap.isOpened() else 0
                 if size > MAX_FRAME_PIXELS or n > MAX_FRAMES:
@@ -242,7 +274,8 @@ class FrameSource:
         if not stat.S_ISREG(st.st_mode):
             raise DropDataError(self.what, str(p), "an image that is a regular file, not a FIFO or device")
         try:
-            img = self._cv2.imread(str(p), self._cv2.IMREAD_GRAYSCALE)
+            with _quiet_stderr():
+                img = self._cv2.imread(str(p), self._cv2.IMREAD_GRAYSCALE)
         except self._cv2.error:   # OpenCV refuses a header claiming more than MAX_FRAME_PIXELS pixels
             raise DropDataError(self.what, str(p), f"an image of at most {MAX_FRAME_PIXELS} pixels that OpenCV "
                                 "can read") from None
@@ -268,11 +301,13 @@ class FrameSource:
                                         f"as {self.files[0].name}); this one is {img.shape[1]}x{img.shape[0]}")
                 yield img
             return
-        cap = self._cv2.VideoCapture(str(self.path))
+        with _quiet_stderr():
+            cap = self._cv2.VideoCapture(str(self.path))
         try:
             i = 0
             while True:
-                ok, frame = cap.read()
+                with _quiet_stderr():
+                    ok, frame = cap.read()
                 if not ok:
                     break
                 img = self._grey(frame)

@@ -10,6 +10,8 @@ temporary file and renamed at the end: bad input (exit 2) leaves nothing.
 """
 from __future__ import annotations
 
+import logging
+
 import json
 import sys
 import math
@@ -172,6 +174,9 @@ def run_track(args) -> int:
         # one recording read as both views gave a trajectory whose height is its own sideways motion (exit 0)
         raise CaseError("--bottom", str(args.bottom), f"the bottom view: another recording than the --front "
                         f"{args.front} (the same file is given for both views)")
+    for view, src in (("--front", front), ("--bottom", bottom)):
+        if src.fps is not None and abs(src.fps - fps) > 0.01 * fps:     # a wrong --fps scales every rate
+            logging.getLogger(__name__).warning("%s %s: its header gives %.6g frames/s, --fps %.6g (used)", view, src.path, src.fps, fps)
     df = track(front, bottom, fps=fps, scale=scale, progress=args.progress,
                opts=TrackOptions(background=args.background))
     header = [f"samara track: front {args.front}, bottom {args.bottom}; {fps:g} frames/s; one pixel = {scale:g} m",
