@@ -166,3 +166,26 @@ def test_a_failing_compiler_installs_nothing(cache, monkeypatch, tmp_path):
     with pytest.raises(compiled.CompileError, match="broken on purpose"):
         s.graph.compile(s.x0, s.p0)
     assert not list(cache.rglob("*")) and s.graph.compiled is None
+
+
+@needs_cc
+def test_a_compiler_failure_names_its_error_and_a_full_disk_is_a_write_error(cache, monkeypatch):
+    import subprocess
+
+    s = coupled()
+    real = subprocess.run
+
+    def cc(out):
+        def run(args, **kw):
+            return subprocess.CompletedProcess(args, 1, "", out)
+        return run
+
+    # cc's last line was the caret under the error ("|   ^~~~~~"), and a full cache disk said only that
+    monkeypatch.setattr(subprocess, "run", cc("x.c:3:1: error: expected ';'\n    3 | }\n      |   ^~~~~~\n"))
+    with pytest.raises(compiled.CompileError, match="error: expected ';'"):
+        s.graph.compile(s.x0, s.p0)
+    monkeypatch.setattr(subprocess, "run", cc("x.c: fatal error: error writing to /tmp/cc.s: No space left on device\n"))
+    with pytest.raises(OSError) as err:
+        s.graph.compile(s.x0, s.p0)
+    assert err.value.errno == 28 and not isinstance(err.value, compiled.CompileError)
+    monkeypatch.setattr(subprocess, "run", real)

@@ -202,8 +202,15 @@ def compile_functions(residual: ca.Function, build, x, p) -> tuple[Path, dict]:
         if run.returncode < 0:
             raise CompileError(f"{cc} was stopped by signal {-run.returncode}")
         if run.returncode != 0:
-            last = (run.stderr or run.stdout).strip().splitlines()
-            raise CompileError(f"{cc} failed: {last[-1] if last else f'exit {run.returncode}'}")
+            text = (run.stderr or run.stdout or "").strip()
+            if "No space left on device" in text:     # a full cache disk: a write error, as every command's
+                import errno
+
+                raise OSError(errno.ENOSPC, "No space left on device", str(folder))
+            lines = text.splitlines()
+            # the compiler's own diagnosis, not the caret line under it ("|   ^~~~~~" was the message)
+            said = [ln for ln in lines if "error" in ln.lower()] or lines
+            raise CompileError(f"{cc} failed: {said[-1].strip()[:200] if said else f'exit {run.returncode}'}")
         for name in FUNCTIONS:
             _check(name, functions[name], ca.external(name, str(lib)), x, p)
         target = folder / lib.name
