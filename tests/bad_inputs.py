@@ -366,6 +366,13 @@ CORPUS += [
     E("plot-junk-parquet", ["plot", "{tmp}/junk.parquet", "--out", "{tmp}/p.png"], "junk.parquet",
       files={"junk.parquet": b"PAR1 this is not parquet"}),
     E("plot-empty-csv", ["plot", "{tmp}/empty.csv", "--out", "{tmp}/p.png"], "empty.csv", files={"empty.csv": ""}),
+    # round 2 of the audits: drawn, exit 0: empty panels, vertical lines, inf as a gap
+    E("plot-x-all-empty", ["plot", "{tmp}/t.csv", "--out", "{tmp}/p.png"], "at least two different values",
+      files={"t.csv": "t_s,sink_rate_m_s\n,1\n,2\n,3\n"}, misread=True),
+    E("plot-x-constant", ["plot", "{tmp}/t.csv", "--out", "{tmp}/p.png"], "at least two different values",
+      files={"t.csv": "t_s,sink_rate_m_s\n1,1\n1,2\n1,3\n"}, misread=True),
+    E("plot-inf-cell", ["plot", "{tmp}/t.csv", "--out", "{tmp}/p.png"], "not inf",
+      files={"t.csv": "t_s,sink_rate_m_s\n1,1\n2,inf\n3,3\n"}, misread=True),
     E("plot-csv-no-columns", ["plot", "{tmp}/t.csv", "--out", "{tmp}/p.png"], "t.csv",
       files={"t.csv": "a,b\n1,2\n"}),
     E("plot-csv-x-nosuch", ["plot", "{tmp}/t.csv", "--x", "nosuch", "--out", "{tmp}/p.png"], "nosuch",

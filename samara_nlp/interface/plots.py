@@ -396,7 +396,7 @@ def _numbers_checked(df, path):
                                 f"{cells[num.isna()].iloc[0]!r}")
         elif col.dtype.kind == "f":
             v = col.to_numpy(float)
-            big = np.isfinite(v) & (np.abs(v) > MAX_MAGNITUDE)
+            big = np.isinf(v) | (np.isfinite(v) & (np.abs(v) > MAX_MAGNITUDE))    # inf was drawn as a gap
             if big.any():
                 row = int(np.flatnonzero(big)[0]) + 1
                 raise CaseError(str(path), f"{c} row {row}", "a number of magnitude at most 1e30, "
@@ -514,6 +514,10 @@ def _plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, ti
         xcol = (with_unit or quantities or num)[0]
     if df[xcol].dtype.kind not in "fiu":
         return _categorical(df, ys or quantities or num, out, dpi=dpi, yunit=yunit, title=title)
+    xv = df[xcol].to_numpy(float)
+    if np.unique(xv[np.isfinite(xv)]).size < 2:    # an all-empty or constant x drew empty panels, vertical lines
+        raise PlotError(f"{'--x: ' if x else ''}{xcol}: an x column with at least two different values (it has "
+                        f"{np.unique(xv[np.isfinite(xv)]).size})")
     if not title and case and xcol == "t_s":
         title = f"{case}: time history"
     if ys is None and xcol in ("r_m", "span_position_m"):       # distributions along the wing (solve --table)
