@@ -454,3 +454,15 @@ def test_resume_at_another_tolerance_does_not_keep_rows_met_at_the_old_one(tmp_p
         assert "another case, grid or tolerance" in str(exc)
     else:
         assert (b.loc[b["converged"], "residual_norm"] <= 1e-12).all()
+
+
+def test_the_table_says_what_stability_value_is(tmp_path):
+    from samara_nlp.interface.cli import main
+
+    out = tmp_path / "c.csv"
+    # it had no unit and the same name meant N m s for the seed and 1/s for the controls model
+    assert main(["sweep", str(CASES / "samara_controls" / "A41.yaml"), "--grid", "mass=5 g:5.5 g:2", "--out",
+                 str(out), "--no-progress"]) == 0
+    meta = json.loads(Path(str(out) + ".json").read_text())
+    assert meta["units"]["stability_value"] == "1/s"
+    assert any(n.startswith("stability_value: the rightmost eigenvalue") for n in meta["notes"])

@@ -166,7 +166,7 @@ def write_table(df, path, *, case=None, display_units=None, header_lines=(), uni
         raise
 
 
-def annotate_table(path, *, case=None, display_units=None, notes=()):
+def annotate_table(path, *, case=None, display_units=None, notes=(), units=None):
     """Give a table another writer wrote (a sweep's) the metadata of :func:`write_table`."""
     import pandas as pd
 
@@ -175,7 +175,7 @@ def annotate_table(path, *, case=None, display_units=None, notes=()):
     path = Path(path)
     parquet = path.suffix.lower() == ".parquet"
     df = pd.read_parquet(path) if parquet else pd.read_csv(path, nrows=0)
-    meta = {**read_table_meta(path), **table_meta(df, case=case, display_units=display_units, notes=notes)}
+    meta = {**read_table_meta(path), **table_meta(df, case=case, display_units=display_units, notes=notes, units=units)}
     if parquet:
         full = pd.read_parquet(path)
         with atomic_path(path) as tmp:

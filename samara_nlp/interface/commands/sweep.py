@@ -166,7 +166,10 @@ def run(args) -> int:
     from ..outputs import annotate_table
 
     typed = grid_units(case, args.grid or args.lhs)
-    annotate_table(args.out, case=case, display_units=typed)
+    what, unit = df.attrs.get("stability_value", (None, None))
+    annotate_table(args.out, case=case, display_units=typed,
+                   notes=[f"stability_value: {what}" + (f" [{unit}]" if unit else "")] if what else (),
+                   units={"stability_value": unit} if unit else None)
     stale = Path(str(args.out) + ".partial" + Path(str(args.out)).suffix)   # an interrupted run's rows, now in OUT
     for f in (stale, Path(f"{stale}.json")):                                 # (a resumed run left them)
         if f.is_file() and not f.is_symlink():

@@ -517,6 +517,13 @@ def sweep(case, grid: dict | None = None, *, samples: pd.DataFrame | None = None
                            "points_per_s": (len(rows_new) / wall) if wall > 0 else float("nan"),
                            "workers": n_workers, "tolerance": float(tol if tol is not None else case_tolerance(case)),
                            "interrupted": interrupted, "branches": branch_summary(df)}
+    from ...solve.stability import EIGENVALUES, SPIN_SLOPE, criterion
+
+    kind = criterion(base)      # what stability_value is, for this model (its unit differs by criterion)
+    df.attrs["stability_value"] = {
+        EIGENVALUES: ("the rightmost eigenvalue's real part", "1/s"),
+        SPIN_SLOPE: ("the reduced spin-torque slope dQ/dOmega, other balances held (the spin residual's unit per "
+                     "the spin unknown's)", None)}.get(kind, ("none: the model has no stability criterion", None))
     return df
 
 
