@@ -272,3 +272,14 @@ def test_uncertainty_json_says_an_incomplete_run_on_stderr(capsys):
     assert code == 3
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "did not converge" in err, err
+
+
+def test_samples_that_no_body_has_are_left_out_and_counted():
+    # the airplane's assumed ranges let Iz exceed Ix + Iy: such samples were solved and averaged (an audit)
+    from samara_nlp.studies.uncertainty import uncertainty
+
+    case = samara_nlp.load_case(CASES / "spinning_airplane" / "model_a_tail3.yaml")
+    res = uncertainty(case, samples=40, seed=0)
+    bad = res.samples["reason"].astype(str).str.startswith("an impossible body")
+    assert res.n_impossible == int(bad.sum()) > 0
+    assert not res.samples.loc[bad, "inside_bounds"].any() and not res.samples.loc[bad, "converged"].any()

@@ -212,19 +212,19 @@ STRIP_COLUMNS = ["strip", "span_position_m", "midchord_ordinate_m", "twist_deg",
 def check(case):
     """Values each inside its bounds but impossible together: one line naming the one set on the command line."""
     # the c.g. lies in the body's convex hull: on the cylinder's axis between its base and its top
-    require(case, case["centerbody.cg_height"] <= case["centerbody.length"],
+    require(case, case["centerbody.cg_height"] <= case["centerbody.length"] * (1 + 1e-9),    # 169.4942 mm = 6.673 in
             "centerbody.cg_height at most centerbody.length (the c.g. lies within the body)",
             "centerbody.cg_height", "centerbody.length")
     # a rigid body's principal moments satisfy I_roll <= 2 I_pitch (int (x^2 + y^2) dm <= int (y^2 + z^2) dm
     # + int (x^2 + z^2) dm, equal for a flat disk); I_pitch <= I_pitch + I_roll always holds
     ip = case["centerbody.pitch_inertia"] * (1 + case["centerbody.pitch_inertia_error"])
-    require(case, case["centerbody.roll_inertia"] <= 2 * ip * (1 + 1e-12),
+    require(case, case["centerbody.roll_inertia"] <= 2 * ip * (1 + 1e-2),      # equal for a disk; three digits
             "centerbody.roll_inertia at most twice centerbody.pitch_inertia (1 + pitch_inertia_error) (the "
             "triangle inequality of a rigid body's principal moments)",
             "centerbody.roll_inertia", "centerbody.pitch_inertia", "centerbody.pitch_inertia_error")
     if PARAMETERS_BY_NAME["fabric.hem_width"].is_needed(case.options):
         # the leading- and the trailing-edge hem are edge strips of the chord: both fit on it
-        require(case, 2 * case["fabric.hem_width"] < case["wing.chord"],
+        require(case, 2 * case["fabric.hem_width"] < case["wing.chord"] * (1 - 1e-9),
                 "2 fabric.hem_width less than wing.chord (a hem at the leading and one at the trailing edge)",
                 "fabric.hem_width", "wing.chord")
 

@@ -122,7 +122,7 @@ def estimate(case, names):
 
 # a plane lamina has I33 = I11 + I22 exactly; Table 2 gives each moment to three digits, so the sum of the
 # rounded I11 and I22 may fall short of the rounded I33 by half a unit in the third digit of each
-LAMINA_ROUNDING = 5e-3
+LAMINA_ROUNDING = 1e-2   # three digits each: up to 0.95 % off the equality (an audit's brute force)
 
 
 def check_inertia(case, parameters, offset=0.0):

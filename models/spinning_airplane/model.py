@@ -34,6 +34,8 @@ reported so its neglect can be judged, not fed back.
 """
 from __future__ import annotations
 
+import math
+
 from functools import lru_cache
 
 import casadi as ca
@@ -432,12 +434,15 @@ def search_grid(n_alpha=36, n_w=30):
     return np.linspace(a0, a1, n_alpha), np.linspace(w1 / n_w, w1, n_w)
 
 
+INERTIA_ROUNDING = 1e-2     # moments of inertia given to three digits (the triangle inequalities' allowance)
+
+
 def check(case):
     """Geometry the formulas need and an inertia a body can have, beyond each parameter's own bounds: one
     line per problem, naming the value set on the command line if one of those involved was."""
     def need(ok, relation, key, *others):
         require(case, ok, relation, key, *others)
-    need(case["fuselage.nose_length"] + case["fuselage.cabin_length"] < case["fuselage.length"],
+    need(case["fuselage.nose_length"] + case["fuselage.cabin_length"] < case["fuselage.length"] * (1 - 1e-9),
          "fuselage.nose_length + cabin_length shorter than fuselage.length (the tail cone needs a length)",
          "fuselage.cabin_length", "fuselage.nose_length", "fuselage.length")
     need(case["fuselage.length"] > case["fuselage.max_width"],
@@ -463,7 +468,9 @@ def check(case):
     ballast = ("inertia.fuselage_ballast",) if b != 0 else ()
     need(Iy > 0 and Iz > 0, "inertia.Iy and Iz plus inertia.fuselage_ballast positive (a moment of inertia)",
          "inertia.fuselage_ballast", "inertia.Iy", "inertia.Iz")
-    slack = 1e-12 * (Ix + Iy + Iz)                      # rounding of the sums, not of the data
+    # equal for a plane body: moments given to three digits may break the equality by up to 1 % (0.95 % worst
+    # case, measured by an audit's brute force); 808.06 + 1011.43 - 1819.49 = -2.3e-13 refused a plane body
+    slack = INERTIA_ROUNDING * (Ix + Iy + Iz) / 2
     need(Iz <= Ix + Iy + slack, "inertia.Iz at most inertia.Ix + Iy (the yaw moment of a body: int (x^2 + y^2) dm "
          "<= int (y^2 + z^2) dm + int (x^2 + z^2) dm)", "inertia.Iz", "inertia.Ix", "inertia.Iy", *ballast)
     need(Iy <= Ix + Iz + slack, "inertia.Iy at most inertia.Ix + Iz (the triangle inequality of the principal "
@@ -472,7 +479,8 @@ def check(case):
          "moments of a body)", "inertia.Ix", "inertia.Iy", "inertia.Iz", *ballast)
     need(Ixz ** 2 < Ix * Iz, "inertia.Ixz^2 below inertia.Ix Iz (a positive definite inertia tensor)",
          "inertia.Ixz", "inertia.Ix", "inertia.Iz", *ballast)
-    need(Ixz ** 2 <= (Iy + Iz - Ix) * (Ix + Iy - Iz) / 4 + slack ** 2,
+    need(abs(Ixz) <= math.sqrt(max(Iy + Iz - Ix, 0.0) * max(Ix + Iy - Iz, 0.0)) / 2
+         + INERTIA_ROUNDING * math.sqrt(Ix * Iz),
          "inertia.Ixz^2 at most (Iy + Iz - Ix)(Ix + Iy - Iz) / 4 (int xz dm bounded by int x^2 dm and int z^2 dm, "
          "Cauchy-Schwarz)", "inertia.Ixz", "inertia.Ix", "inertia.Iy", "inertia.Iz", *ballast)
     if case.options.get("post_stall") == "aerodas":

@@ -248,7 +248,9 @@ def require(case: Case, ok, relation: str, key: str, *others: str) -> None:
     if ok:
         return
     keys = (key, *others)
-    blamed = next((k for k in keys if case.origin_of(k) is not None), key)
+    # the operation's own value (--to, --grid, --fold-in ...) before a --set it met (a valid --set was blamed)
+    set_by = [k for k in keys if case.origin_of(k) is not None]
+    blamed = next((k for k in set_by if case.origin_of(k) != "--set"), set_by[0] if set_by else key)
     origin = case.origin_of(blamed)
     where, shown_key = (origin, blamed) if origin else (case.where, f"parameters.{blamed}")
     here = ", ".join(f"{k} = {case.parameters[k].written}" for k in keys if k in case.parameters)

@@ -68,7 +68,7 @@ BOOKKEEPING = {
     "distribution", "located", "written", "blades", "frames", "frames_used", "frames_lost", "steady_frames",
     "steady_state_reached", "rotation_source", "rotation_harmonic", "rotation_line", "rotation_evidence", "rotation_sense", "coning_reason", "precession_reason",
     "acceptable", "problems", "misfit_test", "done", "rate_outputs", "chi2_limit", "chi2_lower_limit", "residual_limit", "stop_reason", "seed", "design", "solver",
-    "requested", "not_converged", "outside_bounds", "complete", "dask", "workers", "points", "failed", "computed",
+    "requested", "not_converged", "outside_bounds", "impossible_bodies", "complete", "dask", "workers", "points", "failed", "computed",
     "failures", "reused", "inside_bounds", "interrupted", "fit", "free", "region", "summary_input",
     "rows_without_response", "rows_without_factor", "lost_front", "lost_bottom", "stage", "wake_state", "windmill_brake",
     "cd0_bound_violated", "jacobian", "jacobian_evaluations", "rhs_evaluations", "residual_evaluations", "steps",

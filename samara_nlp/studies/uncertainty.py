@@ -331,10 +331,23 @@ def solve_samples(case, samples: pd.DataFrame, *, workers: int = 1, params=None,
     inside = np.ones(len(table), bool)
     for q in params or []:
         inside &= q.inside(table[q.name].to_numpy(float))
+    reason = np.where(inside, "", "outside the parameter's bounds").astype(object)
+    if case.spec.check is not None:
+        # values each in bounds but impossible together (ModelSpec.check): left out as a draw outside its
+        # bounds is, and said (the shipped airplane's own ranges give 6 % of such bodies, solved and averaged)
+        from ..core.case import check_case
+        from ..core.errors import CaseError
+
+        cols = [str(c) for c in table.columns]
+        for i in np.flatnonzero(inside):
+            try:
+                check_case(case.with_values({c: table.at[i, c] for c in cols}, origin="a sample"))
+            except CaseError as exc:
+                inside[i] = False
+                reason[i] = f"an impossible body: {exc}"
     y_names = list((system or build(case)).y_names)
     converged = np.zeros(len(table), bool)
     iterations = np.zeros(len(table), int)
-    reason = np.where(inside, "", "outside the parameter's bounds").astype(object)
     method = np.full(len(table), "", dtype=object)
     branch = np.full(len(table), "", dtype=object)
     stable = np.full(len(table), None, dtype=object)
@@ -449,6 +462,11 @@ class UncertaintyResult:
     @property
     def n_outside(self) -> int:
         return int((~self.samples["inside_bounds"].astype(bool)).sum())
+
+    @property
+    def n_impossible(self) -> int:
+        """Samples inside every parameter's bounds but impossible together (left out, as those outside)."""
+        return int(self.samples["reason"].astype(str).str.startswith("an impossible body").sum())
 
 
 def uncertainty(case, *, samples: int = 100, seed: int = 0, outputs=None, workers: int = 1,

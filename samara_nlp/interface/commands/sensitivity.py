@@ -280,7 +280,7 @@ def cmd_uncertainty(args):
                "root": None if chosen is None else chosen.describe(),
                "parameters": [q.describe() for q in res.parameters],
                "samples": {"requested": n, "converged": res.n_converged, "not_converged": res.n_unconverged,
-                           "outside_bounds": res.n_outside, "seed": seed, "design": "Latin hypercube",
+                           "outside_bounds": res.n_outside, "impossible_bodies": res.n_impossible, "seed": seed, "design": "Latin hypercube",
                            "solver": res.backend, "branch": "A", "n_stable": n_stable, "n_unstable": n_unstable,
                            "complete": not (incomplete or lossy)},
                "outputs": outs}
@@ -302,7 +302,9 @@ def cmd_uncertainty(args):
     print()
     if n:
         print(f"samples: {n} Latin hypercube (seed {seed}), {res.n_converged} converged, {res.n_unconverged} not "
-              f"converged, {res.n_outside} outside the parameters' bounds; only converged samples enter the "
+              f"converged, {res.n_outside} outside the parameters' bounds"
+              + (f" (of them {res.n_impossible} impossible bodies: values in bounds that no body has together)"
+                 if res.n_impossible else "") + "; only converged samples enter the "
               f"statistics [{res.backend}, {res.seconds['sampled']:.1f} s]")
         whose = "the case's branch from its equilibrium" if chosen is None else f"the branch of root {chosen.root}"
         print(f"every sample reached on {whose} (a sample beyond a fold is not "
