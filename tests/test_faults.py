@@ -766,7 +766,7 @@ def test_a_truncated_video_is_incomplete_exit_3_with_the_frames_read_kept(tmp_pa
     trunc.write_bytes((RENDERED / "front.avi").read_bytes()[:20000])
     out = tmp_path / "t.csv"
     res = subprocess.run(_samara() + ["track", "--front", str(trunc), "--bottom", str(RENDERED / "bottom.avi"),
-                                      "--fps", "30", "--scale", "0.1 mm", "--out", str(out), "--json"],
+                                      "--fps", "300", "--scale", "0.1 mm", "--out", str(out), "--json"],
                          capture_output=True, text=True, timeout=120, env=dict(os.environ, PYTHONPATH=str(ROOT)))
     assert res.returncode == 3, res.stderr
     lines = res.stderr.strip().splitlines()
