@@ -1255,7 +1255,11 @@ def test_no_precession_radius_without_a_rotation_to_fit_it_at():
     # a rate zero within its error: the circle's cosine is the constant (125 km had been reported)
     whole = np.ones(rec.n, bool)
     out = _precession(rec, whole, -0.00067, 0.00096)
-    assert out["precession_radius_m"] is None and "turns in the window" in out["precession_reason"]
+    assert out["precession_radius_m"] is None and "not three times its error" in out["precession_reason"]
+    out = _precession(rec, whole, 0.1, None)                # a tenth of a turn: its circle is the drift
+    assert out["precession_radius_m"] is None and "too few to tell its circle" in out["precession_reason"]
+    slow = _spinning_record(spin=0.5)                       # half a turn of a 0.5 Hz spin is enough (an audit)
+    assert _precession(slow, whole, 0.5, 0.001)["precession_radius_m"] == pytest.approx(0.0085, rel=0.05)
     out = _precession(rec, whole, 149.9, 0.001)            # at half the frame rate: not sampled
     assert out["precession_radius_m"] is None and "half the frame rate" in out["precession_reason"]
     k = analyse(_spinning_record(spin=4.0), None).values

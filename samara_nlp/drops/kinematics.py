@@ -109,6 +109,7 @@ ROUNDED_JITTER = 0.1        # time stamps within this fraction of a frame of a u
 MIN_CYCLES = 2.0          # a rate needs at least two cycles in the window searched
 PHASE_SCATTER_MAX = 0.7   # rad: above it a phase is not unwrapped for the rotation rate (_phase_rate)
 ALIASED_HARMONICS = 12    # spin harmonics checked, folded back by the frame rate, before a line is coning
+PRECESSION_CONDITION = 30.0   # the circle's fit: its columns' condition number at most this
 NYQUIST_MARGIN = 0.9      # a precession circle at a rate within 10 % of half the frame rate is not resolved
 MIN_CONING_CYCLES = 3.0   # a coning rate, three: the elevation also carries spin harmonics and drift
 
@@ -397,6 +398,10 @@ def _steady_region(a_down, a_sd, ok, tol):
     the smoothed acceleration stays within max(tol, 3 sigma_a)."""
     idx = np.flatnonzero(ok)
     outside = np.flatnonzero(ok & (np.abs(a_down) > np.maximum(tol, 3 * a_sd)))
+    # the smoother's end effect at the last frames found (a record whose tail is lost: the window became the
+    # lost tail and the descent 2 x the truth, an audit) is not the transient
+    end = idx[max(0, idx.size - max(5, idx.size // 20))]
+    outside = outside[outside < end]
     if outside.size == 0:
         return int(idx[0])
     later = idx[idx > outside[-1]]
@@ -516,7 +521,11 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
         a_avg_sd[:lo], a_avg_sd[lo + full.size:] = full_sd[0], full_sd[-1]
     # and above the fluctuation it shows in the last third (coning wobble,
     # tracking noise): a band of four standard deviations
-    tail = ok & (np.arange(n) >= (2 * n) // 3)
+    # the last third of the frames found (of the record's frames: a lost tail left none, and the band fell to
+    # 2 % g, under the wobble: the descent came out 2 x the truth)
+    found = np.flatnonzero(ok)
+    tail = np.zeros(n, bool)
+    tail[found[(2 * found.size) // 3:]] = True
     band = steady_fraction * gravity
     if tail.sum() >= 3:
         band = max(band, abs(float(np.mean(a_avg[tail]))) + 4 * float(np.std(a_avg[tail])))
@@ -603,7 +612,9 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
         log.warning("%s: rotation rate %s", where, note)
         vals["rotation_evidence"] = "; ".join(v for v in (vals.get("rotation_evidence"), note) if v)
     vals["rotation_sense"] = _sense(vals)
-    vals.update(_coning(traj, window, vals.get("rotation_rate_hz"), vals.get("rotation_rate_sd_hz")))
+    ev = vals.get("rotation_evidence") or ""
+    vals.update(_coning(traj, window, vals.get("rotation_rate_hz"), vals.get("rotation_rate_sd_hz"),
+                        ev.split(": ", 1)[1] if ev.startswith("no rotation rate from orientation: ") else None))
     vals.update(_precession(traj, window, vals.get("rotation_rate_hz"), vals.get("rotation_rate_sd_hz")))
     series = pd.DataFrame({
         "t_s": t, "height_m": traj.height, "height_smoothed_m": sm.z, "descent_speed_m_s": v_down,
@@ -637,13 +648,39 @@ def sampling_alias(found) -> tuple[float, float] | None:
     return (float(w[j]), float(freqs[j])) if w[j] >= SAMPLING_SIDELOBE else None
 
 
-def _aliasing_note(found, fps):
+UNWRAP_GAP = 5            # frames: a longer gap in the azimuth is not unwrapped across (its turns are not known)
+ALIAS_POWER = 0.5          # an alias at least this share of the line's power, at a lower frequency: ambiguous
+
+
+def _aliasing_note(found, fps, t=None, s=None, f=None):
+    """Why the line at ``f`` (Hz) of the phasor ``s`` sampled at the frames ``found`` (times ``t``) is not
+    known: the frames found repeat at f_p (their spectral window's sidelobe), so every line has aliases at
+    f +- k f_p; where one of them is lower in frequency and about as strong, which is the seed's is not known
+    (frames lost at one phase of the turn, behind a strut: 10.06 Hz for a 4 Hz spin). Aliases above the line
+    are the sampling's own Nyquist ambiguity, read as the lower line (every other frame lost: 150 frames/s).
+    Without ``f``: the pattern alone."""
     hit = sampling_alias(found)
     if hit is None:
         return None
-    side, f = hit
-    return (f"the frames found repeat at {f * fps:.4g} Hz (spectral window {side:.2f} there; frames lost at one "
-            f"phase of the seed's turn?): every line is aliased by that pattern")
+    side, fp = hit
+    fp *= fps
+    text = (f"the frames found repeat at {fp:.4g} Hz (spectral window {side:.2f} there; frames lost at one phase "
+            f"of the seed's turn?)")
+    if f is None:
+        return text + ": every line is aliased by that pattern"
+    res = 1.0 / max(float(t[-1] - t[0]), 1e-300)
+
+    def power(q):
+        return abs(np.mean(s * np.exp(-2j * np.pi * q * t))) ** 2
+
+    p0 = power(f)
+    for k in (1, 2):
+        for sign in (1.0, -1.0):
+            fa = (f + sign * k * fp + fps / 2) % fps - fps / 2
+            if abs(fa) < abs(f) - res and power(fa) >= ALIAS_POWER * p0:
+                return (f"{text}: the line at {abs(f):.4g} Hz has an alias as strong at {abs(fa):.4g} Hz, and "
+                        "which is the seed's is not known")
+    return None
 
 
 def _rotation(traj, window, blades, where):
@@ -663,9 +700,6 @@ def _rotation(traj, window, blades, where):
                            rotation_line="axis direction e^{2 i alpha} (harmonic 2: the fitted axis is undirected)",
                            spectral_resolution_hz=pk.resolution_hz / 2)
                 return out
-        elif ok.sum() >= MIN_SPECTRUM_FRAMES and (note := _aliasing_note(ok, traj.fps)) is not None:
-            out["rotation_evidence"] = f"no rotation rate from orientation: {note}"
-            return out
         elif ok.sum() >= MIN_SPECTRUM_FRAMES:
             # gaps: the undirected axis as cos 2 alpha (real), Lomb-Scargle
             pk = spectral_peak(t, [np.cos(2 * a), np.sin(2 * a)])
@@ -673,6 +707,10 @@ def _rotation(traj, window, blades, where):
                 # a real peak has no sign: the phasor's slope is taken about +f and -f, the steadier one kept
                 about = [dataclasses.replace(pk, frequency_hz=sg * pk.frequency_hz) for sg in (1.0, -1.0)]
                 f2, sd2, _ = min((_phase_rate(t[ok], np.exp(2j * a[ok]), q) for q in about), key=lambda r: r[2])
+                note = _aliasing_note(ok, traj.fps, t[ok], np.exp(2j * a[ok]), f2)
+                if note is not None:
+                    out["rotation_evidence"] = f"no rotation rate from orientation: {note}"
+                    return out
                 out.update(rotation_rate_hz=f2 / 2, rotation_rate_sd_hz=_half(sd2, 2),
                            rotation_source="orientation", rotation_harmonic=2,
                            rotation_line="axis direction e^{2 i alpha} (harmonic 2: the fitted axis is undirected)",
@@ -832,15 +870,24 @@ def directed_elevation(alpha, beta):
     b = np.asarray(beta, float)
     ok = np.isfinite(a)
     au = np.full_like(a, np.nan)
-    au[ok] = np.unwrap(2 * a[ok]) / 2
-    k = np.round((au - a) / np.pi)
-    bd = b * np.where(np.mod(k, 2) == 0, 1.0, -1.0)
-    if np.nanmean(bd) < 0:
-        bd = -bd
+    bd = np.full_like(b, np.nan)
+    idx = np.flatnonzero(ok)
+    # unwrapped within each stretch found without a long gap: across 100 lost frames the turns are not known,
+    # and a wrong count flipped the rest (cone 0.66 deg for 20); each stretch's sign as the whole's rule
+    cuts = np.flatnonzero(np.diff(idx) > UNWRAP_GAP) + 1
+    for seg in np.split(idx, cuts):
+        if seg.size == 0:
+            continue
+        au[seg] = np.unwrap(2 * a[seg]) / 2
+        k = np.round((au[seg] - a[seg]) / np.pi)
+        part = b[seg] * np.where(np.mod(k, 2) == 0, 1.0, -1.0)
+        if np.nanmean(part) < 0 if np.isfinite(part).any() else False:
+            part = -part
+        bd[seg] = part
     return bd, au
 
 
-def _coning(traj, window, rotation=None, rotation_sd=None):
+def _coning(traj, window, rotation=None, rotation_sd=None, aliased=None):
     """Cone angle and coning rate from the directed elevation. A coning rate
     is reported only when the window holds ``MIN_CONING_CYCLES`` cycles of it
     and its line is not a harmonic of the spin (within half a spectral bin or
@@ -860,9 +907,8 @@ def _coning(traj, window, rotation=None, rotation_sd=None):
     if fin.sum() < MIN_SPECTRUM_FRAMES:
         out["coning_reason"] = f"elevation known in {int(fin.sum())} frames of the window (at least {MIN_SPECTRUM_FRAMES})"
         return out
-    note = _aliasing_note(fin, traj.fps)
-    if note is not None:        # the mean of an elevation sampled at one phase of the turn is not its mean
-        out["coning_reason"] = f"no cone angle or coning rate: {note}"
+    if aliased:                 # the mean of an elevation sampled at one phase of the turn is not its mean
+        out["coning_reason"] = f"no cone angle or coning rate: {aliased}"
         return out
     out["cone_angle_deg"] = float(np.degrees(np.nanmean(b)))
     # the mean's standard error (as every other _sd_ of the table), with the frames' correlation: the
@@ -931,9 +977,18 @@ def _precession(traj, window, rate, rate_sd=None):
     f = abs(rate)
     duration = float(t[-1] - t[0]) if t.size > 1 else 0.0
     fs = 1.0 / float(np.median(np.diff(t))) if t.size > 1 else 0.0
-    if f * duration < MIN_CYCLES or (rate_sd is not None and f <= 3 * rate_sd):
-        out["precession_reason"] = (f"the rotation rate {rate:.3g} Hz makes {f * duration:.3g} turns in the window "
-                                    f"(at least {MIN_CYCLES:g}, and three times its error)")
+    if rate_sd is not None and f <= 3 * rate_sd:
+        out["precession_reason"] = f"the rotation rate {rate:.3g} +- {rate_sd:.2g} Hz is not three times its error"
+        return out
+    # the circle's cosine and sine told apart from the drift (a constant and a line) over the window: at a rate
+    # near zero they are the same columns (125 km was reported); half a turn of a 0.5 Hz spin is enough
+    tc = t - t.mean()
+    A = np.column_stack([np.cos(2 * np.pi * f * t), np.sin(2 * np.pi * f * t), np.ones(t.size), tc])
+    A = A / np.maximum(np.linalg.norm(A, axis=0), 1e-300)
+    cond = float(np.linalg.cond(A))
+    if not cond <= PRECESSION_CONDITION:
+        out["precession_reason"] = (f"the rotation rate {rate:.3g} Hz makes {f * duration:.3g} turns in the window: "
+                                    f"too few to tell its circle from the drift (condition {cond:.3g})")
         return out
     if f >= NYQUIST_MARGIN * fs / 2:
         out["precession_reason"] = (f"the rotation rate {f:.4g} Hz is within {100 * (1 - NYQUIST_MARGIN):g} % of "

@@ -205,15 +205,16 @@ def _seed_owned(part, frames, gains, light, contrast=0.25, fraction=0.8):
 
 
 def find_blob(img, opts: TrackOptions = TrackOptions(), roi=None, background: Background | None = None,
-              counts: dict | None = None) -> Blob | None:
+              counts: dict | None = None, length: float | None = None) -> Blob | None:
     """The seed's ellipse in one greyscale frame, or None (lost). With a
     ``background``, the frame is segmented after dividing it out, and a blob
     touching a static occluder is lost (partly hidden). Two blobs of the seed's
-    size apart from each other: lost too (``counts["ambiguous"]`` counts them)."""
+    size apart from each other: lost too (``counts["ambiguous"]`` counts them); ``length``: the seed's length
+    in px where known (the last frame's), which decides what is near enough to be a piece of it."""
     import cv2
 
     gain = background.gain(img) if background is not None else None
-    b = _find(img, opts, roi, background, gain)
+    b = _find(img, opts, roi, background, gain, length)
     if b is AMBIGUOUS:
         if counts is not None:
             counts["ambiguous"] = counts.get("ambiguous", 0) + 1
@@ -231,7 +232,7 @@ def find_blob(img, opts: TrackOptions = TrackOptions(), roi=None, background: Ba
     return b
 
 
-def _find(img, opts, roi, background, gain):
+def _find(img, opts, roi, background, gain, length=None):
     import cv2
 
     H, W = img.shape
@@ -259,7 +260,8 @@ def _find(img, opts, roi, background, gain):
     area = areas[order[0]]
     if area < opts.min_area or len(c) < 5:
         return None
-    c, area, other = _pieces(c, area, [(contours[j], areas[j]) for j in order[1:] if areas[j] >= opts.min_area])
+    c, area, other = _pieces(c, area, [(contours[j], areas[j]) for j in order[1:] if areas[j] >= opts.min_area],
+                             length)
     if other:
         return AMBIGUOUS
     x, y, w, h = cv2.boundingRect(c)
@@ -267,7 +269,7 @@ def _find(img, opts, roi, background, gain):
     if gx <= 0 or gy <= 0 or gx + w >= W or gy + h >= H:
         return None                             # touches the border: partly out of view
     if roi is not None and (x <= 0 or y <= 0 or x + w >= sub.shape[1] or y + h >= sub.shape[0]):
-        return _find(img, opts, None, background, gain)     # the window cut the blob: look at the whole frame
+        return _find(img, opts, None, background, gain, length)     # the window cut the blob: the whole frame
     (cx, cy), (d1, d2), ang = cv2.fitEllipse(c)
     # fitEllipse: ``ang`` is the direction of the first axis (d1); the major axis is the longer one
     theta = math.radians(ang + (90.0 if d2 > d1 else 0.0)) % math.pi
@@ -285,7 +287,7 @@ SECOND_BLOB_AREA = 0.5         # another blob at least this share of the largest
 PIECE_GAP = 0.25               # blobs closer than this share of the seed's length (+ 2 px) are pieces of it
 
 
-def _pieces(c, area, others):
+def _pieces(c, area, others, seed_length=None):
     """The seed's outline from the largest blob and the blobs near it (a thin wing cut from its nut by the
     threshold: the ellipse of the nut alone had the wrong axis), and whether another blob of the seed's size
     lies apart from them (another object, a second seed, a reflection: which is the seed is not known, so the
@@ -295,7 +297,9 @@ def _pieces(c, area, others):
     if not others:
         return c, area, False
     pts = _outline(c)
-    length = max(cv2.minAreaRect(c)[1])
+    # the seed's length where the track knows it (a thin wing cut from its nut: the pieces' own lengths, 16 px,
+    # allowed 6 px where the seed is 33 px long, an audit)
+    length = max(max(cv2.minAreaRect(c)[1]), seed_length or 0.0)
     merged, total, apart = [c], area, False
     for q, a in others:
         qp = _outline(q)
@@ -377,13 +381,16 @@ def track(front, bottom, *, fps: float, scale: float, opts: TrackOptions = Track
     last_f = last_b = None
     Hf = fs.shape[0]
     counts_f, counts_b = {}, {}
+    len_f = len_b = None        # the seed's length in each view, from the last frame it was found in
     interrupted = False
     try:
         for i, (imf, imb) in enumerate(zip(fs, bs)):
             check_stop()        # a deferred Ctrl-C / SIGTERM stops between frames: the frames tracked are kept
-            bf = find_blob(imf, opts, _roi(last_f, imf.shape, opts.roi_margin), bg_f, counts_f)
-            bb = find_blob(imb, opts, _roi(last_b, imb.shape, opts.roi_margin), bg_b, counts_b)
+            bf = find_blob(imf, opts, _roi(last_f, imf.shape, opts.roi_margin), bg_f, counts_f, len_f)
+            bb = find_blob(imb, opts, _roi(last_b, imb.shape, opts.roi_margin), bg_b, counts_b, len_b)
             last_f, last_b = bf, bb
+            len_f = bf.major if bf is not None else len_f
+            len_b = bb.major if bb is not None else len_b
             rows.append((i, bf, bb))
             if report is not None:
                 report("tracking", i + 1, total, "frames")
