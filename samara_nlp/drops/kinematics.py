@@ -559,8 +559,7 @@ def analyse(traj: Trajectory, mass: float | None, *, blades: int | None = None, 
         a_ss, a_ss_se = -2 * coef2[0], 2 * se2[0]
     else:
         a_ss, a_ss_se = float("nan"), float("nan")
-    if steady_reached and np.isfinite(a_ss) and np.isfinite(a_ss_se) and abs(a_ss) > 4 * a_ss_se and \
-            abs(a_ss) > 0.01 * gravity:
+    if steady_reached and np.isfinite(a_ss) and np.isfinite(a_ss_se) and abs(a_ss) > UNSTEADY_SD * a_ss_se:
         # a gradual transition the band missed biased the descent speed (-2.6 sd, an audit): said
         log.warning("%s: the descent is not steady where it is taken as steady: acceleration %.3g +- %.2g m/s^2 "
                     "there (the descent speed is its mean over that stretch)", where, a_ss, a_ss_se)
@@ -648,6 +647,7 @@ def sampling_alias(found) -> tuple[float, float] | None:
     return (float(w[j]), float(freqs[j])) if w[j] >= SAMPLING_SIDELOBE else None
 
 
+UNSTEADY_SD = 3.5         # an acceleration this many of its sds in the steady stretch: the descent is said unsteady
 UNWRAP_GAP = 5            # frames: a longer gap in the azimuth is not unwrapped across (its turns are not known)
 ALIAS_POWER = 0.5          # an alias at least this share of the line's power, at a lower frequency: ambiguous
 

@@ -188,16 +188,17 @@ class Data:
                           for k in range(edges.size - 1)]
                 how = f"{len(keys)} quantile bins"
         gn, gm, gs = [], [], []
-        for key in keys:
+        u = scale if np.isfinite(scale) and scale > 0 else 1.0    # in units of the response's size: squares of
+        for key in keys:                                          # 8e-301 underflowed, a 5 % spread read as none
             if self.summary:
-                N, M, S = _pool(n[key], y[key], s[key])
+                N, M, S = _pool(n[key], y[key] / u, s[key] / u)
             else:
-                vals = y[key]
+                vals = y[key] / u
                 N, M, S = vals.size, float(vals.mean()) if vals.size else float("nan"), \
                     float(vals.std(ddof=1)) if vals.size > 1 else float("nan")
             gn.append(N)
-            gm.append(M)
-            gs.append(S)
+            gm.append(M * u)
+            gs.append(S * u)
         return Groups(labels, np.array(gn), np.array(gm), np.array(gs), how, self.centre, scale)
 
 
@@ -216,12 +217,14 @@ def _usable(n, keys):
 def _testable(g: Groups):
     """ValueError for a response without spread: within and between the groups (constant), or within them only
     (no error to test against). Both gave F = inf, p = 0, and the t-test NaN with numpy's warnings."""
-    n, m, s = g.n.astype(float), g.mean, g.sd
+    # in units of the response's size: squares of 8e-301 underflowed to 0, and a 5 % spread read as constant
+    sc = float(g.scale) if np.isfinite(g.scale) and g.scale > 0 else 1.0
+    n, m, s = g.n.astype(float), np.asarray(g.mean, float) / sc, np.asarray(g.sd, float) / sc
     N = n.sum()
     M = (n * m).sum() / N
     ss_b = float((n * (m - M) ** 2).sum())
     ss_w = float(np.nansum((n - 1) * s ** 2))
-    tiny = (ROUNDING * g.scale) ** 2
+    tiny = ROUNDING ** 2
     if ss_b + ss_w <= tiny * (N - 1):
         raise ValueError(f"constant response ({g.centre + M:.6g} in all {int(N)} drops, to rounding): "
                          "nothing to test")
@@ -230,7 +233,8 @@ def _testable(g: Groups):
 
 
 def t_test(g: Groups, *, equal_var=False) -> dict:
-    (n1, n2), (m1, m2), (s1, s2) = g.n, g.mean, g.sd
+    u = float(g.scale) if np.isfinite(g.scale) and g.scale > 0 else 1.0     # in the response's size (underflow)
+    (n1, n2), (m1, m2), (s1, s2) = g.n, np.asarray(g.mean, float) / u, np.asarray(g.sd, float) / u
     if min(n1, n2) < 2:
         raise ValueError("each group needs at least two drops")
     _testable(g)
@@ -244,13 +248,15 @@ def t_test(g: Groups, *, equal_var=False) -> dict:
         v1, v2 = s1 ** 2 / n1, s2 ** 2 / n2
         df = (v1 + v2) ** 2 / (v1 ** 2 / (n1 - 1) + v2 ** 2 / (n2 - 1))
     return {"test": "welch_t" if not equal_var else "student_t", "groups": g.labels, "grouping": g.how,
-            "n": [int(n1), int(n2)], "mean": [float(g.centre + m1), float(g.centre + m2)], "sd": [float(s1), float(s2)],
+            "n": [int(n1), int(n2)], "mean": [float(g.centre + m1 * u), float(g.centre + m2 * u)],
+            "sd": [float(s1 * u), float(s2 * u)],
             "statistic": float(t), "df": float(df), "p_value": float(p),
             "cohens_d": float(d), "hedges_g": float(d * J)}
 
 
 def anova(g: Groups) -> dict:
-    n, m, s = g.n.astype(float), g.mean, g.sd
+    u = float(g.scale) if np.isfinite(g.scale) and g.scale > 0 else 1.0     # sums of squares in the response's
+    n, m, s = g.n.astype(float), np.asarray(g.mean, float) / u, np.asarray(g.sd, float) / u   # size (underflow)
     if np.any(n < 1) or n.size < 2:
         raise ValueError("ANOVA needs at least two non-empty groups")
     N, k = n.sum(), n.size
@@ -266,7 +272,7 @@ def anova(g: Groups) -> dict:
     p = float(stats.f.sf(F, df_b, df_w))
     ss_t = ss_b + ss_w
     return {"test": "one_way_anova", "groups": g.labels, "grouping": g.how, "n": [int(v) for v in n],
-            "mean": [float(g.centre + v) for v in m], "sd": [float(v) for v in s],
+            "mean": [float(g.centre + v * u) for v in m], "sd": [float(v * u) for v in s],
             "statistic": float(F), "df": [int(df_b), int(df_w)], "p_value": p,
             "eta_squared": ss_b / ss_t, "omega_squared": float((ss_b - df_b * ms_w) / (ss_t + ms_w))}
 

@@ -80,7 +80,7 @@ def _scale(text):
     bare number": pint reads px as a dimensionless count)."""
     import re
 
-    body = re.sub(r"\s*/\s*(px|pixels?)\s*$", "", str(text))
+    body = re.sub(r"\s*(/|\bper\b)\s*(px|pixels?)\s*$", "", str(text), flags=re.I)
     return _quantity(body, "m", "--scale") if body != str(text) and body.strip() else _quantity(text, "m", "--scale")
 
 
@@ -125,6 +125,10 @@ def _plausible(v, flag, text):
 def _fps(text, flag="--fps"):
     from ...core.limits import plain_float
 
+    import re
+
+    # "300 fps" and "300 frames/s", as the tool itself writes a rate, are 300 Hz
+    text = re.sub(r"\s*(fps|frames?\s*/\s*s(ec(ond)?)?|frames?\s+per\s+second)\s*$", " Hz", str(text), flags=re.I)
     v = plain_float(str(text))               # "1_500" was read as 1500
     if not math.isfinite(v) and any(ch.isalpha() for ch in str(text)) and str(text).strip().lower() not in (
             "nan", "inf", "-inf", "+inf", "infinity"):
