@@ -385,6 +385,14 @@ def read_trajectory(path, *, fps: float | None = None, scale: float | None = Non
     where = str(path)
     regular_file(path, "trajectory table")
     check_csv_shape(path, where)
+    try:        # a track cut short says so in its sidecar; the kinematics then rest on part of the record
+        from ..core.serialize import read_table_meta
+
+        for note in read_table_meta(path).get("notes", []) or []:
+            if str(note).startswith("interrupted after"):
+                log.warning("%s: %s", where, note)
+    except Exception:      # a missing or unreadable sidecar is the table's own business (checked elsewhere)
+        pass
     try:
         df = pd.read_csv(path, comment="#", skip_blank_lines=True)
     except pd.errors.EmptyDataError:

@@ -924,9 +924,13 @@ def _coning(traj, window, rotation=None, rotation_sd=None, aliased=None):
     f = abs(pk.frequency_hz)
     cycles = f / pk.resolution_hz
     fs_w = 1.0 / float(np.median(np.diff(t)))
-    if f >= NYQUIST_MARGIN * fs_w / 2:      # a line at half the frame rate: a folded spin, not coning (149.97 Hz)
+    if f >= NYQUIST_MARGIN * fs_w / 2:
+        # a line at half the frame rate: the directed axis flips every frame, a spin folded by the frame rate (80
+        # Hz at 300 frames/s): neither a coning rate (149.97 Hz was one) nor a cone angle (0.05 deg for 20)
         out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz is within {100 * (1 - NYQUIST_MARGIN):g} % of half "
-                                f"the frame rate ({fs_w / 2:.4g} Hz): not resolved")
+                                f"the frame rate ({fs_w / 2:.4g} Hz): a spin too fast for the frame rate? no cone "
+                                "angle or coning rate")
+        out["cone_angle_deg"] = out["cone_angle_sd_deg"] = out["cone_angle_spread_deg"] = None
         return out
     if cycles < MIN_CONING_CYCLES:
         out["coning_reason"] = (f"the elevation's line at {f:.4g} Hz makes {math.floor(cycles * 100) / 100:.2f} "

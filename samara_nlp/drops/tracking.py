@@ -330,17 +330,22 @@ def _backgrounds(fs, bs, total, opts):
     n = total
     if n is None:
         n = sum(1 for _ in zip(fs, bs))
-    step = max(1, n // max(opts.background_frames, 1))
+    # frames spread by the golden ratio, not every step-th: a 60 Hz spin at 300 frames/s sampled every 5th
+    # frame showed the seed at one azimuth in all of them, and the seed became part of the light
+    k = min(n, max(opts.background_frames, 1))
+    golden = (math.sqrt(5.0) - 1.0) / 2.0
+    picked = sorted({int(n * (((i + 0.5) * golden) % 1.0)) for i in range(k)}) if k < n else list(range(n))
+    wanted = set(picked)
     keep_f, keep_b = [], []
     if fs.files is not None and bs.files is not None:      # folders: read only the sampled images
-        for i in range(0, n, step):
+        for i in picked:
             check_stop()
             keep_f.append(fs.frame(i))
             keep_b.append(bs.frame(i))
     else:
         for i, (imf, imb) in enumerate(zip(fs, bs)):
             check_stop()
-            if i % step == 0:
+            if i in wanted:
                 keep_f.append(imf)
                 keep_b.append(imb)
     if len(keep_f) < 5:
@@ -400,8 +405,9 @@ def track(front, bottom, *, fps: float, scale: float, opts: TrackOptions = Track
         interrupted = True
     for view, counts in (("front", counts_f), ("bottom", counts_b)):
         if counts.get("ambiguous"):
-            log.warning("%s: %d frames lost because two blobs of the seed's size were in view (another object or "
-                        "a reflection): which is the seed is not known", view, counts["ambiguous"])
+            log.warning("%s: %d frames lost because two blobs of the seed's size were in view (another object, a "
+                        "reflection, or the seed cut in two by an occluder): which is the seed is not known", view,
+                        counts["ambiguous"])
     if not rows:
         raise DropDataError("front", str(fs.path), "frames to track; none could be read")
     n = len(rows)
