@@ -1360,3 +1360,17 @@ CORPUS += [
     E("show-set-past-a-check", ["show", str(AIRPLANE), "--set", "fuselage.cabin_length=10 m"],
       "--set: fuselage.cabin_length", misread=True),
 ]
+
+# ---------------------------------------------------------------- round 3: commands the consistency checks missed
+CORPUS += [
+    # an impossible body was the optimum (exit 0), gave coefficients, was fitted
+    E("optimize-box-with-impossible-bodies", ["optimize", str(CONTROLS), "--design",
+                                              "pitch_inertia=5e-6 kg*m^2:3e-4 kg*m^2", "--minimize", "sink_rate_m_s"],
+      "--design: pitch_inertia: pitch_inertia at most mass span^2", misread=True),
+    E("coefficients-aileron-past-its-end", ["coefficients", str(AIRPLANE), "--set", "controls.aileron_inboard=0.97",
+                                            "--alpha", "60 deg", "--omega", "0.3"],
+      "--set: controls.aileron_inboard", misread=True),
+    E("fit-row-of-an-impossible-body", ["fit", str(CONTROLS), "--data", "{tmp}/d.csv", "--free", "roll_angle"],
+      "row 2: mass: pitch_inertia at most mass span^2", misread=True,
+      files={"d.csv": "mass_g,sink_rate_m_s\n5.26,1.25\n0.3,0.5\n1.0,0.7\n"}),
+]

@@ -91,6 +91,9 @@ def run(args) -> int:
         raise CaseError("--alpha", args.alpha, f"at most {MAX_GRID_POINTS} points of --alpha x --omega, "
                         f"not {len(alphas) * len(omegas)}")
     case = load_from_args(args)
+    from ...core.case import check_case
+
+    check_case(case)        # the geometry the formulas need, as solve's (an aileron past its end gave numbers)
     if case.spec.rotary_coefficients is None:
         raise InputError(f"{case.where}: model '{case.model}' has no rotary-balance coefficients "
                          "(a spinning-airplane model has)")
