@@ -76,7 +76,7 @@ def check_tolerance(value, where: str = "tol", key: str | None = None) -> float:
     tol = plain_float(value)                 # "1_0e-9" was read as 1e-8
     if isinstance(value, bool) or not (math.isfinite(tol) and 0 < tol <= MAX_TOLERANCE):
         raise CaseError(where, key if key is not None else str(value),
-                        f"a tolerance on the scaled residual with 0 < tol <= {MAX_TOLERANCE:g} "
+                        f"a tolerance on the scaled residual, a plain decimal with 0 < tol <= {MAX_TOLERANCE:g} "
                         f"(larger would accept points that are not equilibria), not {value!r}")
     if tol < MIN_TOLERANCE:
         raise CaseError(where, key if key is not None else str(value),
