@@ -1048,24 +1048,32 @@ def test_fit_the_controls_model_to_synthetic_drops(tmp_path, capsys):
     assert res["converged"] and lo < 0.04 < hi and hi - lo < 0.005
 
 
-def test_fit_with_measured_sds_scales_its_interval_by_them_and_flags_overstated_ones(tmp_path, capsys):
-    """Weighted least squares: with measured sds the covariance is (J^T W J)^-1, not rescaled by SSR / dof (sds
-    twice as large gave the same interval), and an SSR far below chi-square (sds of 100 m/s on 1.5 m/s sink rates:
-    3.5e-8 on 7) is flagged; relative weights keep s2 (J^T W J)^-1 and no misfit test."""
+def _a41_drops(seed, *columns):
+    """Four A41 drops (4.5 ... 7 g, profile_drag 0.04) as a fit's table: ``columns`` (output, column, sd
+    column) with 1 % noise and 1 % sds."""
     import samara_nlp
     from conftest import CASES
 
     case = CASES / "samara_controls" / "A41.yaml"
-    rng = np.random.default_rng(1)
+    rng = np.random.default_rng(seed)
     rows = []
     for m_g in (4.5, 5.26, 6.0, 7.0):
         o = samara_nlp.solve(samara_nlp.build(samara_nlp.load_case(case, overrides={"mass": f"{m_g} g",
                                                                                     "profile_drag": 0.04}))).outputs
-        rows.append({"mass_g": m_g, "sink_rate_m_s": o["sink_rate_m_s"] * (1 + 0.01 * rng.standard_normal()),
-                     "sink_rate_m_s_sd": 0.01 * o["sink_rate_m_s"],
-                     "spin_rate_rad_s": o["spin_rate_rad_s"] * (1 + 0.01 * rng.standard_normal()),
-                     "spin_rate_rad_s_sd": 0.01 * abs(o["spin_rate_rad_s"])})
-    df = pd.DataFrame(rows)
+        row = {"mass_g": m_g}
+        for out, col, sd in columns:
+            row[col] = o[out] * (1 + 0.01 * rng.standard_normal())
+            row[sd] = 0.01 * abs(o[out])
+        rows.append(row)
+    return case, pd.DataFrame(rows)
+
+
+def test_fit_with_measured_sds_scales_its_interval_by_them_and_flags_overstated_ones(tmp_path, capsys):
+    """Weighted least squares: with measured sds the covariance is (J^T W J)^-1, not rescaled by SSR / dof (sds
+    twice as large gave the same interval), and an SSR far below chi-square (sds of 100 m/s on 1.5 m/s sink rates:
+    3.5e-8 on 7) is flagged; relative weights keep s2 (J^T W J)^-1 and no misfit test."""
+    case, df = _a41_drops(1, ("sink_rate_m_s", "sink_rate_m_s", "sink_rate_m_s_sd"),
+                          ("spin_rate_rad_s", "spin_rate_rad_s", "spin_rate_rad_s_sd"))
     res = {}
     for name, scale in (("sd", 1.0), ("sd2", 2.0), ("huge", 1e4), ("none", None)):
         d = df.copy() if scale else df.drop(columns=["sink_rate_m_s_sd", "spin_rate_rad_s_sd"])
@@ -1107,19 +1115,9 @@ def test_fit_rotation_from_video_is_a_rate_whatever_its_sense(tmp_path, capsys):
     """A clockwise seed filmed from below has rotation_rate_hz < 0 (counter-clockwise
     positive); the controls model's spin is positive clockwise. The fit compares
     rates: the same drops with either sign give the same C_D0, inside its interval."""
-    import samara_nlp
-    from conftest import CASES
-
-    case = CASES / "samara_controls" / "A41.yaml"
-    rng = np.random.default_rng(3)
-    rows = []
-    for m_g in (4.5, 5.26, 6.0, 7.0):
-        o = samara_nlp.solve(samara_nlp.build(samara_nlp.load_case(case, overrides={"mass": f"{m_g} g",
-                                                                                    "profile_drag": 0.04}))).outputs
-        rows.append({"mass_g": m_g, "descent_speed_m_s": o["sink_rate_m_s"] * (1 + 0.01 * rng.standard_normal()),
-                     "descent_speed_sd_m_s": 0.01 * o["sink_rate_m_s"],
-                     "rotation_rate_hz": o["spin_rate_hz"] * (1 + 0.01 * rng.standard_normal()),
-                     "rotation_rate_sd_hz": 0.01 * abs(o["spin_rate_hz"])})
+    case, df = _a41_drops(3, ("sink_rate_m_s", "descent_speed_m_s", "descent_speed_sd_m_s"),
+                          ("spin_rate_hz", "rotation_rate_hz", "rotation_rate_sd_hz"))
+    rows = df.to_dict("records")
     out = {}
     for sense in (1, -1):
         df = pd.DataFrame(rows)
