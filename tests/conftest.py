@@ -62,3 +62,20 @@ def _own_compiled_cache(tmp_path_factory):
         os.environ.pop("SAMARA_NLP_CACHE", None)
     else:
         os.environ["SAMARA_NLP_CACHE"] = old
+
+
+def ctrl_c_at_call(monkeypatch, module, name, n):
+    """``module.name`` requests the deferred Ctrl-C at its ``n``-th call (as a first press during it would);
+    returns the list of calls so far."""
+    from samara_nlp.numerics import interrupt
+
+    real, calls = getattr(module, name), []
+
+    def wrapped(*a, **k):
+        calls.append(1)
+        if len(calls) == n:
+            interrupt.request()
+        return real(*a, **k)
+
+    monkeypatch.setattr(module, name, wrapped)
+    return calls

@@ -1206,18 +1206,9 @@ def test_track_interrupted_writes_the_frames_tracked_and_exits_130(tmp_path, cap
     R.write_frames(F, tmp_path / "front", kind="folder")
     R.write_frames(B, tmp_path / "bottom", kind="folder")
     from samara_nlp.drops import tracking as T
-    from samara_nlp.numerics import interrupt
+    from conftest import ctrl_c_at_call
 
-    real = T.find_blob
-    calls = []
-
-    def find_blob(*a, **k):      # Ctrl-C while frame 20 is tracked (deferred to the next check)
-        calls.append(1)
-        if len(calls) == 40:
-            interrupt.request()
-        return real(*a, **k)
-
-    monkeypatch.setattr(T, "find_blob", find_blob)
+    ctrl_c_at_call(monkeypatch, T, "find_blob", 40)      # while frame 20 is tracked (two views a frame)
     out = tmp_path / "t.csv"
     code = main(["track", "--front", str(tmp_path / "front"), "--bottom", str(tmp_path / "bottom"), "--fps", "300",
                  "--scale", "0.5 mm", "--out", str(out), "--no-progress"])

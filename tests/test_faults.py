@@ -475,19 +475,11 @@ def test_outputs_honour_the_umask_and_stale_temporaries_are_removed(tmp_path):
 # ---------------------------------------------------------------------------- kinematics and Ctrl-C
 def test_kinematics_stops_on_ctrl_c_keeps_the_finished_drops_and_exits_130(tmp_path, monkeypatch, capsys):
     import samara_nlp.drops.kinematics as kin
-    from samara_nlp.numerics import interrupt
+    from conftest import ctrl_c_at_call
 
     for i in range(5):
         shutil.copy(TRAJ, tmp_path / f"d{i}.csv")
-    real, done = kin.analyse, []
-
-    def analyse(*a, **k):               # Ctrl-C (its first press sets the flag) during the second drop
-        done.append(1)
-        if len(done) == 2:
-            interrupt.request()
-        return real(*a, **k)
-
-    monkeypatch.setattr(kin, "analyse", analyse)
+    done = ctrl_c_at_call(monkeypatch, kin, "analyse", 2)      # Ctrl-C during the second drop
     out = tmp_path / "k.csv"
     assert main(["kinematics", str(tmp_path / "d*.csv"), "--mass", "2.16 g", "--out", str(out)]) == 130
     err = capsys.readouterr().err
