@@ -479,6 +479,7 @@ def test_kinematics_stops_on_ctrl_c_keeps_the_finished_drops_and_exits_130(tmp_p
 
     for i in range(5):
         shutil.copy(TRAJ, tmp_path / f"d{i}.csv")
+    real = kin.analyse
     done = ctrl_c_at_call(monkeypatch, kin, "analyse", 2)      # Ctrl-C during the second drop
     out = tmp_path / "k.csv"
     assert main(["kinematics", str(tmp_path / "d*.csv"), "--mass", "2.16 g", "--out", str(out)]) == 130
