@@ -1366,7 +1366,7 @@ CORPUS += [
     # an impossible body was the optimum (exit 0), gave coefficients, was fitted
     E("optimize-box-with-impossible-bodies", ["optimize", str(CONTROLS), "--design",
                                               "pitch_inertia=5e-6 kg*m^2:3e-4 kg*m^2", "--minimize", "sink_rate_m_s"],
-      "--design: pitch_inertia: pitch_inertia at most mass span^2", misread=True),
+      "design: pitch_inertia: pitch_inertia at most mass span^2", misread=True),
     E("coefficients-aileron-past-its-end", ["coefficients", str(AIRPLANE), "--set", "controls.aileron_inboard=0.97",
                                             "--alpha", "60 deg", "--omega", "0.3"],
       "--set: controls.aileron_inboard", misread=True),

@@ -113,6 +113,7 @@ class Case:
         new = copy.copy(self)
         new.parameters = dict(self.parameters)
         new.options = dict(self.options)
+        new.operation_origin = origin
         for key, raw in overrides.items():
             if self.spec.option(key) is not None:
                 new.options[key] = _check_option(self.spec, key, raw, f"{origin} {key}")
@@ -141,6 +142,7 @@ class Case:
         ``origin``."""
         new = copy.copy(self)
         new.parameters = dict(self.parameters)
+        new.operation_origin = origin
         for key, value in values.items():
             ps = self.spec.parameter(key)
             old = self.parameters.get(key)
@@ -248,9 +250,11 @@ def require(case: Case, ok, relation: str, key: str, *others: str) -> None:
     if ok:
         return
     keys = (key, *others)
-    # the operation's own value (--to, --grid, --fold-in ...) before a --set it met (a valid --set was blamed)
+    # the operation's own value (a continuation's target, a grid's point ...) before an override it met (a
+    # valid --set was blamed): the origin :meth:`Case.with_values` set last
     set_by = [k for k in keys if case.origin_of(k) is not None]
-    blamed = next((k for k in set_by if case.origin_of(k) != "--set"), set_by[0] if set_by else key)
+    own = getattr(case, "operation_origin", None)
+    blamed = next((k for k in set_by if own is not None and case.origin_of(k) == own), set_by[0] if set_by else key)
     origin = case.origin_of(blamed)
     where, shown_key = (origin, blamed) if origin else (case.where, f"parameters.{blamed}")
     here = ", ".join(f"{k} = {case.parameters[k].written}" for k in keys if k in case.parameters)

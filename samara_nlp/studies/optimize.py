@@ -1064,7 +1064,7 @@ def _check_box(case, box):
         return
     names = list(box)
     for corner in itertools.islice(itertools.product(*(box[n] for n in names)), 4096):
-        check_case(case.with_values(dict(zip(names, corner)), origin="--design"))
+        check_case(case.with_values(dict(zip(names, corner)), origin="design"))
 
 
 __all__ = ["optimize", "OptimizeOptions", "OptimizationResult", "parse_constraint", "parse_design", "Expression", "Constraint",
