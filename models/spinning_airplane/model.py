@@ -466,17 +466,18 @@ def check(case):
     b = case["inertia.fuselage_ballast"]
     Ix, Iy, Iz, Ixz = case["inertia.Ix"], case["inertia.Iy"] + b, case["inertia.Iz"] + b, case["inertia.Ixz"]
     ballast = ("inertia.fuselage_ballast",) if b != 0 else ()
+    plus = " (Iy and Iz each with inertia.fuselage_ballast added)" if b != 0 else ""   # the values printed
     need(Iy > 0 and Iz > 0, "inertia.Iy and Iz plus inertia.fuselage_ballast positive (a moment of inertia)",
          "inertia.fuselage_ballast", "inertia.Iy", "inertia.Iz")
     # equal for a plane body: moments given to three digits may break the equality by up to 1 % (0.95 % worst
     # case, measured by an audit's brute force); 808.06 + 1011.43 - 1819.49 = -2.3e-13 refused a plane body
     slack = INERTIA_ROUNDING * (Ix + Iy + Iz) / 2
     need(Iz <= Ix + Iy + slack, "inertia.Iz at most inertia.Ix + Iy (the yaw moment of a body: int (x^2 + y^2) dm "
-         "<= int (y^2 + z^2) dm + int (x^2 + z^2) dm)", "inertia.Iz", "inertia.Ix", "inertia.Iy", *ballast)
+         "<= int (y^2 + z^2) dm + int (x^2 + z^2) dm)" + plus, "inertia.Iz", "inertia.Ix", "inertia.Iy", *ballast)
     need(Iy <= Ix + Iz + slack, "inertia.Iy at most inertia.Ix + Iz (the triangle inequality of the principal "
-         "moments of a body)", "inertia.Iy", "inertia.Ix", "inertia.Iz", *ballast)
+         "moments of a body)" + plus, "inertia.Iy", "inertia.Ix", "inertia.Iz", *ballast)
     need(Ix <= Iy + Iz + slack, "inertia.Ix at most inertia.Iy + Iz (the triangle inequality of the principal "
-         "moments of a body)", "inertia.Ix", "inertia.Iy", "inertia.Iz", *ballast)
+         "moments of a body)" + plus, "inertia.Ix", "inertia.Iy", "inertia.Iz", *ballast)
     need(Ixz ** 2 < Ix * Iz, "inertia.Ixz^2 below inertia.Ix Iz (a positive definite inertia tensor)",
          "inertia.Ixz", "inertia.Ix", "inertia.Iz", *ballast)
     need(abs(Ixz) <= math.sqrt(max(Iy + Iz - Ix, 0.0) * max(Ix + Iy - Iz, 0.0)) / 2

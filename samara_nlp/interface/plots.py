@@ -115,7 +115,7 @@ class PlotError(ValueError):
 def check_out(out) -> Path:
     out = Path(out)
     if out.suffix.lower() not in FORMATS:
-        raise PlotError(f"{out}: a figure file ending in {', '.join(FORMATS)} (.pdf and .svg are vector)")
+        raise PlotError(f"--out: {out}: a figure file ending in {', '.join(FORMATS)} (.pdf and .svg are vector)")
     return out
 
 
