@@ -1285,3 +1285,5 @@ def test_track_says_one_line_where_the_c_libraries_would_add_theirs(tmp_path, ca
     code = main(["track", "--front", str(tmp_path / "front.avi"), "--bottom", str(tmp_path / "bottom"), "--fps",
                  "30", "--scale", "0.5 mm", "--out", str(tmp_path / "t.csv"), "--no-progress"])
     assert "its header gives 300 frames/s, --fps 30" in capfd.readouterr().err
+    notes = json.loads((tmp_path / "t.csv.json").read_text())["notes"]
+    assert any("its header gives 300 frames/s" in n for n in notes)          # and in the table's notes

@@ -178,16 +178,18 @@ def run_track(args) -> int:
         # one recording read as both views gave a trajectory whose height is its own sideways motion (exit 0)
         raise CaseError("--bottom", str(args.bottom), f"the bottom view: another recording than the --front "
                         f"{args.front} (the same file is given for both views)")
+    header_rates = []
     for view, src in (("--front", front), ("--bottom", bottom)):
         if src.fps is not None and abs(src.fps - fps) > 0.01 * fps:     # a wrong --fps scales every rate
-            logging.getLogger(__name__).warning("%s %s: its header gives %.6g frames/s, --fps %.6g (used)", view, src.path, src.fps, fps)
+            header_rates.append(f"{view} {src.path}: its header gives {src.fps:.6g} frames/s, --fps {fps:.6g} (used)")
+            logging.getLogger(__name__).warning("%s", header_rates[-1])
     df = track(front, bottom, fps=fps, scale=scale, progress=args.progress,
                opts=TrackOptions(background=args.background))
     header = [f"samara track: front {args.front}, bottom {args.bottom}; {fps:g} frames/s; one pixel = {scale:g} m",
               "world x, y horizontal, z up; bottom view (col, row) = (x, y), front view (col, row) = (y, -z)",
               "lost = 1 where the seed was not found in a view, or was partly behind a static object "
               "(its positions left empty)",
-              f"background: {args.background}"]
+              f"background: {args.background}"] + header_rates
     stopped = df.attrs.get("interrupted")
     if stopped:
         done, total = stopped
