@@ -371,6 +371,8 @@ CORPUS += [
       files={"t.csv": "t_s,sink_rate_m_s\n,1\n,2\n,3\n"}, misread=True),
     E("plot-x-constant", ["plot", "{tmp}/t.csv", "--out", "{tmp}/p.png"], "at least two different values",
       files={"t.csv": "t_s,sink_rate_m_s\n1,1\n1,2\n1,3\n"}, misread=True),
+    E("plot-numbers-without-units", ["plot", "{tmp}/t.csv", "--out", "{tmp}/p.png"], "these vary but carry none: bar",
+      files={"t.csv": "foo,bar\n1,2\n2,5\n3,4\n"}),      # was "no numeric column that varies"
     E("plot-inf-cell", ["plot", "{tmp}/t.csv", "--out", "{tmp}/p.png"], "not inf",
       files={"t.csv": "t_s,sink_rate_m_s\n1,1\n2,inf\n3,3\n"}, misread=True),
     E("plot-csv-no-columns", ["plot", "{tmp}/t.csv", "--out", "{tmp}/p.png"], "t.csv",

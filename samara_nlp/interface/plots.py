@@ -563,6 +563,12 @@ def _key_columns(df, n, exclude=(), first=KEY_OUTPUTS):
     rest = [c for c in num if chosen[stem(c)] == c and c not in ordered]
     out = (ordered + rest)[:n]
     if not out:
+        # say which: numbers that vary but whose names carry no unit (foo, bar) were said not to vary
+        nameless = [c for c in _numeric(df) if c not in exclude and unit_of(c) is None and varies(c)]
+        if nameless:
+            raise PlotError(f"no column whose name gives its unit (as samara's tables do: t_s, sink_rate_m_s); "
+                            f"these vary but carry none: {', '.join(map(str, nameless[:5]))} (name them with --x "
+                            "and --y)")
         raise PlotError("the table has no numeric column that varies")
     return out
 
