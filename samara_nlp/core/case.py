@@ -243,6 +243,25 @@ def check_case(case: Case) -> None:
         case.spec.check(case)
 
 
+def check_at(case: Case, values: dict, origin: str) -> None:
+    """:func:`check_case` with parameters set to these SI values (a sweep's point, a sample, a design), from
+    ``origin``; nothing for a model without checks."""
+    if case.spec.check is not None:
+        check_case(case.with_values(values, origin=origin))
+
+
+def check_corners(case: Case, box: dict, origin: str, limit: int = 4096) -> None:
+    """:func:`check_at` at the corners of ``box`` ({name: (low, high)}): the checks' bounds are monotone in
+    each parameter (or, as Cauchy-Schwarz's, concave), so the corners hold every point between them."""
+    import itertools
+
+    if case.spec.check is None:
+        return
+    names = list(box)
+    for corner in itertools.islice(itertools.product(*(box[n] for n in names)), limit):
+        check_at(case, dict(zip(names, corner)), origin)
+
+
 def require(case: Case, ok, relation: str, key: str, *others: str) -> None:
     """Refuse the case unless ``ok``: one line naming the value's origin and key, the relation it breaks
     and the values involved. ``relation`` reads the same whichever of ``key`` and ``others`` is blamed:

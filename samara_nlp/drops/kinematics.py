@@ -652,13 +652,12 @@ UNWRAP_GAP = 5            # frames: a longer gap in the azimuth is not unwrapped
 ALIAS_POWER = 0.5          # an alias at least this share of the line's power, at a lower frequency: ambiguous
 
 
-def _aliasing_note(found, fps, t=None, s=None, f=None):
+def _aliasing_note(found, fps, t, s, f):
     """Why the line at ``f`` (Hz) of the phasor ``s`` sampled at the frames ``found`` (times ``t``) is not
     known: the frames found repeat at f_p (their spectral window's sidelobe), so every line has aliases at
     f +- k f_p; where one of them is lower in frequency and about as strong, which is the seed's is not known
     (frames lost at one phase of the turn, behind a strut: 10.06 Hz for a 4 Hz spin). Aliases above the line
-    are the sampling's own Nyquist ambiguity, read as the lower line (every other frame lost: 150 frames/s).
-    Without ``f``: the pattern alone."""
+    are the sampling's own Nyquist ambiguity, read as the lower line (every other frame lost: 150 frames/s)."""
     hit = sampling_alias(found)
     if hit is None:
         return None
@@ -666,8 +665,6 @@ def _aliasing_note(found, fps, t=None, s=None, f=None):
     fp *= fps
     text = (f"the frames found repeat at {fp:.4g} Hz (spectral window {side:.2f} there; frames lost at one phase "
             f"of the seed's turn?)")
-    if f is None:
-        return text + ": every line is aliased by that pattern"
     res = 1.0 / max(float(t[-1] - t[0]), 1e-300)
 
     def power(q):

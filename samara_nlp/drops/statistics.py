@@ -188,8 +188,8 @@ class Data:
                           for k in range(edges.size - 1)]
                 how = f"{len(keys)} quantile bins"
         gn, gm, gs = [], [], []
-        u = scale if np.isfinite(scale) and scale > 0 else 1.0    # in units of the response's size: squares of
-        for key in keys:                                          # 8e-301 underflowed, a 5 % spread read as none
+        u = _size(scale)
+        for key in keys:
             if self.summary:
                 N, M, S = _pool(n[key], y[key] / u, s[key] / u)
             else:
@@ -214,12 +214,22 @@ def _usable(n, keys):
     return all(n[k].sum() for k in keys) and len(keys) < n.sum()
 
 
+def _size(scale) -> float:
+    """The unit sums of squares are taken in: the response's size (squares of 8e-301 underflowed to 0, and a
+    5 % spread read as constant), 1 for an all-zero response."""
+    return float(scale) if np.isfinite(scale) and scale > 0 else 1.0
+
+
+def _in_size(g: Groups):
+    """(size, counts, means / size, sds / size) of the groups."""
+    u = _size(g.scale)
+    return u, g.n.astype(float), np.asarray(g.mean, float) / u, np.asarray(g.sd, float) / u
+
+
 def _testable(g: Groups):
     """ValueError for a response without spread: within and between the groups (constant), or within them only
     (no error to test against). Both gave F = inf, p = 0, and the t-test NaN with numpy's warnings."""
-    # in units of the response's size: squares of 8e-301 underflowed to 0, and a 5 % spread read as constant
-    sc = float(g.scale) if np.isfinite(g.scale) and g.scale > 0 else 1.0
-    n, m, s = g.n.astype(float), np.asarray(g.mean, float) / sc, np.asarray(g.sd, float) / sc
+    _, n, m, s = _in_size(g)
     N = n.sum()
     M = (n * m).sum() / N
     ss_b = float((n * (m - M) ** 2).sum())
@@ -233,8 +243,7 @@ def _testable(g: Groups):
 
 
 def t_test(g: Groups, *, equal_var=False) -> dict:
-    u = float(g.scale) if np.isfinite(g.scale) and g.scale > 0 else 1.0     # in the response's size (underflow)
-    (n1, n2), (m1, m2), (s1, s2) = g.n, np.asarray(g.mean, float) / u, np.asarray(g.sd, float) / u
+    u, (n1, n2), (m1, m2), (s1, s2) = _in_size(g)
     if min(n1, n2) < 2:
         raise ValueError("each group needs at least two drops")
     _testable(g)
@@ -255,8 +264,7 @@ def t_test(g: Groups, *, equal_var=False) -> dict:
 
 
 def anova(g: Groups) -> dict:
-    u = float(g.scale) if np.isfinite(g.scale) and g.scale > 0 else 1.0     # sums of squares in the response's
-    n, m, s = g.n.astype(float), np.asarray(g.mean, float) / u, np.asarray(g.sd, float) / u   # size (underflow)
+    u, n, m, s = _in_size(g)
     if np.any(n < 1) or n.size < 2:
         raise ValueError("ANOVA needs at least two non-empty groups")
     N, k = n.sum(), n.size

@@ -238,6 +238,7 @@ def main(argv=None) -> int:
     out = _Stdout(sys.stdout if not closed else open(os.devnull, "w"), _NoBar())
     out.closed = closed
     err = CasadiToLog(sys.stderr)
+    code = None
     with redirect_stdout(out), redirect_stderr(err), configured(verbose, quiet, stream=sys.stderr) as logs, \
             deferred_interrupt():
         try:
@@ -281,7 +282,7 @@ def main(argv=None) -> int:
 
             if entry:
                 final()
-            if requested() and locals().get("code") == 0:   # Ctrl-C after the last check: the work was done
+            if requested() and code == 0:      # Ctrl-C after the last check: the work was done
                 print("samara: interrupted after the results were complete: they are written in full",
                       file=sys.stderr)
         out.flush()

@@ -176,10 +176,10 @@ def read_points(system, case, df: pd.DataFrame, outputs=None, *, where="data"):
                 cond[pn], cond_col[pn] = np.array(vals), c
     if cond and case.spec.check is not None:
         # each row's conditions a body can have (ModelSpec.check): a 0.3 g blade of A41's pitch inertia was fitted
-        from ..core.case import check_case
+        from ..core.case import check_at
 
         for k in range(len(df)):
-            check_case(case.with_values({pn: v[k] for pn, v in cond.items()}, origin=f"{where} row {k + 1}"))
+            check_at(case, {pn: v[k] for pn, v in cond.items()}, f"{where} row {k + 1}")
     Y = np.column_stack([_measured(df[c], where, c) for c in measured])
     S = []
     for c, target in measured.items():

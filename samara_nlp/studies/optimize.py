@@ -1055,16 +1055,10 @@ def _read_box(design, case, system) -> dict:
 def _check_box(case, box):
     """The model's checks across parameters (ModelSpec.check) at the design box's corners: IPOPT keeps only
     the bounds, so a box holding bodies no one can build gave one as the optimum (pitch_inertia at 2 x m R^2,
-    exit 0, an audit). The checks' bounds are monotone in each parameter, so the corners decide."""
-    import itertools
+    exit 0, an audit)."""
+    from ..core.case import check_corners
 
-    from ..core.case import check_case
-
-    if case.spec.check is None:
-        return
-    names = list(box)
-    for corner in itertools.islice(itertools.product(*(box[n] for n in names)), 4096):
-        check_case(case.with_values(dict(zip(names, corner)), origin="design"))
+    check_corners(case, box, "design")
 
 
 __all__ = ["optimize", "OptimizeOptions", "OptimizationResult", "parse_constraint", "parse_design", "Expression", "Constraint",

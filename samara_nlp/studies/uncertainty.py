@@ -335,13 +335,13 @@ def solve_samples(case, samples: pd.DataFrame, *, workers: int = 1, params=None,
     if case.spec.check is not None:
         # values each in bounds but impossible together (ModelSpec.check): left out as a draw outside its
         # bounds is, and said (the shipped airplane's own ranges give 6 % of such bodies, solved and averaged)
-        from ..core.case import check_case
+        from ..core.case import check_at
         from ..core.errors import CaseError
 
         cols = [str(c) for c in table.columns]
         for i in np.flatnonzero(inside):
             try:
-                check_case(case.with_values({c: table.at[i, c] for c in cols}, origin="a sample"))
+                check_at(case, {c: table.at[i, c] for c in cols}, "a sample")
             except CaseError as exc:
                 inside[i] = False
                 reason[i] = f"an impossible body: {exc}"

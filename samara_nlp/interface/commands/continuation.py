@@ -250,10 +250,9 @@ def cmd_continue(args):
         if q not in system.p_names:       # one these options do not use was a KeyError traceback
             raise CaseError("--fold-in", args.fold_in, f"a parameter of the equilibrium with these options "
                             f"(known: {', '.join(system.p_names)})")
-        from ...core.case import check_case
+        from ...core.case import check_corners
 
-        for end in q_range:                  # the fold curve's range, at either end
-            check_case(case.with_values({q: end}, origin="--fold-in"))
+        check_corners(case, {q: tuple(q_range)}, "--fold-in")      # the fold curve's range, at either end
     start = None
     if args.root is not None:
         from .sensitivity import _int

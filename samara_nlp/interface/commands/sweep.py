@@ -225,18 +225,18 @@ def _check_points(case, axes, n_samples, flag):
 
     import numpy as np
 
-    from ...core.case import check_case
+    from ...core.case import check_at, check_corners
 
     if case.spec.check is None:
         return
     names = list(axes)
     total = n_samples if n_samples is not None else int(np.prod([len(v) for v in axes.values()]))
-    if total <= MAX_CHECKED_POINTS:
-        points = zip(*axes.values()) if n_samples is not None else itertools.product(*axes.values())
-    else:
-        points = itertools.product(*[(float(np.min(v)), float(np.max(v))) for v in axes.values()])
+    if total > MAX_CHECKED_POINTS:
+        check_corners(case, {n: (float(np.min(v)), float(np.max(v))) for n, v in axes.items()}, flag)
+        return
+    points = zip(*axes.values()) if n_samples is not None else itertools.product(*axes.values())
     for point in points:
-        check_case(case.with_values(dict(zip(names, point)), origin=flag))
+        check_at(case, dict(zip(names, point)), flag)
 
 
 def _axis_text(values, column, unit):
