@@ -142,3 +142,17 @@ def test_show_table(cli):
     assert res.returncode == 0
     assert "provenance" in res.stdout and "0.35" in res.stdout and "3.50000e-04" in res.stdout
     assert "[samara-flex] Table 1" in res.stdout
+
+
+def test_bounds_also_in_the_unit_written():
+    """A value typed in deg out of its range is told the range in deg too (it was told only in rad)."""
+    from samara_nlp.core.spec import ParamSpec
+
+    ps = ParamSpec("dihedral", "rad", "", min=-math.pi / 12, max=math.pi / 12)
+    text = ps.expectation("deg")
+    assert "<= 0.261799 rad" in text and "<= 15 deg" in text and "> -15" in text
+    assert "deg" not in ps.expectation() and ps.expectation("rad") == ps.expectation()
+    zero = ParamSpec("mass", "kg", "", min=0)
+    assert zero.expectation("g") == zero.expectation()          # 0 kg is 0 g: nothing to add
+    with pytest.raises(samara_nlp.CaseError, match="<= 15 deg"):
+        samara_nlp.core.case.read_value(ps, "20 deg", "--set", "dihedral")

@@ -375,9 +375,9 @@ def read_value(ps: ParamSpec, raw, where, key):
             raise CaseError(where, key, f"an integer, not {raw!r}")
         value = float(round(value))
     if ps.min is not None and (value < ps.min or (value == ps.min and not ps.min_inclusive)):
-        raise CaseError(where, key, f"{ps.expectation()}; got {raw!r} (unphysical)")
+        raise CaseError(where, key, f"{ps.expectation(written_unit)}; got {raw!r} (unphysical)")
     if ps.max is not None and (value > ps.max or (value == ps.max and not ps.max_inclusive)):
-        raise CaseError(where, key, f"{ps.expectation()}; got {raw!r} (unphysical)")
+        raise CaseError(where, key, f"{ps.expectation(written_unit)}; got {raw!r} (unphysical)")
     written = raw if isinstance(raw, str) else f"{raw:g}"
     return value, written
 

@@ -43,18 +43,35 @@ class ParamSpec:
     def is_needed(self, options: dict) -> bool:
         return self.required and (self.needed is None or self.needed(options))
 
-    def expectation(self) -> str:
+    def expectation(self, written_unit: str = "") -> str:
+        """What a value must be; ``written_unit``: the unit the user wrote, in which the bounds are also
+        given (a value typed in deg is told its limit in deg, not only in rad)."""
         kind = "an integer" if self.integer else "a number"
         if self.unit:
             kind += f" with a unit convertible to {self.unit}"
         bounds = []
         if self.min is not None:
-            bounds.append((">= " if self.min_inclusive else "> ") + f"{self.min:g}")
+            bounds.append(((">= " if self.min_inclusive else "> "), self.min))
         if self.max is not None:
-            bounds.append(("<= " if self.max_inclusive else "< ") + f"{self.max:g}")
+            bounds.append((("<= " if self.max_inclusive else "< "), self.max))
         if bounds:
-            kind += " (" + " and ".join(bounds) + (f" {self.unit}" if self.unit else "") + ")"
+            text = " and ".join(f"{op}{v:g}" for op, v in bounds) + (f" {self.unit}" if self.unit else "")
+            other = _in_unit(bounds, self.unit, written_unit)
+            kind += f" ({text}{'; ' + other if other else ''})"
         return kind
+
+
+def _in_unit(bounds, unit, written):
+    """``bounds`` [(op, SI value)] in the unit ``written`` ("" where it is the SI unit, none, or all
+    the bounds are zero: 0 is 0 in every unit of a quantity without an offset)."""
+    if not unit or not written or written == unit or all(v == 0 for _, v in bounds):
+        return ""
+    from .units import convert
+    try:
+        parts = [f"{op}{convert(v, unit, written):.6g}" for op, v in bounds]
+    except Exception:           # a unit pint cannot convert back (offset units): the SI bounds alone
+        return ""
+    return " and ".join(parts) + f" {written}"
 
 
 @dataclass(frozen=True)
