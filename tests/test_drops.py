@@ -1048,6 +1048,29 @@ def test_fit_the_controls_model_to_synthetic_drops(tmp_path, capsys):
     assert res["converged"] and lo < 0.04 < hi and hi - lo < 0.005
 
 
+def test_fit_whose_optimum_is_no_possible_body_is_not_a_fit(monkeypatch):
+    """The fitted parameters go through the model's consistency checks (IPOPT sees only the bounds). The
+    controls model's check is here given a stand-in relation, profile_drag <= 0.035, that the drops made at
+    0.04 break: the fit ends not converged, naming the relation, the key and the row."""
+    import samara_nlp
+    from samara_nlp.core.case import require
+    from samara_nlp.studies.fit import fit
+
+    case_path, df = _a41_drops(1, ("sink_rate_m_s", "sink_rate_m_s", "sink_rate_sd"),
+                               ("spin_rate_rad_s", "spin_rate_rad_s", "spin_rate_sd"))
+    case = samara_nlp.load_case(case_path)
+    system = samara_nlp.build(case)
+    good = fit(system, case, df, ["profile_drag"])
+    assert good.converged and abs(good.parameters["profile_drag"] - 0.04) < 0.003
+    monkeypatch.setattr(case.spec, "check",
+                        lambda c: require(c, c["profile_drag"] <= 0.035, "profile_drag at most 0.035 (a stand-in)",
+                                          "profile_drag"))
+    bad = fit(system, case, df, ["profile_drag"])
+    assert not bad.converged
+    assert "not a possible body" in bad.message and "profile_drag at most 0.035" in bad.message
+    assert "the fit's optimum, row 1" in bad.message
+
+
 def _a41_drops(seed, *columns):
     """Four A41 drops (4.5 ... 7 g, profile_drag 0.04) as a fit's table: ``columns`` (output, column, sd
     column) with 1 % noise and 1 % sds."""

@@ -349,6 +349,17 @@ def fit(system, case, df: pd.DataFrame, free, *, outputs=None, where="data", tol
         f"IPOPT: {st.get('return_status')}" if not st.get("success") else
         "an equilibrium did not re-converge at the fitted parameters: " +
         "; ".join(f"row {k + 1}: {s.message}" for k, s in enumerate(sols) if not s.converged))
+    # the fitted parameters with each row's conditions a possible body (IPOPT knows only the bounds: a pitch
+    # inertia above m R^2 is inside them)
+    if converged:
+        from ..core.case import check_at
+        for k in range(K):
+            try:
+                check_at(case, {**{f: float(v) for f, v in zip(free, theta_opt)},
+                                **{pn: float(v[k]) for pn, v in cond.items()}}, f"the fit's optimum, row {k + 1}")
+            except CaseError as exc:
+                converged, message = False, f"the fitted parameters are not a possible body: {exc}"
+                break
     # branch identity: every point's fitted equilibrium must be the one its starting equilibrium is followed to
     # (the full-space NLP may have moved a point onto another root of the model)
     on_branch = []
