@@ -62,14 +62,19 @@ def cache_dir() -> Path | None:
     return xdg_home() / "samara_nlp" / "compiled"      # a relative XDG_CACHE_HOME is ignored (XDG spec)
 
 
-def structure_key(residual: ca.Function) -> str:
-    # the residual's generated C: every operation and constant, deterministic (its serialisation is
-    # not: it changes once a Jacobian has been formed from the same expressions, measured)
+def _source(residual: ca.Function) -> str:
+    """The residual's generated C: every operation and constant, deterministic (its serialisation is
+    not: it changes once a Jacobian has been formed from the same expressions, measured)."""
     gen = ca.CodeGenerator("key")
     gen.add(residual)
+    return gen.dump()
+
+
+def structure_key(residual: ca.Function, source: str | None = None) -> str:
+    """``source``: the residual's C if already generated (0.36 s at the decelerator's 80 x 40)."""
     h = hashlib.sha256()
     h.update(f"casadi {ca.__version__}; {' '.join(FLAGS)}; {','.join(FUNCTIONS)}\n".encode())
-    h.update(gen.dump().encode())
+    h.update((_source(residual) if source is None else source).encode())
     return h.hexdigest()[:32]
 
 
@@ -77,10 +82,10 @@ def _size_prefix(residual: ca.Function) -> str:
     return f"samara_{residual.nnz_in(0)}_{residual.nnz_in(1)}_"
 
 
-def library_name(residual: ca.Function) -> str:
+def library_name(residual: ca.Function, source: str | None = None) -> str:
     """The compiled library's file name: the unknowns' and parameters' counts, then the structure key
     (so a lookup hashes the graph only where a library of that size exists: 0.3 s at 80 x 40)."""
-    return f"{_size_prefix(residual)}{structure_key(residual)}.so"
+    return f"{_size_prefix(residual)}{structure_key(residual, source)}.so"
 
 
 def lookup(residual: ca.Function) -> dict | None:
@@ -93,9 +98,10 @@ def lookup(residual: ca.Function) -> dict | None:
             return None
     except OSError:
         return None
-    if too_large(residual):
+    source = _source(residual) if residual.is_a("MXFunction") else None    # generated once for both
+    if too_large(residual, source):
         return None
-    path = folder / library_name(residual)
+    path = folder / library_name(residual, source)
     if not path.is_file():
         return None
     why = _unverified(path)
@@ -136,14 +142,12 @@ def _unverified(path: Path) -> str | None:
     return None
 
 
-def too_large(residual: ca.Function) -> str | None:
+def too_large(residual: ca.Function, source: str | None = None) -> str | None:
     """Why this residual's Newton Functions are too large to compile (None: they are not). Their
     Jacobian is 14-15 residual evaluations (measured on the decelerator's flat SX graph at every mesh);
     a graph of mapped kernels is judged by the size of its residual's C."""
     if residual.is_a("MXFunction"):
-        gen = ca.CodeGenerator("size")
-        gen.add(residual)
-        size = len(gen.dump())
+        size = len(_source(residual) if source is None else source)
         if size > MAX_MX_SOURCE:
             return (f"its residual's C is {size} bytes, above {MAX_MX_SOURCE}: with its Jacobian about "
                     f"{8 * size // 1_000_000} MB of C, cc would take too long (a coarser mesh compiles; this one "
