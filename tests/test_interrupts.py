@@ -243,9 +243,9 @@ def test_simulate_interrupted_while_writing_says_so_and_keeps_the_file(monkeypat
     out = tmp_path / "s.csv"
     real = sim.write_atomic
 
-    def interrupted_write(df, path, case=None):
+    def interrupted_write(df, path, case=None, **kw):
         signal.raise_signal(signal.SIGINT)          # arrives as the file is written: deferred
-        return real(df, path, case=case)
+        return real(df, path, case=case, **kw)
 
     monkeypatch.setattr(sim, "write_atomic", interrupted_write)
     res = run_cli("simulate", CASES / "samara_drop" / "acer_palmatum.yaml", "--t-end", "0.5 s", "--n-out", "50",

@@ -275,3 +275,124 @@ def test_the_same_figure_is_the_same_file(suffix, branch_csv, tmp_path):
     assert main(["plot", str(branch_csv), "--out", str(a)]) == 0
     assert main(["plot", str(branch_csv), "--out", str(b)]) == 0
     assert a.read_bytes() == b.read_bytes()
+
+
+def _node_table(nc, ns):
+    """A fabric mesh as `solve --nodes` writes it: strip by strip, chord node 1 (leading edge) to ns."""
+    rows = []
+    for j in range(1, nc + 1):
+        for k in range(1, ns + 1):
+            xi = (k - 1) / (ns - 1)
+            rows.append((j, k, -0.06 + 0.12 * xi - 0.005 * j, 0.1 + 0.03 * j - 0.002 * xi, 0.1 + 0.035 * j))
+    return pd.DataFrame(rows, columns=["strip", "chord_node", "x1_m", "y1_m", "z1_m"])
+
+
+def test_a_node_table_draws_one_spanwise_line_per_chord_node_and_the_planform(tmp_path, figures):
+    """One line through the nodes in file order was a sawtooth (x1 leading to trailing edge in every strip)."""
+    plots.plot_table(_node_table(6, 4), tmp_path / "nodes.png")
+    fig = figures[-1]
+    plan = [a for a in fig.axes if a.get_xlabel().startswith("y1 [") and a.get_ylabel().startswith("x1 [")]
+    assert len(plan) == 1 and plan[0].get_xlabel()[3:] == plan[0].get_ylabel()[3:]     # one unit on both
+    coord = [ax for ax in fig.axes if ax.axison and ax.get_ylabel() and ax is not plan[0]]
+    assert [ax.get_ylabel().split(" [")[0] for ax in coord] == ["x1", "y1", "z1"]
+    for ax in coord:
+        lines = _data_lines(ax)
+        assert len(lines) == 4                                              # a line per chord node
+        assert all(np.all(np.diff(ln.get_xdata()) > 0) for ln in lines)     # each along the span
+    assert len(_data_lines(plan[0])) == 4 + 6          # spanwise lines and chord lines
+    legend = [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+    assert legend == ["1 (leading edge)", "2", "3", "4 (trailing edge)"]
+
+
+def test_a_node_table_of_many_chord_nodes_gets_a_colourbar(tmp_path, figures):
+    plots.plot_table(_node_table(5, 20), tmp_path / "nodes.png")
+    labels = [ax.get_ylabel() for ax in figures[-1].axes]
+    assert any("1 = leading edge" in lab and "20 = trailing edge" in lab for lab in labels), labels
+
+
+def _history_table():
+    t = np.linspace(0.0, 3.0, 121)
+    return pd.DataFrame({"t_s": t, "sink_rate_m_s": 2.0 * (1 - np.exp(-3 * t)),
+                         "spin_rate_hz": 5.7 * (1 - np.exp(-2 * t)), "thrust_n": 0.05 * (1 - np.exp(-4 * t))})
+
+
+def _steady_lines(fig):
+    return {ax.get_ylabel(): [ln.get_ydata()[0] for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+            for ax in fig.axes if ax.axison and ax.get_ylabel()}
+
+
+@pytest.mark.parametrize("stable, word", [(True, "stable"), (False, "unstable"), (None, "stability not known")])
+def test_a_time_history_draws_the_steady_state_its_metadata_holds(stable, word, tmp_path, figures):
+    df = _history_table()
+    df.attrs["samara"] = {"steady_state": {"stable": stable, "values": {
+        "sink_rate_m_s": 2.0, "spin_rate_hz": 5.7, "thrust_n": 0.05, "cone_angle_deg": 44.0, "t_s": None}}}
+    plots.plot_table(df, tmp_path / "sim.png")
+    fig = figures[-1]
+    lines = _steady_lines(fig)
+    assert lines["sink rate [m/s]"] == [2.0] and lines["spin rate [Hz]"] == [5.7]
+    assert lines["thrust [mN]"] == [pytest.approx(50.0)]            # in the panel's unit
+    legend = [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+    assert legend == ["simulation", f"steady state ({word})"]
+
+
+@pytest.mark.parametrize("meta", [{}, {"steady_state": {"stable": True, "values": {"other_m": 1.0}}}])
+def test_a_time_history_without_a_steady_state_plots_as_before(meta, tmp_path, figures):
+    df = _history_table()
+    df.attrs["samara"] = meta
+    plots.plot_table(df, tmp_path / "sim.png")
+    fig = figures[-1]
+    assert all(v == [] for v in _steady_lines(fig).values())
+    assert not any(ax.get_legend() for ax in fig.axes)
+
+
+def test_simulate_writes_the_steady_state_it_compared_the_run_with_and_plot_draws_it(tmp_path, figures):
+    import json
+
+    out = tmp_path / "sim.csv"
+    assert main(["simulate", "cases/samara_drop/A41.yaml", "--t-end", "0.3 s", "--n-out", "30", "--out", str(out),
+                 "--no-progress"]) == 0
+    st = json.loads((tmp_path / "sim.csv.json").read_text())["steady_state"]
+    assert st["stable"] is True and "compared" in st["what"]
+    v = st["values"]
+    # samara solve's equilibrium of A41 (2.05716 m/s, 44.1077 deg), in the table's columns and units
+    assert v["sink_rate_m_s"] == pytest.approx(2.05716, rel=1e-5)
+    assert v["cone_angle_deg"] == pytest.approx(44.1077, rel=1e-5)
+    assert v["cone_angle_rad"] == pytest.approx(np.radians(v["cone_angle_deg"]))
+    assert set(v) <= set(pd.read_csv(out).columns) and "t_s" not in v
+    plots.plot_table(plots.read_table(out), tmp_path / "sim.png")
+    assert _steady_lines(figures[-1])["sink rate [m/s]"] == [pytest.approx(v["sink_rate_m_s"])]
+
+
+def test_a_steady_state_that_did_not_converge_is_not_written():
+    from types import SimpleNamespace
+
+    from samara_nlp.interface.commands.simulate import steady_state_meta
+
+    assert steady_state_meta(None, SimpleNamespace(converged=False), None) is None
+    assert steady_state_meta(None, None, None) is None
+
+
+def test_annuli_behind_the_mass_centre_are_their_own_series(tmp_path, figures):
+    """r_m of the annuli behind the mass centre runs back towards the axis: one line through all doubled back."""
+    arm = np.array([-0.0157, -0.0073, 0.0011, 0.0095, 0.0179, 0.0263, 0.0347])
+    df = pd.DataFrame({"r_m": np.abs(arm), "inflow_m_s": [0.76, 1.19, 1.65, 1.35, 1.21, 1.13, 1.08],
+                       "tip_loss": [0.58, 0.58, 0.58, 0.59, 0.61, 0.63, 0.64], "arm_m": arm})
+    plots.plot_table(df, tmp_path / "tab.png")
+    fig = figures[-1]
+    panels = [ax for ax in fig.axes if ax.axison and ax.get_ylabel()]
+    assert [ax.get_ylabel() for ax in panels] == ["inflow [m/s]", "tip-loss factor F"]     # no arm panel
+    for ax in panels:
+        lines = _data_lines(ax)
+        assert len(lines) == 2 and all(np.all(np.diff(ln.get_xdata()) > 0) for ln in lines)
+    legend = [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+    assert legend == ["behind the mass centre", "ahead of it"]
+
+
+def test_the_drop_profile_table_carries_the_signed_arm(tmp_path):
+    out = tmp_path / "tab.csv"
+    assert main(["solve", "cases/samara_drop/A41.yaml", "--table", str(out), "--quiet"]) == 0
+    df = pd.read_csv(out)
+    assert list(df.columns) == ["r_m", "dT_bet_n", "dT_momentum_n", "tip_loss", "inflow_m_s", "wake_ratio", "arm_m"]
+    behind = df["arm_m"] < 0
+    assert behind.iloc[:2].all() and not behind.iloc[2:].any()          # A41's first two annuli
+    assert np.allclose(df["r_m"][behind], -df["arm_m"][behind])          # wholly behind: r = |arm|

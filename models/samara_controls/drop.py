@@ -241,8 +241,10 @@ def template(planform: str, inertia: str, inflow: str, n_annuli: int, annulus_ra
     vi_names = [f"inflow_{k + 1}" for k in range(n_annuli)]
     units = dict(controls.UNITS, **{n: "m/s" for n in vi_names})
     common = dict(p_names=names, p0=np.zeros(len(names)), units=units, y=ca.vertcat(*y.values()), y_names=list(y),
-                  profiles=ca.horzcat(rm, dT_bet, FdT_mt, F_P, vi, ratio),
-                  profile_columns=["r_m", "dT_bet_n", "dT_momentum_n", "tip_loss", "inflow_m_s", "wake_ratio"],
+                  # arm_m < 0: an annulus behind the mass centre (its r_m runs back towards the axis)
+                  profiles=ca.horzcat(rm, dT_bet, FdT_mt, F_P, vi, ratio, arm_m),
+                  profile_columns=["r_m", "dT_bet_n", "dT_momentum_n", "tip_loss", "inflow_m_s", "wake_ratio",
+                                   "arm_m"],
                   info={"planform": planform, "inertia": inertia, "inflow": inflow, "annuli": n_annuli,
                         "annulus_radius": annulus_radius, "mass_centre": mass_centre, "coning": coning,
                         "blades": n_blades, "wake": wake})

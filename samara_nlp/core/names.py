@@ -87,6 +87,7 @@ BOOKKEEPING = {
 # the words of names the rule cannot read well from the name alone (units come from the suffix or UNITS)
 LABELS = {
     "r_m": "radius r",
+    "arm_m": "signed arm from the mass centre",
     "cl": "lift coefficient c_l",
     "cd": "drag coefficient c_d",
     "x_cp": "centre of pressure x_cp / c",

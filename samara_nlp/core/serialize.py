@@ -71,7 +71,7 @@ def read_table_meta(path) -> dict:
 
 
 # the metadata's keys a reader uses, and the JSON type each must have (another writer's file may hold anything)
-_META_TYPES = {"case": str, "display_units": dict, "notes": list, "units": dict}
+_META_TYPES = {"case": str, "display_units": dict, "notes": list, "units": dict, "steady_state": dict}
 
 
 def _checked_meta(meta, where) -> dict:

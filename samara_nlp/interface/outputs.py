@@ -122,10 +122,11 @@ def write_json(path, obj, indent=2):
     write_text(path, json.dumps(obj, indent=indent) + "\n")
 
 
-def table_meta(df, *, case=None, display_units=None, notes=(), units=None) -> dict:
+def table_meta(df, *, case=None, display_units=None, notes=(), units=None, extra=None) -> dict:
     """What a table file says about itself: the schema version, the samara version, the case
     (name, model, file), each column's unit (from its name, :mod:`samara_nlp.core.names`),
-    the unit the user typed for a column (``display_units``: figures and echoes show it), notes."""
+    the unit the user typed for a column (``display_units``: figures and echoes show it), notes,
+    and a command's own keys (``extra``, e.g. simulate's ``steady_state``)."""
     from .. import __version__
     from ..core.names import SCHEMA_VERSION, unit_of
 
@@ -142,17 +143,20 @@ def table_meta(df, *, case=None, display_units=None, notes=(), units=None) -> di
         meta["display_units"] = {str(k): str(v) for k, v in display_units.items() if v}
     if notes:
         meta["notes"] = [str(n) for n in notes]
+    for k, v in (extra or {}).items():
+        meta.setdefault(str(k), v)          # added keys never replace the ones above
     return meta
 
 
-def write_table(df, path, *, case=None, display_units=None, header_lines=(), units=None):
+def write_table(df, path, *, case=None, display_units=None, header_lines=(), units=None, extra=None):
     """A table by suffix, atomically: ``.parquet`` with :func:`table_meta` in its schema metadata
     (key ``b"samara"``), else a plain CSV (``pandas.read_csv`` reads it as it is) with the same
-    metadata in the sidecar ``F.csv.json``. ``header_lines``: notes about the columns."""
+    metadata in the sidecar ``F.csv.json``. ``header_lines``: notes about the columns; ``extra``:
+    further metadata keys."""
     from ..core.serialize import sidecar_path, write_table_file
 
     path = Path(path)
-    meta = table_meta(df, case=case, display_units=display_units, notes=header_lines, units=units)
+    meta = table_meta(df, case=case, display_units=display_units, notes=header_lines, units=units, extra=extra)
     side = sidecar_path(path) if path.suffix.lower() != ".parquet" else None
     existed = side is not None and side.exists()
     try:

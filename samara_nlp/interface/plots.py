@@ -150,6 +150,13 @@ def axis(name, values, unit=None):
     the column's to), else the unit the user typed for it (the table's metadata), else its
     own unit or a readable prefixed one."""
     v = np.asarray(values, float)
+    factor, shown_unit = _scale(name, v, unit)
+    return v * factor, name_label(name, shown_unit)
+
+
+def _scale(name, v, unit=None):
+    """(factor, unit shown or None for the column's own) of :func:`axis`: a line drawn beside the
+    column's values (a steady state) is converted by the same factor."""
     unit = unit or _TYPED.get().get(name)
     col_unit = unit_of(name)
     if unit:
@@ -162,15 +169,15 @@ def axis(name, values, unit=None):
             factor = magnitude_in(Quantity(1.0, _PINT.get(col_unit, col_unit) or "dimensionless"), unit)
         except (UnitError, Exception):
             raise PlotError(f"{name}: cannot show {col_unit or 'a dimensionless number'} in {unit!r}") from None
-        return v * factor, name_label(name, unit)
+        return factor, unit
     options = _PREFIXED.get(col_unit or "")
     finite = np.abs(v[np.isfinite(v) & (v != 0)])
     if options and finite.size:
         med = float(np.median(finite))
         for u, f in options:
             if 0.1 <= med * f < 1000:
-                return v * f, name_label(name, u)
-    return v, name_label(name)
+                return f, u
+    return 1.0, None
 
 
 def finish(fig):
@@ -257,36 +264,90 @@ def plot_solution(case, system, sol, out, *, dpi=None):
     o = sol.outputs
     shown = [k for k in ("sink_rate_m_s", "spin_rate_hz", "cone_angle_deg") if k in o]
     head = ", ".join(f"{name_label(k).split(' [')[0]} {o[k]:.4g} {unit_of(k)}" for k in shown)
-    ys = _key_columns(table, 6, exclude=(xcol,), first=PROFILE_OUTPUTS)
+    ys = _key_columns(table, 6, exclude=(xcol, "arm_m") if _arm_series(table, xcol) else (xcol,),
+                      first=PROFILE_OUTPUTS)
     return _panels(table, xcol, ys, out, title=f"{case.name}: {head}", dpi=dpi)
 
 
-def _panels(df, xcol, ycols, out, *, title="", dpi=None, xunit=None, yunit=None, stages=None):
+def _panels(df, xcol, ycols, out, *, title="", dpi=None, xunit=None, yunit=None, stages=None, steady=None):
     """One panel per column against ``xcol``: the columns asked for, else a few key ones
-    (:func:`_key_columns`, at most 4); ``stages`` a text column whose changes are marked."""
-    ycols = ycols or _key_columns(df, 4, exclude=(xcol,))
+    (:func:`_key_columns`, at most 4); ``stages`` a text column whose changes are marked; ``steady``
+    the table's steady state (:func:`_steady_state`), a dashed line per panel. Along a radius with
+    a signed arm (``arm_m``) the annuli behind the mass centre are a series of their own."""
+    series = _arm_series(df, xcol)
+    ycols = ycols or _key_columns(df, 4, exclude=(xcol, "arm_m") if series else (xcol,))
     n = len(ycols)
     return _column_panels(df, xcol, ycols, out, dict(ncol=1 if n == 1 else (3 if n > 4 else 2),
                                                       width=4.0 if n > 4 else 4.6, height=3.0),
                           dict(fmt="-", marker="." if len(df) <= 40 else None, ms=4),
-                          dpi=dpi, xunit=xunit, yunit=yunit, title=title, stages=stages)
+                          dpi=dpi, xunit=xunit, yunit=yunit, title=title, stages=stages, series=series,
+                          steady=steady)
 
 
-def _column_panels(df, x, ys, out, grid, marks, *, dpi=None, xunit=None, yunit=None, title="", stages=None):
+def _arm_series(df, xcol):
+    """[(legend text, row mask, marks)] where ``xcol`` is the radius ``r_m`` and a signed arm ``arm_m``
+    puts some annuli behind the mass centre (arm < 0) and some ahead: the radius of those behind runs
+    back towards the axis, so one line through all rows doubled back. None otherwise."""
+    if xcol != "r_m" or "arm_m" not in df.columns or df["arm_m"].dtype.kind not in "fiu":
+        return None
+    behind = df["arm_m"].to_numpy(float) < 0
+    if not behind.any() or behind.all():
+        return None
+    return [("behind the mass centre", behind, dict(color="C1", ls="--", marker="s", mfc="w", ms=4)),
+            ("ahead of it", ~behind, dict(color="C0", ls="-", marker="o", ms=3))]
+
+
+def _steady_state(df, xcol):
+    """A time history's steady state from its metadata (``samara simulate`` writes it): (values by
+    column, stable True/False/None), or None (no time axis, no such key, or nothing usable)."""
+    st = (df.attrs.get("samara") or {}).get("steady_state")
+    if xcol != "t_s" or not isinstance(st, dict) or not isinstance(st.get("values"), dict):
+        return None
+    vals = {c: float(v) for c, v in st["values"].items() if c in df.columns and isinstance(v, (int, float))
+            and not isinstance(v, bool) and math.isfinite(v)}
+    stable = st.get("stable")
+    return (vals, stable if isinstance(stable, bool) else None) if vals else None
+
+
+def _column_panels(df, x, ys, out, grid, marks, *, dpi=None, xunit=None, yunit=None, title="", stages=None,
+                   series=None, steady=None):
     """One panel per column of ``ys`` against ``x``: ``grid`` for :func:`_panel_grid`, ``marks`` for
-    ``ax.plot`` (its ``fmt`` the format string)."""
+    ``ax.plot`` (its ``fmt`` the format string); ``series`` [(label, row mask, marks)] drawn apart, each
+    in ``x`` order; ``steady`` (values by column, stable) a dashed line on the panels it has a value for."""
+    from matplotlib.lines import Line2D
+
     marks = dict(marks)
     fmt = marks.pop("fmt")
     with plt.rc_context(STYLE):
         fig, axes, nrow, ncol = _panel_grid(len(ys), **grid)
         xv, xl = axis(x, df[x].to_numpy(float), xunit)
+        drawn_steady = False
         for ax, c in zip(axes.flat, ys):
-            yv, yl = axis(c, df[c].to_numpy(float), yunit)
-            ax.plot(xv, yv, fmt, **marks)
+            raw = df[c].to_numpy(float)
+            yv, yl = axis(c, raw, yunit)
+            if series is None:
+                ax.plot(xv, yv, fmt, **marks)
+            else:
+                for lab, m, style in series:
+                    order = np.flatnonzero(m)[np.argsort(xv[m], kind="stable")]
+                    style = dict(style) if marks.get("marker") else {k: v for k, v in style.items()
+                                                                      if k not in ("marker", "mfc")}
+                    ax.plot(xv[order], yv[order], **dict(marks, **style), label=lab)
+            if steady is not None and c in steady[0]:
+                f, _ = _scale(c, raw, yunit)
+                ax.axhline(steady[0][c] * f, color="C3", ls="--", lw=1.2, zorder=3)
+                drawn_steady = True
             ax.set_ylabel(yl)
             _zero_line(ax, yv)
         if stages is not None:
             _mark_stages(axes.flat[:len(ys)], xv, df[stages].astype(str).to_numpy())
+        if series is not None:
+            axes.flat[0].legend(loc="best", title="annuli")
+        elif drawn_steady:
+            what = {True: "stable", False: "unstable", None: "stability not known"}[steady[1]]
+            axes.flat[0].legend(handles=[Line2D([], [], color="C0", label="simulation"),
+                                         Line2D([], [], color="C3", ls="--", lw=1.2, label=f"steady state ({what})")],
+                                loc="best")
         _finish_grid(axes, len(ys), nrow, ncol, xl)
         if title:
             fig.suptitle(title)
@@ -418,6 +479,8 @@ def kind_of(df) -> str:
         return "validation"
     if {"run", "iteration", "objective", "constraint_violation"} <= cols:
         return "history"
+    if {"strip", "chord_node"} <= cols and any(c in cols for c in NODE_COORDINATES):
+        return "nodes"
     return "table"
 
 
@@ -488,6 +551,9 @@ def _plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, ti
                         xunit=xunit, yunit=yunit, title=title or f"{at}uncertainty samples, {ok} of {len(df)} converged")
     if kind == "validation":
         return _validation(df, out, dpi=dpi, title=title)
+    if kind == "nodes":
+        return _nodes(df, out, x=x, ys=ys, dpi=dpi, xunit=xunit, yunit=yunit,
+                      title=title or f"{at}fabric nodes, centerbody axes")
     if kind == "history":
         fixed = {"run", "formulation", "iteration", "objective", "constraint_violation", "equilibrium_residual"}
         design = [c for c in df.columns if c not in fixed and not str(c).startswith("constraint_")]
@@ -521,9 +587,11 @@ def _plot_table(df, out, *, x=None, y=None, dpi=None, xunit=None, yunit=None, ti
     if not title and case and xcol == "t_s":
         title = f"{case}: time history"
     if ys is None and xcol in ("r_m", "span_position_m"):       # distributions along the wing (solve --table)
-        ys = _key_columns(df, 6, exclude=(xcol,), first=PROFILE_OUTPUTS)
+        ys = _key_columns(df, 6, exclude=(xcol, "arm_m") if _arm_series(df, xcol) else (xcol,),
+                          first=PROFILE_OUTPUTS)
     return _panels(df, xcol, ys, out, dpi=dpi, xunit=xunit, yunit=yunit, title=title or at.rstrip(": "),
-                   stages="stage" if xcol == "t_s" and "stage" in df.columns else None)
+                   stages="stage" if xcol == "t_s" and "stage" in df.columns else None,
+                   steady=_steady_state(df, xcol))
 
 
 def _key_columns(df, n, exclude=(), first=KEY_OUTPUTS):
@@ -955,6 +1023,90 @@ def _history(df, ys, out, *, dpi=None, yunit=None, title=""):
             ax.set_xlabel("IPOPT iteration")
             ax.set_ylabel(yl if c != "objective" else "objective")
         axes[0, 0].legend(loc="best", fontsize="small")
+        if title:
+            fig.suptitle(title)
+        fig.tight_layout()
+        return _save(fig, out, dpi)
+
+
+NODE_COORDINATES = ("x1_m", "y1_m", "z1_m")
+
+
+def _nodes(df, out, *, x=None, ys=None, dpi=None, xunit=None, yunit=None, title=""):
+    """A mesh's node table (``solve --nodes``: strip, chord_node, x1_m, y1_m, z1_m): each coordinate
+    against the strip, one spanwise line per chord node coloured along the chord (one line through
+    the rows in file order was a sawtooth, leading to trailing edge in every strip); by default also
+    the planform, x1 against y1 at equal scale, the grid's spanwise and chordwise lines. The
+    decelerator numbers a chord line's nodes from the leading edge (1) to the trailing edge
+    (models/decelerator: ``_strip_physics``' chord line from node 1 to node N)."""
+    from matplotlib.lines import Line2D
+
+    planform = x in (None, "strip") and not ys and {"x1_m", "y1_m"} <= set(_numeric(df))    # the default figure
+    x = x or "strip"
+    ys = ys or [c for c in NODE_COORDINATES if c in _numeric(df)]
+    nodes = sorted(int(k) for k in df["chord_node"].dropna().unique())
+    strips = df["strip"].to_numpy(float)
+    colours = [plt.get_cmap("viridis")(v) for v in np.linspace(0.0, 0.9, len(nodes))]
+    n = len(ys) + planform
+    with plt.rc_context(STYLE):
+        fig, axes, nrow, ncol = _panel_grid(n, ncol=2, width=4.8, height=3.4)
+        xv, xl = axis(x, df[x].to_numpy(float), xunit)
+        if x == "strip":
+            xl = "strip (1 nearest the root)"
+        lines = [np.flatnonzero(df["chord_node"].to_numpy() == k) for k in nodes]
+        lines = [r[np.argsort(strips[r], kind="stable")] for r in lines]       # each chord node along the span
+        few = len(df) / max(len(nodes), 1) <= 40
+        for ax, c in zip(axes.flat, ys):
+            yv, yl = axis(c, df[c].to_numpy(float), yunit)
+            for r, col in zip(lines, colours):
+                ax.plot(xv[r], yv[r], "-", color=col, marker="." if few else None, ms=4)
+            ax.set_ylabel(yl)
+            _zero_line(ax, yv)
+        _finish_grid(axes, len(ys), nrow, ncol, xl)
+        if x == "strip":
+            from matplotlib.ticker import MaxNLocator
+
+            for ax in axes.flat[:len(ys)]:
+                ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        if planform:
+            ax = axes.flat[len(ys)]
+            both = np.concatenate([df["x1_m"].to_numpy(float), df["y1_m"].to_numpy(float)])
+            f, u = _scale("y1_m", both, yunit)           # one unit on both axes: the shape at true scale
+            px, py = df["y1_m"].to_numpy(float) * f, df["x1_m"].to_numpy(float) * f
+            for j in np.unique(strips):                 # chord lines, leading to trailing edge
+                r = np.flatnonzero(strips == j)
+                r = r[np.argsort(df["chord_node"].to_numpy(float)[r], kind="stable")]
+                ax.plot(px[r], py[r], "-", color="0.6", lw=0.8, zorder=1)
+            for r, col in zip(lines, colours):
+                ax.plot(px[r], py[r], "-", color=col, marker="." if few else None, ms=4, zorder=2)
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_xlabel(name_label("y1_m", u))
+            ax.set_ylabel(name_label("x1_m", u))
+            ax.set_title("planform: x1 against y1 (grey: chord lines)", fontsize=9)
+            ax.axis("on")                       # _finish_grid turned the panels past ys off
+        last = nodes[-1] if nodes else 0
+        if len(nodes) <= 12:
+            handles = [Line2D([], [], color=col, marker=".", label=f"{k}" + (" (leading edge)" if k == nodes[0] else
+                                                                              " (trailing edge)" if k == last else ""))
+                       for k, col in zip(nodes, colours)]
+            axes.flat[min(1, n - 1)].legend(handles=handles, title="chord node", loc="upper left",
+                                            bbox_to_anchor=(1.02, 1.0))
+        else:
+            from matplotlib.colors import Normalize
+            from matplotlib.cm import ScalarMappable
+
+            from matplotlib.ticker import MaxNLocator
+
+            if title:
+                fig.suptitle(title)
+            fig.tight_layout(rect=(0, 0, 0.88, 1))         # room on the right for the colourbar
+            cmap = matplotlib.colors.ListedColormap(colours)
+            sm = ScalarMappable(norm=Normalize(nodes[0] - 0.5, last + 0.5), cmap=cmap)
+            cb = fig.colorbar(sm, cax=fig.add_axes((0.9, 0.15, 0.018, 0.7)))
+            cb.locator = MaxNLocator(integer=True)
+            cb.update_ticks()
+            cb.set_label(f"chord node ({nodes[0]} = leading edge ... {last} = trailing edge)")
+            return _save(fig, out, dpi)
         if title:
             fig.suptitle(title)
         fig.tight_layout()

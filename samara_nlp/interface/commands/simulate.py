@@ -78,11 +78,32 @@ def _out_path(text):
     return check_writable(text, "--out", TABLE_SUFFIXES)      # before the work: a folder, writable, not a dir
 
 
-def write_atomic(df, out: Path, case=None):
+def write_atomic(df, out: Path, case=None, extra=None):
     """Write to a temporary file beside ``out`` and rename it: ``out`` is whole or untouched."""
     from ..outputs import write_table
 
-    write_table(df, out, case=case)
+    write_table(df, out, case=case, extra=extra)
+
+
+def steady_state_meta(dyn, sol, traj) -> dict | None:
+    """The table metadata's ``steady_state``: the equilibrium the run was compared with, as the
+    trajectory's own columns in their units (the same output map at ``t`` = infinity), and its
+    stability; None where it did not converge (nothing is claimed)."""
+    import numpy as np
+
+    from ...simulate.integrate import trajectory_table
+
+    if sol is None or not sol.converged:
+        return None
+    x, p = np.asarray(sol.x_vec, float).reshape(-1), np.asarray(sol.p_vec, float).reshape(-1)
+    if x.size != dyn.nxd + dyn.nz or p.size != len(dyn.p_names):    # not the dynamics' own unknowns
+        return None
+    row = trajectory_table(dyn, np.zeros(1), x[None, :dyn.nxd], x[None, dyn.nxd:], p)
+    values = {c: float(row[c].iloc[0]) for c in row.columns if c != "t_s" and c in traj.columns
+              and math.isfinite(float(row[c].iloc[0]))}
+    return {"what": "the equilibrium (samara solve's, from the run's last point) the run was compared with",
+            "stable": None if sol.stable is None else bool(sol.stable),
+            "stability_criterion": sol.stability_criterion, "values": values}
 
 
 class _Bar:
@@ -146,8 +167,9 @@ def run(args) -> int:
     except KeyboardInterrupt:          # keep the trajectory: write it without the analysis
         status = "interrupted"
     traj.attrs.clear()
+    steady = steady_state_meta(dyn, sol, traj) if status != "interrupted" else None
     try:
-        write_atomic(traj, out, case=case)
+        write_atomic(traj, out, case=case, extra={"steady_state": steady} if steady else None)
     except KeyboardInterrupt:
         print("samara simulate: interrupted while writing; nothing written", file=sys.stderr)
         return 130
