@@ -175,6 +175,45 @@ def test_newton_frees_the_last_factors_before_the_next():
     assert len(alive) > 3 and max(alive) == 0, alive
 
 
+def test_newton_at_the_residuals_rounding_floor_is_converged_despite_its_update():
+    """A residual within tol that no step reduces (its rounding floor) is converged even where the next
+    update, rounding amplified by an ill-conditioned Jacobian, exceeds step_tol; a residual above tol there
+    is a failure. (Continuation refused a woven 12 x 6 decelerator's start, |r| 4e-11, update 2.7e-9.)"""
+    from samara_nlp.numerics.linalg import DenseSolve
+    from samara_nlp.numerics.newton import NewtonOptions
+    from samara_nlp.numerics.newton import newton as kernel
+
+    class Floor:             # the residual is rounding: the same whatever x; J with condition 1e6
+        def __init__(self, level):
+            self.f = np.array([level, -level])
+
+        def linearize(self, x):
+            return self.f, DenseSolve(np.diag([1.0, 1e-6])), None
+
+        def residual(self, x):
+            return self.f
+
+    opts = NewtonOptions(tol=1e-9, step_tol=1e-9, max_iter=20)
+    at_floor = kernel(Floor(4e-11), np.array([1.0, 1.0]), opts)
+    assert at_floor.converged and "rounding floor" in at_floor.message
+    assert np.max(np.abs(at_floor.step)) > 1e-9 * 2          # the update is not below step_tol
+    above = kernel(Floor(4e-8), np.array([1.0, 1.0]), opts)
+    assert not above.converged and "line search" in above.message
+
+
+def test_continuation_starts_from_a_solve_at_its_rounding_floor(cli, tmp_path):
+    """The woven 12 x 6 decelerator: solve converges (|r| 2e-11); continue refused its start (the next update
+    2.7e-9 against step_tol 2.1e-9) with 'p = 0' and residual indices. Now it traces; a start that really
+    fails names the parameter's value and the equations."""
+    from conftest import CASES
+
+    res = cli("continue", CASES / "decelerator" / "test4.yaml", "--set", "fabric.membrane=woven",
+              "--set", "mesh.strips=12", "--set", "mesh.chord_nodes=6", "--param", "tip_mass.weight",
+              "--to", "0.2825 lb", "--out", tmp_path / "c.csv", "--no-progress")
+    assert "start point did not converge" not in res.stderr, res.stderr
+    assert res.returncode == 0, res.stderr
+
+
 def test_homotopy_step_doubles_only_after_an_easy_step():
     """x^2 = a, a walked from 1 to 4 in 4 steps: the stage's t = 0 re-solve does not double the step, an easy
     step (at most half the iteration cap) does; with a cap of 6 each step (4-5 iterations) is hard and the

@@ -251,7 +251,8 @@ def continue_parameter(system, name, to, *, start=None, frm=None, ds=None, ds_ma
     opts = ContinuationOptions(ds=ds, ds_max=ds_max, ds_min=min(1e-9, ds), max_steps=max_steps, tol=tol,
                                direction=direction, detect=detect)
     branch = trace(F, start, 0.0, lo, hi, opts, record=record, stability=stability, x_scale=xs, r_scale=rs,
-                   mass=mass, progress=on_progress if progress is not None else None)
+                   mass=mass, progress=on_progress if progress is not None else None, r_names=list(sysp.r_names),
+                   p_text=f"{name} = {p0:.9g}{' ' + unit if unit else ''}")
     if progress is not None:
         last = value(float(branch.p[-1]))
         report(progress, "continue", 100 if branch.stop_reason.startswith("reached") else

@@ -57,7 +57,7 @@ class ContinuationOptions(PathOptions):
 
 def trace(F, x0, p0, p_min, p_max, options: ContinuationOptions | None = None, *, record=None, stability=None,
           x_scale=None, r_scale=None, x_names=None, tangent=None, mass=None, progress=None, stop_when=None,
-          **overrides) -> Branch:
+          r_names=None, p_text=None, **overrides) -> Branch:
     """Trace the branch of ``F(x, p) = 0`` through ``(x0, p0)`` by pseudo-arclength continuation.
 
     ``F`` is a CasADi Function ``(x[n], p) -> r[n]``. ``options``
@@ -83,6 +83,8 @@ def trace(F, x0, p0, p_min, p_max, options: ContinuationOptions | None = None, *
     ``"tangent"`` (Keller's Euler predictor). ``detect``/``locate`` switch
     special-point detection and their Newton location off.
     ``progress(p, steps)`` is called before every step (for a progress bar);
+    ``r_names`` and ``p_text`` (the start's parameter as its user knows it) name the equations and the
+    value in the start point's failure.
     ``stop_when(x, p)`` may return a reason to stop after an accepted point
     (e.g. the branch running off to infinity), which becomes the stop reason.
     """
@@ -99,7 +101,7 @@ def trace(F, x0, p0, p_min, p_max, options: ContinuationOptions | None = None, *
     if mass is not None and stability != "eigenvalues":
         raise ValueError("a mass matrix is used by stability='eigenvalues' only")
 
-    u, it0 = start_point(prob, x0, p0, tol, opts.start_max_iter)
+    u, it0 = start_point(prob, x0, p0, tol, opts.start_max_iter, r_names, p_text)
     y = np.concatenate([u, [float(p0)]])
     t, lu, tau, nz = first_tangent(prob, u, float(p0), tangent, direction)
     extras = _Extras(prob, record, stability, mass)

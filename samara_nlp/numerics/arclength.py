@@ -330,18 +330,21 @@ def worst(r, k=5):
     return [(int(i), float(r[i])) for i in order]
 
 
-def start_point(prob, x0, p0, tol, max_iter=50):
-    """Converge the first point at fixed p0 or raise naming the worst residuals."""
+def start_point(prob, x0, p0, tol, max_iter=50, r_names=None, p_text=None):
+    """Converge the first point at fixed p0 or raise naming the worst residuals (``r_names``: the
+    equations' names; ``p_text``: the parameter's value as the user knows it, for the message)."""
     u0 = np.asarray(x0, float).reshape(-1) / prob.xs
     if u0.size != prob.n:
         raise ValueError(f"x0 has {u0.size} entries, F expects {prob.n}")
     u, ok, it, r = newton_fixed_p(prob, u0, float(p0), tol=tol, max_iter=max_iter)
     if not ok:
         res = float(np.max(np.abs(r))) if np.all(np.isfinite(r)) else float("nan")
-        bad = ", ".join(f"r[{i}] = {v:.3g}" for i, v in worst(r))
+        bad = ", ".join(f"{r_names[i] if r_names is not None else f'r[{i}]'} = {v:.3g}" for i, v in worst(r))
+        why = (f"scaled |r|_inf = {res:.3g} > tol = {tol:g}" if not res <= tol else
+               f"scaled |r|_inf = {res:.3g} <= tol = {tol:g}, but the next Newton update is not below tol")
         raise PathError(
-            f"the start point did not converge: Newton at fixed p = {float(p0):.9g} from x0 stopped after {it} "
-            f"iterations with scaled |r|_inf = {res:.3g} > tol = {tol:g}; worst residual indices: {bad}")
+            f"the start point did not converge: Newton at {p_text or f'fixed p = {float(p0):.9g}'} from x0 "
+            f"stopped after {it} iterations with {why}; worst (scaled) residuals: {bad}")
     return u, it
 
 

@@ -10,7 +10,9 @@ deflation) is only the options:
 * convergence: ``|f|`` (in the problem's ``measure``, default the infinity
   norm) at most ``tol`` and, if ``step_tol`` is set, the next Newton update at
   most ``step_tol (1 + |x|_inf)``, so that a small residual of an
-  ill-conditioned system is not mistaken for an accurate point;
+  ill-conditioned system is not mistaken for an accurate point, unless no
+  step along that update reduces the residual (its rounding floor: the
+  update is then rounding, amplified by the condition);
 * globalisation: an Armijo backtracking search on the merit ``|f|^2 / 2``
   (the Newton direction is a descent direction for it), optionally with a
   watchdog (Chamberlain, Powell, Lemarechal & Pedersen, Math. Prog. Study 16,
@@ -220,6 +222,12 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
                 break
             t *= 0.5
         if not accepted:
+            if norm <= opts.tol:
+                # the residual is within tol and no step reduces it: its rounding floor, where the update is
+                # rounding amplified by the condition (woven 12 x 6 decelerator: |r| 4e-11, update 2.7e-9
+                # against step_tol 2.1e-9); x is as accurate as this residual lets it be
+                converged, message = True, "converged (the residual at its rounding floor)"
+                break
             message = ("the line search found no step that reduces the residual "
                        "(a local minimum of |r|, or a poor start)")
             break
