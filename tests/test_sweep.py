@@ -466,3 +466,22 @@ def test_the_table_says_what_stability_value_is(tmp_path):
     meta = json.loads(Path(str(out) + ".json").read_text())
     assert meta["units"]["stability_value"] == "1/s"
     assert any(n.startswith("stability_value: the rightmost eigenvalue") for n in meta["notes"])
+
+
+def test_solve_says_whether_its_root_is_the_cases_branch(cli):
+    """solve --set: the root followed from the case's own equilibrium (branch A), or not. Decelerator test 8 at
+    a tip c.g. of 30 % is beyond the fold of the case's branch (30.98 %): the chain's global homotopy finds a
+    57.8 Hz root, which solve now says is not on the case's branch; at 36 % it is."""
+    import json
+
+    from conftest import CASES
+
+    t8 = CASES / "decelerator" / "test8.yaml"
+    far = cli("solve", t8, "--set", "tip_mass.cg_chord_fraction=30 percent", "--json", "--no-progress")
+    assert far.returncode == 0, far.stderr
+    b = json.loads(far.stdout)["branch"]
+    assert b["label"] == "other" and "not on the case's branch" in b["text"]
+    near = cli("solve", t8, "--set", "tip_mass.cg_chord_fraction=36 percent", "--no-progress")
+    assert near.returncode == 0 and "branch: the case's branch" in near.stdout
+    own = cli("solve", CASES / "seed001" / "acer_palmatum.yaml", "--json")
+    assert json.loads(own.stdout)["branch"]["label"] == "A"

@@ -28,6 +28,7 @@ def run(args):
         if out:
             check_writable(out, flag, TABLE_SUFFIXES)      # t.txt was written as a CSV
     sol = solve(system, method=args.method, tol=tol, progress=args.progress)
+    branch = _branch(args, case, system, sol, tol) if sol.converged else None
     written = []
     if sol.converged:                       # an unconverged point is never written as a solution
         if args.table:
@@ -43,7 +44,10 @@ def run(args):
     elif args.table or args.nodes:
         written.append("not converged: no distributions or node coordinates written")
     if args.json:
-        print(json.dumps(solution_dict(case, system, sol), indent=2))
+        out = solution_dict(case, system, sol)
+        if branch is not None:
+            out["branch"] = branch
+        print(json.dumps(out, indent=2))
     else:
         print(f"{case.model}: {case.name}  ({case.title})")
         print(f"{'converged' if sol.converged else 'NOT CONVERGED'}: {sol.message} [{sol.method}]")
@@ -51,6 +55,7 @@ def run(args):
         print(outputs_table(case, sol))
         if sol.converged:
             print("\n" + stability_text(sol))
+            print(f"branch: {branch['text']}")
         if written:
             print("\n" + "\n".join(written))
     if not sol.converged:     # the reason on stderr too (it was only on stdout or in the JSON)
@@ -58,6 +63,27 @@ def run(args):
         print(f"samara solve: {why} [{sol.method}]", file=sys.stderr)
         return EXIT_NOT_CONVERGED
     return EXIT_OK
+
+
+def _branch(args, case, system, sol, tol):
+    """Which equilibrium ``sol`` is (docs/studies.md, "Branches"): with no parameter set on the command line,
+    the case's own (branch A of sweeps and continuation); with ``--set`` values, the case's branch followed
+    from the file's values to them, or another root, said so (a fallback such as the global homotopy may
+    land on a root far from the case's)."""
+    from ... import build, solve
+    from ...core.case import load_case, parse_assignments
+    from ...solve.chain import case_tolerance
+    from ...solve.follow import branch_identity
+
+    overrides = parse_assignments(getattr(args, "set", None), where="--set")
+    changed = [k for k in overrides if case.spec.parameter(k) is not None and not case.spec.parameter(k).structural]
+    if not changed:
+        return {"label": "A", "text": "the case's own equilibrium (branch A of its sweeps and continuation)"}
+    kept = {k: v for k, v in overrides.items() if k not in changed}
+    base_system = build(load_case(args.case, overrides=kept, origin="--set", refuse_unused=True))
+    base = solve(base_system, method=args.method, tol=tol)
+    return branch_identity(system, sol, base, tol=tol if tol is not None else case_tolerance(system),
+                           changed=changed)
 
 
 def register(subparsers):
