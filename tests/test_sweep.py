@@ -480,7 +480,7 @@ def test_solve_says_whether_its_root_is_the_cases_branch(cli):
     far = cli("solve", t8, "--set", "tip_mass.cg_chord_fraction=30 percent", "--json", "--no-progress")
     assert far.returncode == 0, far.stderr
     b = json.loads(far.stdout)["branch"]
-    assert b["label"] == "other" and "not on the case's branch" in b["text"]
+    assert b["label"] == "other" and "not on the case's branch" in b["message"]
     near = cli("solve", t8, "--set", "tip_mass.cg_chord_fraction=36 percent", "--no-progress")
     assert near.returncode == 0 and "branch: the case's branch" in near.stdout
     own = cli("solve", CASES / "seed001" / "acer_palmatum.yaml", "--json")

@@ -236,16 +236,16 @@ def branch_identity(system, sol, base_sol, *, tol: float, changed=()) -> dict:
     what = ", ".join(changed) or "the parameters"
     if base_sol is None or not base_sol.converged:
         why = "" if base_sol is None else f": {base_sol.message}"
-        return {"label": "unknown", "text": f"not known: the case at the file's {what} has no equilibrium "
+        return {"label": "unknown", "message": f"not known: the case at the file's {what} has no equilibrium "
                                             f"found to follow from{why}"}
     fr = follow(system, base_sol.x_vec, base_sol.p_vec, sol.p_vec, tol=tol)
     xsc = np.maximum(system.scales(sol.p_vec)[0], 1e-300)
     if fr.reached:
         d = _inf((fr.solution.x_vec - sol.x_vec) / xsc)
         if d <= SAME_ROOT:
-            return {"label": "A", "text": f"the case's branch (followed from its equilibrium at the file's {what})"}
-        return {"label": "other", "text": f"ANOTHER root: the case's branch, followed from the file's {what}, "
+            return {"label": "A", "message": f"the case's branch (followed from its equilibrium at the file's {what})"}
+        return {"label": "other", "message": f"ANOTHER root: the case's branch, followed from the file's {what}, "
                                           f"is elsewhere at these values (scaled distance {d:.3g})",
                 "case_branch_x": dict(zip(system.x_names, map(float, fr.solution.x_vec)))}
-    return {"label": "other", "text": f"not on the case's branch (followed from the file's {what}: {fr.reason})",
+    return {"label": "other", "message": f"not on the case's branch (followed from the file's {what}: {fr.reason})",
             "reached_fraction": float(fr.t)}

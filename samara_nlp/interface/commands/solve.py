@@ -55,7 +55,7 @@ def run(args):
         print(outputs_table(case, sol))
         if sol.converged:
             print("\n" + stability_text(sol))
-            print(f"branch: {branch['text']}")
+            print(f"branch: {branch['message']}")
         if written:
             print("\n" + "\n".join(written))
     if not sol.converged:     # the reason on stderr too (it was only on stdout or in the JSON)
@@ -78,7 +78,7 @@ def _branch(args, case, system, sol, tol):
     overrides = parse_assignments(getattr(args, "set", None), where="--set")
     changed = [k for k in overrides if case.spec.parameter(k) is not None and not case.spec.parameter(k).structural]
     if not changed:
-        return {"label": "A", "text": "the case's own equilibrium (branch A of its sweeps and continuation)"}
+        return {"label": "A", "message": "the case's own equilibrium (branch A of its sweeps and continuation)"}
     kept = {k: v for k, v in overrides.items() if k not in changed}
     base_system = build(load_case(args.case, overrides=kept, origin="--set", refuse_unused=True))
     base = solve(base_system, method=args.method, tol=tol)
