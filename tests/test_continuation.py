@@ -493,3 +493,24 @@ def test_switched_branches_at_a_pitchfork_of_a_case_system():
         mu = branch.meta["origin"] + branch.meta["scale"] * np.asarray(b.p, float)
         far = mu > 0.1
         assert far.any() and np.allclose(xs[far, 0] ** 2, mu[far], rtol=1e-6)
+
+
+def test_a_spin_verdict_change_without_a_fold_is_said_to_be_the_criterions():
+    """The spin slope 1/(J^-1)[Omega, Q] = +-det J / det J_held changes sign where det J does (a fold) or
+    where the held balances go singular (through infinity). The second is said in continue's output; a change
+    at a located fold is not (an audit saw a C172-like airplane's verdict flip four times along a smooth
+    branch: slopes -0.45 -> 1.64, 6.73 -> -2.66 ... with no fold)."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from samara_nlp.interface.commands.continuation import _criterion_changes
+
+    pts = {"cg.chord_fraction": np.array([0.30, 0.28, 0.26, 0.24, 0.22]),
+           "spin_torque_slope_n_m_s": np.array([-1.0, -0.5, 2.0, 1.0, -3.0]),
+           "stable": np.array([True, True, False, False, True])}
+    fold_at = SimpleNamespace(kind="fold", p=0.23)
+    lines = _criterion_changes(pts, SimpleNamespace(special_points=[fold_at]), "cg.chord_fraction", "")
+    assert len(lines) == 1 and "between cg.chord_fraction = 0.28 and 0.26" in lines[0]
+    assert "no fold between" in lines[0] and "held" in lines[0]
+    assert len(_criterion_changes(pts, SimpleNamespace(special_points=[]), "cg.chord_fraction", "")) == 2

@@ -288,6 +288,7 @@ def cmd_continue(args):
         return 130
     pts = points_table(branch, args.param, unit, outputs)
     extra_json, extra_text = _more_branches(args, system, branch, unit)
+    extra_text = _criterion_changes(pts, branch, args.param, unit) + extra_text
     if args.out:
         # a trace that stopped short says so in its file (an interrupted or incomplete one looked complete)
         stop = ("interrupted" if branch.stop_reason == "interrupted" or interrupt.interrupted() else
@@ -336,6 +337,39 @@ def cmd_continue(args):
               f"--ds-max if the corrector converged easily){kept}", file=sys.stderr)
         return 3
     return 0
+
+
+def _criterion_changes(pts, branch, name, unit):
+    """Lines for the spin-slope verdict changing between two points with no fold between them. The slope
+    dQ/dOmega = 1/(J^-1)[Omega, Q] is, by Cramer's rule, +-det(J)/det(J_held); det(J) changes sign only at a
+    fold or branch point, so a change elsewhere is det(J_held) changing sign: the slope passes through
+    infinity where the held balances are singular (their own fold at fixed spin), and beyond it the
+    quasi-static criterion reads the held problem's other sheet. That is the criterion's change, not one
+    the (absent) dynamics shows."""
+    import numpy as np
+
+    from ...core.names import column
+
+    col = "spin_torque_slope_n_m_s"
+    if col not in pts or column(name, unit) not in pts:
+        return []
+    value = p = np.asarray(pts[column(name, unit)], float)           # special points are in these values too
+    slope = np.asarray(pts[col], float)
+    folds = [sp.p for sp in branch.special_points if sp.kind in ("fold", "branch_point", "branch point", "bp")]
+    lines = []
+    for k in range(1, slope.size):
+        a, b = slope[k - 1], slope[k]
+        if not (np.isfinite(a) and np.isfinite(b)) or (a < 0) == (b < 0) or a == 0 or b == 0:
+            continue
+        lo, hi = sorted((p[k - 1], p[k]))
+        if any(lo <= f <= hi for f in folds):
+            continue
+        u = f" {unit}" if unit else ""
+        lines.append(f"the spin-stability verdict changes between {name} = {value[k - 1]:.6g} and "
+                     f"{value[k]:.6g}{u} with no fold between (slope {a:.3g} -> {b:.3g}): the balances held by "
+                     "the criterion are singular there, the slope passing through infinity; beyond, the "
+                     "quasi-static criterion reads their other sheet (docs/studies.md, Stability)")
+    return lines
 
 
 def _step_options(args):
