@@ -215,3 +215,18 @@ def test_neutral_saddle_and_fold_are_not_hopf_points():
     G = ca.Function("G", [X, mu], [ca.vertcat(mu - X[0] ** 2, -X[1])])
     br = trace(G, [1.0, 0.0], 1.0, -1.0, 1.0, direction=-1, stability="eigenvalues", ds=0.05)
     assert [s.kind for s in br.special_points] == ["fold"]
+
+
+def test_a_dae_that_cannot_leave_its_release_at_rest_says_so(cli, tmp_path):
+    """A41 with the quasi-steady inflow (a DAE) fails at t = 0 from rest (IDA_CONV_FAIL: momentum theory's
+    balance has no slope at V = v_i = 0); the failure says the algebraic states could not be followed from
+    the release at rest and what starts. Released at 0.05 m/s it runs."""
+    from conftest import CASES
+
+    a41 = CASES / "samara_drop" / "A41.yaml"
+    rest = cli("simulate", a41, "--set", "inflow=quasi_steady", "--t-end", "0.2 s", "--out", tmp_path / "r.csv")
+    assert rest.returncode == 3
+    assert "could not be followed from the release at rest" in rest.stderr
+    moving = cli("simulate", a41, "--set", "inflow=quasi_steady", "--set", "release.sink_rate=0.05 m/s",
+                 "--t-end", "0.2 s", "--out", tmp_path / "m.csv")
+    assert moving.returncode == 0, moving.stderr

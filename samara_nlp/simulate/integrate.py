@@ -109,6 +109,13 @@ def simulate(system, t_end, *, x0=None, p=None, n_out=200, rtol=1e-8, atol=1e-8,
                 status = "failed"
                 message = (f"the integrator ({F.class_name()}) failed between t = {t_fail:.6g} s and "
                            f"{t_fail + T / m:.6g} s: {_last_line(err)}")
+                if system.nz and t_fail == 0.0:
+                    # a DAE that cannot leave its release: at rest a quasi-steady balance can have no slope
+                    # (A41 with inflow quasi_steady: IDA_CONV_FAIL from rest, runs from 0.05 m/s)
+                    message += ("; the algebraic states (" + ", ".join(system.z_names[:3])
+                                + (", ..." if system.nz > 3 else "") + ") could not be followed from the release"
+                                + (" at rest, where a quasi-steady balance can have no slope: a release with "
+                                   "some motion, or the model's ODE form, starts" if not np.any(xd0) else ""))
                 log.warning(message)
                 break
             st = F.stats()
