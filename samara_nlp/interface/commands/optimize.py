@@ -30,8 +30,9 @@ def register(subparsers):
                    help='e.g. "spin_rate_hz>=12.38", "cone_angle_deg<=30", "mass/span^2 == 0.2585 kg/m^2" '
                    "(repeatable)")
     p.add_argument("--multistart", metavar="N", default=None,
-                   help="Latin-hypercube start designs over the box, reached on the start's branch first (default: "
-                   "12 per design parameter for a box of up to 4 parameters, else 0)")
+                   help="Latin-hypercube start designs over the box, N >= 1, reached on the start's branch first "
+                   "(default: 12 per design parameter for a box of up to 4 parameters; above, none: the start "
+                   "design alone)")
     p.add_argument("--any-branch", action="store_true",
                    help="accept an optimum on any equilibrium (default: only one connected to the start design's "
                    "equilibrium through equilibria without crossing a fold)")
