@@ -485,3 +485,18 @@ def test_solve_says_whether_its_root_is_the_cases_branch(cli):
     assert near.returncode == 0 and "branch: the case's branch" in near.stdout
     own = cli("solve", CASES / "seed001" / "acer_palmatum.yaml", "--json")
     assert json.loads(own.stdout)["branch"]["label"] == "A"
+
+
+def test_a_start_aimed_at_one_spin_band_that_lands_in_another_says_so(cli):
+    """spin_start: steep on Model A tail 3 converges on the flat mode (alpha 80 deg, outside 25-60 deg): solve
+    says so in a note (it said nothing); flat lands inside its band, no note."""
+    import json
+
+    from conftest import CASES
+
+    tail3 = CASES / "spinning_airplane" / "model_a_tail3.yaml"
+    steep = json.loads(cli("solve", tail3, "--set", "spin_start=steep", "--json").stdout)
+    assert steep["converged"] and steep["outputs"]["alpha_deg"] > 60
+    assert any("no steep spin mode was reached" in n for n in steep["notes"])
+    flat = json.loads(cli("solve", tail3, "--set", "spin_start=flat", "--json").stdout)
+    assert "notes" not in flat and flat["branch"]["label"] == "A"

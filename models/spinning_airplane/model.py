@@ -524,12 +524,30 @@ def coefficients(case):
     return coefficients_function(*_structure(case)), parameter_vector(case), COMPONENTS
 
 
+BANDS = {"steep": (25.0, 60.0), "flat": (65.0, 90.0)}     # deg, the spin_start option's bands
+
+
+def notes(case, outputs):
+    """A start aimed at one band of spin modes that converged outside it says so (the option chooses the
+    start, not the root)."""
+    start = case.options.get("spin_start", "estimate")
+    a = outputs.get("alpha_deg")
+    if start not in BANDS or a is None:
+        return []
+    lo, hi = BANDS[start]
+    if lo <= a <= hi:
+        return []
+    return [f"spin_start: {start} aims at the {start} band ({lo:g}-{hi:g} deg) but the root reached is at alpha "
+            f"= {a:.4g} deg, outside it: no {start} spin mode was reached from this start (samara roots lists "
+            "the modes)"]
+
+
 MODEL = ModelSpec(
     name="spinning_airplane",
     title="Steadily spinning airplane: strip-theory coefficients and steady spin modes",
     parameters=PARAMETERS, options=OPTIONS, unknowns=UNKNOWNS, outputs=OUTPUTS, build=build,
     citation="[spin-airplane] eqs. 1-56, 'Input Data', 'Results and Discussion'",
-    rotary_coefficients=coefficients, check=check,
+    rotary_coefficients=coefficients, check=check, notes=notes, start_options=START_OPTIONS,
     shown_outputs=("alpha_deg", "reduced_spin_rate", "sideslip_deg", "descent_speed_m_s", "spin_rate_deg_s",
                    "spin_radius_m"),
 )

@@ -61,7 +61,7 @@ DIMENSIONLESS = {
 
 # not quantities: indices, counts, flags and texts
 BOOKKEEPING = {
-    "schema_version", "point", "key", "branch", "step", "label", "stable", "n_unstable", "converged", "reason",
+    "schema_version", "notes", "case_branch", "point", "key", "branch", "step", "label", "stable", "n_unstable", "converged", "reason",
     "iterations", "corrector_iterations", "n_eigenvalues", "method", "message", "case", "model", "title", "path", "file", "output",
     "unit", "parameter", "kind", "rank", "assumed", "provenance", "source", "note", "reference", "root", "strip",
     "chord_node", "frame", "lost", "n", "df", "fold", "df_between", "df_within", "test", "factor", "groups", "grouping", "response", "sample",

@@ -305,6 +305,10 @@ class ModelSpec:
     # no body has, a c.g. outside the body); build calls it, and so do the commands that change values
     # without building (show, the target of continue, the points of sweep): samara_nlp.core.case.check_case
     check: Callable | None = None
+    # notes(case, outputs) -> [text]: what a converged solution's values say that the user asked otherwise (a
+    # start option aimed at one mode that landed on another); `samara solve` prints them
+    notes: Callable | None = None
+    start_options: tuple = ()          # options that choose only the start of a solve, not its equations
 
     def parameter(self, name: str) -> ParamSpec | None:
         for p in self.parameters:

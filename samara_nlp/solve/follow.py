@@ -246,6 +246,6 @@ def branch_identity(system, sol, base_sol, *, tol: float, changed=()) -> dict:
             return {"label": "A", "message": f"the case's branch (followed from its equilibrium at the file's {what})"}
         return {"label": "other", "message": f"ANOTHER root: the case's branch, followed from the file's {what}, "
                                           f"is elsewhere at these values (scaled distance {d:.3g})",
-                "case_branch_x": dict(zip(system.x_names, map(float, fr.solution.x_vec)))}
+                "case_branch": {"x": dict(zip(system.x_names, map(float, fr.solution.x_vec)))}}
     return {"label": "other", "message": f"not on the case's branch (followed from the file's {what}: {fr.reason})",
             "reached_fraction": float(fr.t)}

@@ -29,6 +29,7 @@ def run(args):
             check_writable(out, flag, TABLE_SUFFIXES)      # t.txt was written as a CSV
     sol = solve(system, method=args.method, tol=tol, progress=args.progress)
     branch = _branch(args, case, system, sol, tol) if sol.converged else None
+    notes = list(case.spec.notes(case, sol.outputs)) if sol.converged and case.spec.notes is not None else []
     written = []
     if sol.converged:                       # an unconverged point is never written as a solution
         if args.table:
@@ -47,6 +48,8 @@ def run(args):
         out = solution_dict(case, system, sol)
         if branch is not None:
             out["branch"] = branch
+        if notes:
+            out["notes"] = notes
         print(json.dumps(out, indent=2))
     else:
         print(f"{case.model}: {case.name}  ({case.title})")
@@ -56,6 +59,8 @@ def run(args):
         if sol.converged:
             print("\n" + stability_text(sol))
             print(f"branch: {branch['message']}")
+            for n in notes:
+                print(f"note: {n}")
         if written:
             print("\n" + "\n".join(written))
     if not sol.converged:     # the reason on stderr too (it was only on stdout or in the JSON)
@@ -66,17 +71,19 @@ def run(args):
 
 
 def _branch(args, case, system, sol, tol):
-    """Which equilibrium ``sol`` is (docs/studies.md, "Branches"): with no parameter set on the command line,
-    the case's own (branch A of sweeps and continuation); with ``--set`` values, the case's branch followed
-    from the file's values to them, or another root, said so (a fallback such as the global homotopy may
-    land on a root far from the case's)."""
+    """Which equilibrium ``sol`` is (docs/studies.md, "Which equilibrium a solve found"): with no parameter
+    set on the command line, the case's own (branch A of sweeps and continuation); with ``--set`` values of
+    parameters or of options that choose only the start, the case's branch followed from the file's values
+    to them, or another root, said so (a fallback such as the global homotopy, or another start, may land
+    on a root far from the case's)."""
     from ... import build, solve
     from ...core.case import load_case, parse_assignments
     from ...solve.chain import case_tolerance
     from ...solve.follow import branch_identity
 
     overrides = parse_assignments(getattr(args, "set", None), where="--set")
-    changed = [k for k in overrides if case.spec.parameter(k) is not None and not case.spec.parameter(k).structural]
+    changed = [k for k in overrides if (case.spec.parameter(k) is not None and not case.spec.parameter(k).structural)
+               or k in case.spec.start_options]
     if not changed:
         return {"label": "A", "message": "the case's own equilibrium (branch A of its sweeps and continuation)"}
     kept = {k: v for k, v in overrides.items() if k not in changed}
