@@ -801,6 +801,7 @@ def test_not_converged_says_why_on_stderr(capsys):
     assert main(["solve", str(CASES / "seed001" / "acer_palmatum.yaml"), "--method", "newton", "--json"]) == 3
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("samara solve: not converged") and "worst: weight_support" in err[0]
+    assert "`samara roots` searches from more starts" in err[0]      # where a root the chain missed may be found
 
 
 def test_stdout_closed_is_one_line_exit_3():

@@ -65,7 +65,8 @@ def run(args):
             print("\n" + "\n".join(written))
     if not sol.converged:     # the reason on stderr too (it was only on stdout or in the JSON)
         why = sol.message if sol.message.startswith("not converged") else f"not converged: {sol.message}"
-        print(f"samara solve: {why} [{sol.method}]", file=sys.stderr)
+        print(f"samara solve: {why} [{sol.method}]; `samara roots` searches from more starts (deflation)",
+              file=sys.stderr)
         return EXIT_NOT_CONVERGED
     return EXIT_OK
 
