@@ -500,3 +500,50 @@ def test_a_start_aimed_at_one_spin_band_that_lands_in_another_says_so(cli):
     assert any("no steep spin mode was reached" in n for n in steep["notes"])
     flat = json.loads(cli("solve", tail3, "--set", "spin_start=flat", "--json").stdout)
     assert "notes" not in flat and flat["branch"]["label"] == "A"
+
+
+def test_the_samples_neighbour_graph_is_the_pairwise_one_and_large_ones_are_cheap():
+    """The samples' nearest neighbours from a k-d tree equal the all-pairs search they replace (which took
+    18 s at 15 000 samples); a round scanning only the points next to a reached one makes the same attempts."""
+    import numpy as np
+
+    from samara_nlp.studies.sweep.rounds import neighbour_graph, next_round
+
+    rng = np.random.default_rng(5)
+    vals = np.column_stack([rng.uniform(0.1, 0.5, 400), rng.uniform(30, 45, 400), np.repeat([1.0, 2.0], 200)])
+    span = np.array([0.4, 15.0])
+    got = neighbour_graph(vals, None, [0, 1], [2], span)
+    want = [set() for _ in range(400)]           # the pairwise search, as it was
+    for g in (1.0, 2.0):
+        ii = np.flatnonzero(vals[:, 2] == g)
+        u = vals[np.ix_(ii, [0, 1])] / span
+        for a, i in enumerate(ii):
+            d = np.sum((u - u[a]) ** 2, axis=1)
+            d[a] = np.inf
+            for b in np.lexsort((ii, d))[:6]:
+                want[i].add(int(ii[b]))
+                want[int(ii[b])].add(int(i))
+    assert got == [sorted(s) for s in want]
+    reached = {0: None, 7: None}
+    unreached = set(range(400)) - set(reached)
+    adjacent = (set(got[0]) | set(got[7])) & unreached
+
+    def dist(i, j):
+        return float(np.sum(((vals[i, :2] - vals[j, :2]) / span) ** 2))
+    assert next_round(unreached, reached, got, {}, dist) == next_round(unreached, reached, got, {}, dist,
+                                                                        among=adjacent)
+
+
+def test_the_sample_order_stops_for_a_ctrl_c():
+    """The O(n^2) nearest-neighbour tour of 100 000 samples took minutes with a Ctrl-C waiting."""
+    import numpy as np
+
+    from samara_nlp.numerics import interrupt
+    from samara_nlp.studies.sweep.grid import nearest_neighbour_order
+
+    interrupt._STATE["flag"] = True
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            nearest_neighbour_order(np.random.default_rng(0).uniform(size=(5000, 2)))
+    finally:
+        interrupt._STATE["flag"] = False

@@ -579,6 +579,7 @@ def _run_rounds(execu, vals, keys, shape, pidx, sidx, span, names, structural, t
     groups = sorted({tuple(float(a) for a in vals[i, sidx]) for i in range(n)},
                     key=lambda g: (g != base_struct, g))
     reached, labels, anchors = {}, {}, {}
+    adjacent = set()            # unreached points next to a reached one (the only ones a round can try)
     for gi, g in enumerate(groups):
         node = -1 - gi
         anchor = _solve_anchor(dict(task_base, anchor_structure=list(g),
@@ -592,6 +593,7 @@ def _run_rounds(execu, vals, keys, shape, pidx, sidx, span, names, structural, t
         labels[node] = label
         for i in anchor_links(vals, pidx, sidx, span, anchor[0], g, shape):
             nbrs[i] = sorted(set(nbrs[i]) | {node})
+            adjacent.add(i)
 
     def point_values(node):
         return reached[node][0] if node < 0 else [float(a) for a in vals[node, pidx]]
@@ -604,7 +606,8 @@ def _run_rounds(execu, vals, keys, shape, pidx, sidx, span, names, structural, t
     unreached = set(range(n))
     last_sync = time.perf_counter()
     while True:
-        attempts = next_round(unreached, reached, nbrs, tried, dist)
+        check_interrupt()
+        attempts = next_round(unreached, reached, nbrs, tried, dist, among=adjacent)
         if not attempts:
             break
         snapshot = dict(reached)
@@ -680,6 +683,10 @@ def _run_rounds(execu, vals, keys, shape, pidx, sidx, span, names, structural, t
                     raise KeyboardInterrupt
                 check_interrupt()
                 submit_next()
+        for j in set(reached) - set(snapshot):           # reached in this round: their neighbours are next
+            if j >= 0:
+                adjacent.update(nbrs[j])
+        adjacent &= unreached
     missing = []
     for i in sorted(unreached):
         if i not in tried:     # no neighbour ever reached: say why

@@ -152,7 +152,11 @@ def nearest_neighbour_order(u: np.ndarray, start=None) -> np.ndarray:
     cur = 0 if start is None else int(np.argmin(np.sum((u - start) ** 2, axis=1)))
     order = [cur]
     left[cur] = False
-    for _ in range(n - 1):
+    from ...numerics.interrupt import check as check_stop
+
+    for k in range(n - 1):
+        if k % 256 == 0:
+            check_stop()     # O(n^2): 100 000 samples take minutes, a Ctrl-C must not wait for them
         d = np.sum((u - u[cur]) ** 2, axis=1)
         d[~left] = np.inf
         cur = int(np.argmin(d))

@@ -46,12 +46,28 @@ def neighbour_graph(vals: np.ndarray, shape, pidx: list, sidx: list, span: np.nd
         if len(ii) < 2 or k == 0:
             continue
         u = vals[np.ix_(ii, pidx)] / span
-        for a, i in enumerate(ii):
-            dist = np.sum((u - u[a]) ** 2, axis=1)
-            dist[a] = np.inf
-            for b in np.lexsort((ii, dist))[:min(k, len(ii) - 1)]:
-                nbrs[int(i)].add(int(ii[b]))
-                nbrs[int(ii[b])].add(int(i))
+        kk = min(k, len(ii) - 1)
+        # a k-d tree (scipy's) for the nearest: all pairs cost 18 s at 15 000 samples and minutes at 100 000;
+        # a few more than k are asked for, then ordered by (distance, index) as the pairwise sort did
+        from scipy.spatial import cKDTree
+
+        from ...numerics.interrupt import check as check_stop
+
+        tree = cKDTree(u)
+        m = min(kk + 5, len(ii))
+        for start in range(0, len(ii), 4096):
+            check_stop()
+            stop = min(start + 4096, len(ii))
+            dd, jj = tree.query(u[start:stop], k=m)
+            dd, jj = dd.reshape(stop - start, m), jj.reshape(stop - start, m)
+            for a in range(start, stop):
+                row_j, row_d = jj[a - start], dd[a - start] ** 2
+                keep = row_j != a
+                cand_j, cand_d = row_j[keep], row_d[keep]
+                i = ii[a]
+                for b in cand_j[np.lexsort((ii[cand_j], cand_d))][:kk]:
+                    nbrs[int(i)].add(int(ii[b]))
+                    nbrs[int(ii[b])].add(int(i))
     return [sorted(s) for s in nbrs]
 
 
@@ -70,13 +86,15 @@ def anchor_links(vals, pidx, sidx, span, anchor_values, structure, shape) -> lis
     return [int(same[j]) for j in order[:max(1, k)]]
 
 
-def next_round(unreached, reached: dict, nbrs: list, tried: dict, dist) -> list:
+def next_round(unreached, reached: dict, nbrs: list, tried: dict, dist, among=None) -> list:
     """The attempts of a round: ``[(point, [parent, ...])]``, points ascending, parents nearest first.
 
     ``reached``: node -> state, as at the start of the round; ``tried[point]``: parents tried before;
-    ``dist(point, parent)``: the scaled distance."""
+    ``dist(point, parent)``: the scaled distance; ``among``: the unreached points next to a reached one
+    (the others have no parent to try: leaving them out changes nothing, and scanning every unreached point
+    each round cost O(n^2) over a chain of 15 000 samples)."""
     out = []
-    for i in sorted(unreached):
+    for i in sorted(unreached if among is None else (among & unreached)):
         cands = [j for j in nbrs[i] if j in reached and j not in tried.get(i, ())]
         if cands:
             cands.sort(key=lambda j: (dist(i, j), j))
