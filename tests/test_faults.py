@@ -986,3 +986,16 @@ def test_plot_refuses_a_text_column_on_an_axis(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "--y: 'stage': a numeric column" in err
     assert not (tmp_path / "o.png").exists()
+
+
+def test_solve_in_a_deleted_working_folder(tmp_path):
+    """The seed's thickness map was read through numpy's DataSource, which calls os.path.abspath: a solve
+    from a working folder deleted under it ended in a 38-line traceback."""
+    import subprocess
+    import sys
+
+    case = CASES / "seed001" / "acer_palmatum.yaml"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if os.path.isabs(p) and os.path.isdir(p)))
+    script = f'mkdir gone && cd gone && rmdir ../gone && exec "{sys.executable}" -m samara_nlp solve "{case}" --json'
+    res = subprocess.run(["sh", "-c", script], cwd=tmp_path, capture_output=True, text=True, env=env, timeout=300)
+    assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr[-500:]

@@ -115,8 +115,11 @@ def _header_lines(path):
 
 def thickness_map() -> np.ndarray:
     """30 x 80 map in units of 0.1 x mean chord ([samara-flex] App. B ``thick``)."""
-    m = np.genfromtxt(THICKNESS_MAP, delimiter=",", comments="#", skip_header=_header_lines(THICKNESS_MAP) + 1,
-                      dtype=float)[:, 1:]           # first column: the row label
+    # read through an open file: given a path, numpy's DataSource calls os.path.abspath, which fails in a
+    # working folder that has been deleted (a traceback on every solve of this model)
+    with open(THICKNESS_MAP, encoding="utf-8") as fh:
+        m = np.genfromtxt(fh, delimiter=",", comments="#", skip_header=_header_lines(THICKNESS_MAP) + 1,
+                          dtype=float)[:, 1:]       # first column: the row label
     assert m.shape == (N_CHORDWISE, N_STATIONS)
     return m
 
