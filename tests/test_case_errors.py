@@ -156,3 +156,15 @@ def test_bounds_also_in_the_unit_written():
     assert zero.expectation("g") == zero.expectation()          # 0 kg is 0 g: nothing to add
     with pytest.raises(samara_nlp.CaseError, match="<= 15 deg"):
         samara_nlp.core.case.read_value(ps, "20 deg", "--set", "dihedral")
+
+
+@pytest.mark.parametrize("value", ["mass=0.35\ng", "mass=0.35\tg", "mass=0.35\rg", "mass=0.35\x0bg",
+                                   "mass=0.35\x1cg", "mass=0.35\x85g", "mass=0.35\u2028g", "\nmass=0.35 g",
+                                   "mass=0.35 g\u202e"])
+def test_a_command_line_value_with_a_control_character_is_refused(cli, value):
+    """A case file refuses control and line-break characters by code point; on the command line they were
+    read as a space (--set 'mass=0.35\\ng' gave 0.35 g, exit 0)."""
+    res = cli("show", PRINTED, "--set", value)
+    assert res.returncode == 2 and res.stdout == ""
+    line = res.stderr.strip()
+    assert "\n" not in line and "--set" in line and "control characters" in line and "Traceback" not in line

@@ -194,10 +194,32 @@ def _file_with_slash(argv):
     return False
 
 
+def _control_characters(argv):
+    """An argument with a control, line-break or invisible format character (a case file refuses them by
+    code point): '0.35\\ng' was read as 0.35 g, a tab as a space. One line naming the option, exit 2."""
+    import re
+    import unicodedata
+
+    from ..core.yamlread import _CONTROL, _LINE_OR_FORMAT
+
+    bad = re.compile(f"{_CONTROL.pattern}|{_LINE_OR_FORMAT.pattern}|\t")
+    for k, a in enumerate(argv):
+        m = bad.search(a)
+        if m is None:
+            continue
+        opt = a.split("=", 1)[0] if a.startswith("--") else (argv[k - 1] if k and argv[k - 1].startswith("-")
+                                                              else f"argument {k + 1}")
+        print(f"samara: error: {opt}: text without control characters or line breaks; "
+              f"U+{ord(m.group()):04X} ({unicodedata.name(m.group(), 'a control character')}) at character "
+              f"{m.start() + 1} of {a!r}", file=sys.stderr)
+        return True
+    return False
+
+
 def main(argv=None) -> int:
     entry = argv is None        # the process's own command (console script, python -m), not a caller's
     argv = _negative_values(sys.argv[1:] if argv is None else list(argv))
-    if _file_with_slash(argv):
+    if _file_with_slash(argv) or _control_characters(argv):
         return 2
     ap = parser(argv[0] if argv else None)
     try:
