@@ -501,7 +501,7 @@ CORPUS += [
     E("stats-bins-huge", ["stats", "{summary}", "--response", "u", "--by", "mass_g", "--bins", "1000000000"],
       "--bins"),
     E("out-name-with-newline", ["solve", str(SEED), "--table", "{tmp}/no\nsuch/x.csv"], "control characters"),
-    E("case-name-with-escape", ["show", "{tmp}/\x1b[2Jx.yaml"], "no such file"),
+    E("case-name-with-escape", ["show", "{tmp}/\x1b[2Jx.yaml"], "control characters"),
     E("plot-case-with-x", ["plot", str(SEED), "--x", "nosuch", "--out", "{tmp}/p.png"], "--x", misread=True),
     E("plot-case-with-y-unit", ["plot", str(SEED), "--y-unit", "mN", "--out", "{tmp}/p.png"], "--y-unit",
       misread=True),
@@ -815,7 +815,7 @@ CORPUS += [
       files={"d.csv": "mass_g,sink_rate_m_s,sink_rate_sd_m_s\n0.32,1.2,0.01\n0.38,1.3,\n0.35,1.25,0.01\n"}),
     E("fit-outputs-twice", _FIT + ["--outputs", "sink_rate_m_s,sink_rate_m_s"], "each output once", misread=True,
       files={"d.csv": "mass_g,sink_rate_m_s\n0.32,1.2\n0.38,1.3\n"}),
-    E("fit-outputs-empty", _FIT + ["--outputs", ""], "--outputs: one or more output names", misread=True,
+    E("fit-outputs-empty", _FIT + ["--outputs", ""], "--outputs: a value; it is empty", misread=True,
       files={"d.csv": "mass_g,sink_rate_m_s\n0.32,1.2\n0.38,1.3\n"}),
 ]
 

@@ -168,3 +168,10 @@ def test_a_command_line_value_with_a_control_character_is_refused(cli, value):
     assert res.returncode == 2 and res.stdout == ""
     line = res.stderr.strip()
     assert "\n" not in line and "--set" in line and "control characters" in line and "Traceback" not in line
+
+
+@pytest.mark.parametrize("args", [("--set", ""), ("--set", "   "), ("--tol=",), ("--method", "")])
+def test_an_option_given_an_empty_value_is_refused(cli, args):
+    """plot --x '', --x-unit '' and stats --where '' ran as if the option were left out (exit 0)."""
+    res = cli("solve", PRINTED, *args)
+    assert res.returncode == 2 and "it is empty" in res.stderr and len(res.stderr.strip().splitlines()) == 1

@@ -202,7 +202,8 @@ def _control_characters(argv):
 
     from ..core.yamlread import _CONTROL, _LINE_OR_FORMAT
 
-    bad = re.compile(f"{_CONTROL.pattern}|{_LINE_OR_FORMAT.pattern}|\t")
+    # surrogates (a file name's bytes not UTF-8, escaped) are left to the check that names them as such
+    bad = re.compile(f"{_CONTROL.pattern.replace(chr(0xd800) + '-' + chr(0xdfff), '')}|{_LINE_OR_FORMAT.pattern}|\t")
     for k, a in enumerate(argv):
         m = bad.search(a)
         if m is None:
@@ -216,10 +217,25 @@ def _control_characters(argv):
     return False
 
 
+def _empty_values(argv):
+    """An option given an empty value (``--x ''``, ``--where=``): it was taken as the option left out,
+    exit 0. One line, exit 2."""
+    for k, a in enumerate(argv):
+        if a.startswith("--") and "=" in a and not a.split("=", 1)[1].strip():
+            opt = a.split("=", 1)[0]
+        elif not a.strip() and k and argv[k - 1].startswith("-") and argv[k - 1] not in ("-", "--"):
+            opt = argv[k - 1]
+        else:
+            continue
+        print(f"samara: error: {opt}: a value; it is empty", file=sys.stderr)
+        return True
+    return False
+
+
 def main(argv=None) -> int:
     entry = argv is None        # the process's own command (console script, python -m), not a caller's
     argv = _negative_values(sys.argv[1:] if argv is None else list(argv))
-    if _file_with_slash(argv) or _control_characters(argv):
+    if _file_with_slash(argv) or _control_characters(argv) or _empty_values(argv):
         return 2
     ap = parser(argv[0] if argv else None)
     try:
