@@ -339,6 +339,8 @@ CORPUS += [
     E("sensitivity-outputs-nosuch", ["sensitivity", str(SEED), "--outputs", "nosuch"], "nosuch"),
     E("uncertainty-samples-negative", ["uncertainty", str(SEED), "--samples=-1"], "--samples"),
     E("uncertainty-workers-zero", ["uncertainty", str(SEED), "--workers", "0"], "--workers"),
+    E("uncertainty-no-samples-to-table", ["uncertainty", str(SEED), "--samples", "0", "--samples-table",
+                                          "{tmp}/u.csv"], "--samples-table", misread=True),
 ]
 
 CORPUS += [

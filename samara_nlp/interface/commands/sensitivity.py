@@ -218,6 +218,10 @@ def cmd_uncertainty(args):
     if args.samples_table:
         from ..outputs import TABLE_SUFFIXES, check_writable
 
+        if n == 0:      # a header with no rows was written, exit 0
+            from ...core.errors import CaseError
+            raise CaseError("--samples-table", args.samples_table, "samples to write: --samples 0 is the "
+                            "linearised estimate alone")
         check_writable(args.samples_table, "--samples-table", TABLE_SUFFIXES)
     case = load_from_args(args)
     case = with_uncertainty(case, ranges=args.range or None, sds=args.sd or None, origin="--range", sd_origin="--sd")
