@@ -339,6 +339,8 @@ CORPUS += [
     E("sensitivity-outputs-nosuch", ["sensitivity", str(SEED), "--outputs", "nosuch"], "nosuch"),
     E("uncertainty-samples-negative", ["uncertainty", str(SEED), "--samples=-1"], "--samples"),
     E("uncertainty-workers-zero", ["uncertainty", str(SEED), "--workers", "0"], "--workers"),
+    E("optimize-divide-by-zero", ["optimize", str(SEED), "--design", "span=30 mm:45 mm", "--minimize",
+                                  "sink_rate_m_s/(1-1)"], "divisor other than zero"),
     E("uncertainty-no-samples-to-table", ["uncertainty", str(SEED), "--samples", "0", "--samples-table",
                                           "{tmp}/u.csv"], "--samples-table", misread=True),
 ]

@@ -103,6 +103,21 @@ def _check_size(text, where):
         raise CaseError(where, short, "an expression nested at most 20 parentheses deep")
 
 
+def _constant(node):
+    """The value of a subexpression of numbers alone (None where it holds a name or a function)."""
+    if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+        return float(node.value)
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.UAdd, ast.USub)):
+        v = _constant(node.operand)
+        return None if v is None else (-v if isinstance(node.op, ast.USub) else v)
+    if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub, ast.Mult)):
+        a, b = _constant(node.left), _constant(node.right)
+        if a is None or b is None:
+            return None
+        return a + b if isinstance(node.op, ast.Add) else a - b if isinstance(node.op, ast.Sub) else a * b
+    return None
+
+
 class Expression:
     """A formula in output, parameter and unknown names (``+ - * / ** ^``,
     numbers, sqrt/exp/log/sin/cos/tan/abs, pi), parsed once with :mod:`ast`."""
@@ -152,6 +167,10 @@ class Expression:
         elif isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow)):
             self._check(node.left, names)
             self._check(node.right, names)
+            if isinstance(node.op, ast.Div) and _constant(node.right) == 0.0:
+                # 'sink_rate_m_s/0' reached IPOPT as Invalid_Number_Detected, exit 3, as a solver failure
+                raise CaseError(self.where, self.text, "a divisor other than zero; "
+                                f"{ast.get_source_segment(self._src, node.right)!r} is zero")
         elif isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.UAdd, ast.USub)):
             self._check(node.operand, names)
         elif isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in FUNCTIONS \
