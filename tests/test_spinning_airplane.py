@@ -678,3 +678,26 @@ def test_rotary_coefficients_at_zero_angle_of_attack_are_finite_and_continuous()
     v = df[list(SIX)].to_numpy()
     assert np.all(np.isfinite(v))
     assert np.allclose(v[1], 0.5 * (v[0] + v[2]), rtol=1e-4, atol=1e-6)
+
+
+def test_the_coefficients_table_in_blocks_is_the_whole_and_stops_for_a_ctrl_c(monkeypatch):
+    """The rotary-balance grid is mapped in blocks with a Ctrl-C checked between them (one call over 160 000
+    points ran 50 s past a Ctrl-C and exited 0): the blocks give the same table to the bit."""
+    import numpy as np
+
+    import samara_nlp
+    from samara_nlp.interface.commands import coefficients as C
+    from samara_nlp.numerics import interrupt
+
+    case = samara_nlp.load_case(CASES / "spinning_airplane" / "model_a_tail3.yaml")
+    alphas, omegas = np.radians(np.linspace(0, 90, 10)), np.linspace(-0.9, 0.9, 7)
+    whole = C.table(case, alphas, omegas)
+    monkeypatch.setattr(C, "BLOCK", 8)
+    blocks = C.table(case, alphas, omegas)
+    assert whole.equals(blocks)
+    interrupt._STATE["flag"] = True
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            C.table(case, alphas, omegas)
+    finally:
+        interrupt._STATE["flag"] = False

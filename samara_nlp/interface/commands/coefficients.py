@@ -26,6 +26,9 @@ SIX = ("C_N", "C_A", "C_m", "C_l", "C_n", "C_Y")
 MAX_OMEGA_HAT = 10.0      # |Omega b / 2V|: ten times what rotary balances measure ([spin-airplane] Figs. 7-10)
 
 
+BLOCK = 4096      # grid points per mapped call (between two a Ctrl-C is seen)
+
+
 def table(case, alphas, omegas, beta=0.0):
     """The rotary-balance table of ``case`` on the grid (SI angles in, degrees out)."""
     import numpy as np
@@ -38,10 +41,20 @@ def table(case, alphas, omegas, beta=0.0):
     A, W = np.meshgrid(alphas, omegas, indexing="ij")
     a, w = A.ravel(), W.ravel()
     n = a.size
-    fm = fun.map(n)
-    tot, comp = fm(a.reshape(1, -1), w.reshape(1, -1), np.full((1, n), beta), np.tile(p.reshape(-1, 1), (1, n)))
-    tot = np.asarray(tot, float)                         # 6 x n
-    comp = np.asarray(comp, float).reshape(len(names), n, 6)       # mapped: 7 x (6 n), point-major columns
+    from ...numerics.interrupt import check as check_stop
+
+    # in blocks, a Ctrl-C checked between them: one mapped call over 160 000 points ran 50 s past it
+    tots, comps, maps = [], [], {}
+    for lo in range(0, n, BLOCK):
+        check_stop()
+        m = min(BLOCK, n - lo)
+        fm = maps.setdefault(m, fun.map(m))
+        t, c = fm(a[lo:lo + m].reshape(1, -1), w[lo:lo + m].reshape(1, -1), np.full((1, m), beta),
+                  np.tile(p.reshape(-1, 1), (1, m)))
+        tots.append(np.asarray(t, float))
+        comps.append(np.asarray(c, float).reshape(len(names), m, 6))   # mapped: 7 x (6 m), point-major columns
+    tot = np.concatenate(tots, axis=1)                   # 6 x n
+    comp = np.concatenate(comps, axis=1)
     data = {"model": case.model, "case": case.name, "alpha_deg": np.degrees(a), "omega_hat": w,
             "beta_deg": np.degrees(beta)}
     for k, key in enumerate(SIX):
