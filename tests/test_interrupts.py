@@ -253,3 +253,16 @@ def test_simulate_interrupted_while_writing_says_so_and_keeps_the_file(monkeypat
     assert res.returncode == 130, res.stderr
     assert "interrupted after the run was complete" in res.stderr and str(out) in res.stderr
     assert len(pd.read_csv(out, comment="#")) == 51
+
+
+def test_a_ctrl_c_after_the_results_were_complete_still_exits_130(monkeypatch, capsys):
+    """A Ctrl-C that came after the last check (the work done, its output written) said so and exited 0;
+    every Ctrl-C is 130 (docs/limits.md), with the results said to be whole."""
+    from conftest import CASES, ctrl_c_at_call
+    import samara_nlp.interface.commands.solve as solve_command
+    from samara_nlp.interface.cli import main
+
+    ctrl_c_at_call(monkeypatch, solve_command, "stability_text", 1)   # while solve prints its last lines
+    code = main(["solve", str(CASES / "seed001" / "acer_palmatum.yaml")])
+    err = capsys.readouterr().err
+    assert code == 130 and "interrupted after the results were complete" in err

@@ -321,8 +321,10 @@ def main(argv=None) -> int:
             if entry:
                 final()
             if requested() and code == 0:      # Ctrl-C after the last check: the work was done
+                # still 130, as every Ctrl-C (docs/limits.md's exit codes): a script learns it was interrupted
                 print("samara: interrupted after the results were complete: they are written in full",
                       file=sys.stderr)
+                code = EXIT_INTERRUPTED
         out.flush()
         try:
             err.flush()
