@@ -202,7 +202,9 @@ def run(args) -> int:
             print("flight stages: " + _stages_text(summary))
         refs = list(case.reference.values())
         head = ["output", "end of run", "equilibrium"] + [r.label for r in refs]
-        rows = [[c, final[c], eq[c] if eq else "not converged"] + [r.values.get(c, "") for r in refs] for c in shown]
+        # a solve that never ran (the run interrupted first) is not one that failed
+        no_eq = "not computed" if sol is None else "not converged"
+        rows = [[c, final[c], eq[c] if eq else no_eq] + [r.values.get(c, "") for r in refs] for c in shown]
         print(table(head, rows))
         if sol is not None and sol.converged and sol.eigenvalues is not None:
             from ..common import stability_text
