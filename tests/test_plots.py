@@ -396,3 +396,16 @@ def test_the_drop_profile_table_carries_the_signed_arm(tmp_path):
     behind = df["arm_m"] < 0
     assert behind.iloc[:2].all() and not behind.iloc[2:].any()          # A41's first two annuli
     assert np.allclose(df["r_m"][behind], -df["arm_m"][behind])          # wholly behind: r = |arm|
+
+
+def test_plot_alpha_names_each_angle_once():
+    """--alpha '50 deg,50 deg' drew the angle twice, exit 0 (other list options refuse a repeat)."""
+    import pandas as pd
+
+    from samara_nlp.interface.commands.plot import _alphas
+    from samara_nlp.interface.common import InputError
+
+    df = pd.DataFrame({"alpha_deg": [40.0, 50.0, 60.0], "omega_hat": [0.1, 0.1, 0.1]})
+    assert len(_alphas(df, "50 deg,60 deg", "t.csv")) == 2
+    with pytest.raises(InputError, match="each angle once"):
+        _alphas(df, "50 deg,50 deg", "t.csv")

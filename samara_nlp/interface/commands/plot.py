@@ -81,6 +81,8 @@ def _alphas(df, alpha, path):
     for a, h in zip(want, pick):
         if abs(a - h) > 1e-6:
             raise InputError(f"{path}: no rows at alpha = {a:g} deg (angles: {', '.join(f'{v:g}' for v in have)})")
+    if len(set(pick)) < len(pick):         # as other list options: a repeated angle is a slip, not a choice
+        raise InputError(f"--alpha: {alpha}: each angle once")
     return df[np.isin(df["alpha_deg"], pick)]
 
 
