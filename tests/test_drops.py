@@ -1310,3 +1310,13 @@ def test_track_says_one_line_where_the_c_libraries_would_add_theirs(tmp_path, ca
     assert "its header gives 300 frames/s, --fps 30" in capfd.readouterr().err
     notes = json.loads((tmp_path / "t.csv.json").read_text())["notes"]
     assert any("its header gives 300 frames/s" in n for n in notes)          # and in the table's notes
+
+
+def test_stats_std_is_refused_for_a_table_of_drops(tmp_path, capsys):
+    """--std reads a summary's std columns; given with one row per drop it was ignored, exit 0."""
+    pd.DataFrame({"descent_speed_m_s": [1.0, 1.1, 1.2, 1.3, 1.25, 1.05], "mass_g": [1, 1, 1, 2, 2, 2]}).to_csv(
+        tmp_path / "d.csv", index=False)
+    assert main(["stats", str(tmp_path / "d.csv"), "--response", "descent_speed_m_s", "--by", "mass_g",
+                 "--std", "sample"]) == 2
+    assert "--std" in capsys.readouterr().err
+    assert main(["stats", str(tmp_path / "d.csv"), "--response", "descent_speed_m_s", "--by", "mass_g"]) == 0

@@ -61,7 +61,7 @@ def register(subparsers):
     p.add_argument("--where", help="keep rows with these values, e.g. psi_deg=0,radius_curvature_mm=65")
     p.add_argument("--bins", default="3", help="quantile groups of a continuous factor for the ANOVA (default 3)")
     p.add_argument("--max-levels", default="12", help="a factor with at most this many values is grouped by value")
-    p.add_argument("--std", choices=["population", "sample"], default="population",
+    p.add_argument("--std", choices=["population", "sample"], default=None,
                    help="summary input: the std columns are population (ddof 0, default) or sample std")
     p.add_argument("--equal-var", action="store_true", help="Student's t-test instead of Welch's")
     p.add_argument("--json", action="store_true", help="print the tests as JSON")
@@ -518,8 +518,14 @@ def run_stats(args) -> int:
         check_writable(args.out, "--out", (".csv", ".parquet", ".json"))
     df = read_table(args.table)
     df = filter_rows(df, _where(args.where), source=str(args.table))
-    rows = compare(df, args.response, factors, where=str(args.table), std_kind=args.std, max_levels=max_levels,
-                   bins=bins, equal_var=args.equal_var)
+    if args.std is not None:            # it only reads a summary's std columns: with drop rows it was ignored
+        from ...drops.statistics import Data
+
+        if not Data(df, args.response, where=str(args.table)).summary:
+            raise CaseError("--std", args.std, f"a summary table (mean, std and n columns of {args.response}); "
+                            f"{args.table} holds one row per drop, whose spread is computed")
+    rows = compare(df, args.response, factors, where=str(args.table), std_kind=args.std or "population",
+                   max_levels=max_levels, bins=bins, equal_var=args.equal_var)
     from ...core.names import SCHEMA_VERSION
     doc = {"schema_version": SCHEMA_VERSION, "response": args.response, "tests": rows}
     if args.out:
