@@ -69,7 +69,7 @@ def _in_unit(bounds, unit, written):
     from .units import convert
     try:
         parts = [f"{op}{convert(v, unit, written):.6g}" for op, v in bounds]
-    except Exception:           # a unit pint cannot convert back (offset units): the SI bounds alone
+    except (TypeError, ValueError, AttributeError):     # pint cannot convert back (offset units): SI alone
         return ""
     return " and ".join(parts) + f" {written}"
 

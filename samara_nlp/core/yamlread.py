@@ -181,7 +181,8 @@ def read_text(path, where: str | None = None, *, max_bytes: int = MAX_FILE_BYTES
 # overrides, zero-width ones: Unicode category Cf)
 _LINE_OR_FORMAT = re.compile("[\r\n\x85\u2028\u2029\u00ad\u0600-\u0605\u061c\u06dd\u070f\u180e"
                              "\u200b-\u200f\u202a-\u202e\u2060-\u2064\u2066-\u206f\ufeff\ufff9-\ufffb]")
-_CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x84\x86-\x9f\ud800-\udfff\ufffe\uffff]")
+CONTROL_CHARACTERS = "\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x84\x86-\x9f\ufffe\uffff"   # a character class's body
+_CONTROL = re.compile(f"[{CONTROL_CHARACTERS}\ud800-\udfff]")
 
 
 def _check_characters(text: str, where: str):

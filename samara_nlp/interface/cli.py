@@ -200,10 +200,10 @@ def _control_characters(argv):
     import re
     import unicodedata
 
-    from ..core.yamlread import _CONTROL, _LINE_OR_FORMAT
+    from ..core.yamlread import _LINE_OR_FORMAT, CONTROL_CHARACTERS
 
     # surrogates (a file name's bytes not UTF-8, escaped) are left to the check that names them as such
-    bad = re.compile(f"{_CONTROL.pattern.replace(chr(0xd800) + '-' + chr(0xdfff), '')}|{_LINE_OR_FORMAT.pattern}|\t")
+    bad = re.compile(f"[{CONTROL_CHARACTERS}\t]|{_LINE_OR_FORMAT.pattern}")
     for k, a in enumerate(argv):
         m = bad.search(a)
         if m is None:

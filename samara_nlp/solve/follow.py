@@ -39,6 +39,7 @@ class FollowOptions:
 
 
 DEFAULT = FollowOptions()
+SAME_ROOT = 1e-6        # scaled distance (max |dx / x_scale|) within which two equilibria at one p are one root
 
 
 @dataclass
@@ -221,12 +222,6 @@ def follow(system, x_start, p_start, p, *, tol: float, opts: FollowOptions = DEF
                         last_lu if sol.converged else None)
 
 
-__all__ = ["follow", "FollowOptions", "FollowResult", "DEFAULT"]
-
-
-SAME_ROOT = 1e-6        # scaled distance (max |dx / x_scale|) within which two converged points are one root
-
-
 def branch_identity(system, sol, base_sol, *, tol: float, changed=()) -> dict:
     """Whether ``sol`` (converged, at ``sol.p_vec``) is on the branch of ``base_sol`` (the case's own
     equilibrium, the same structure at the file's values): followed from it to ``sol``'s parameters
@@ -249,3 +244,6 @@ def branch_identity(system, sol, base_sol, *, tol: float, changed=()) -> dict:
                 "case_branch": {"x": dict(zip(system.x_names, map(float, fr.solution.x_vec)))}}
     return {"label": "other", "message": f"not on the case's branch (followed from the file's {what}: {fr.reason})",
             "reached_fraction": float(fr.t)}
+
+
+__all__ = ["follow", "branch_identity", "FollowOptions", "FollowResult", "DEFAULT", "SAME_ROOT"]

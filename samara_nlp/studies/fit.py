@@ -66,7 +66,7 @@ from ..core.case import CaseError
 from ..core.units import UnitError, to_si, ureg
 from ..core.yamlread import listed, shown
 from ..solve import case_tolerance, solve
-from ..solve.follow import follow
+from ..solve.follow import SAME_ROOT, follow
 from ..solve.derivatives import solution_derivative
 
 log = logging.getLogger(__name__)
@@ -368,7 +368,7 @@ def fit(system, case, df: pd.DataFrame, free, *, outputs=None, where="data", tol
             on_branch.append(None)
             continue
         fr = follow(system, X0[k], P[k], P_opt[k], tol=case_tolerance(system))
-        on_branch.append(bool(fr.reached and np.max(np.abs((fr.solution.x_vec - s.x_vec) / xs0[k])) <= 1e-6))
+        on_branch.append(bool(fr.reached and np.max(np.abs((fr.solution.x_vec - s.x_vec) / xs0[k])) <= SAME_ROOT))
     off = [k + 1 for k, b in enumerate(on_branch) if b is False]
     if converged and off:
         converged = False

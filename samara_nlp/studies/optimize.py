@@ -61,7 +61,7 @@ from ..solve.derivatives import SingularJacobianError, solution_derivative
 from .. import build
 from ..solve import solve
 from ..solve import case_tolerance
-from ..solve.follow import follow
+from ..solve.follow import SAME_ROOT, follow
 from .reduced import IterationRecorder, ReducedFunction
 from .sampling import latin_hypercube
 from .sweep import parameter_columns, sweep
@@ -602,7 +602,6 @@ class _Problem:
 
 
 # ============================================================================ branch identity
-SAME_ROOT = 1e-6       # scaled max-norm distance under which two equilibria at one design are the same
 
 
 def branch_check(prob, x_ref, d_ref, x_opt, d_opt):

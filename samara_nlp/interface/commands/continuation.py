@@ -353,15 +353,15 @@ def _criterion_changes(pts, branch, name, unit):
     col = "spin_torque_slope_n_m_s"
     if col not in pts or column(name, unit) not in pts:
         return []
-    value = p = np.asarray(pts[column(name, unit)], float)           # special points are in these values too
+    value = np.asarray(pts[column(name, unit)], float)            # special points are in these values too
     slope = np.asarray(pts[col], float)
-    folds = [sp.p for sp in branch.special_points if sp.kind in ("fold", "branch_point", "branch point", "bp")]
+    folds = [sp.p for sp in branch.special_points if sp.kind in ("fold", "branch_point")]   # det J changes sign
     lines = []
     for k in range(1, slope.size):
         a, b = slope[k - 1], slope[k]
         if not (np.isfinite(a) and np.isfinite(b)) or (a < 0) == (b < 0) or a == 0 or b == 0:
             continue
-        lo, hi = sorted((p[k - 1], p[k]))
+        lo, hi = sorted((value[k - 1], value[k]))
         if any(lo <= f <= hi for f in folds):
             continue
         u = f" {unit}" if unit else ""
