@@ -201,16 +201,19 @@ class PointKernel:
     unknowns are returned in body axes (``body_axes``; the group is then resolved per node). With ``spread`` (a constant matrix) the physics returns
     resultants q_i instead, and the receiving nodes' rows are ``spread @ (R1 q_i)`` (core/assembly.py)."""
 
-    def __init__(self, st, name, kinds, n_data, physics, receives, spread=None, body_axes=True):
+    def __init__(self, st, name, kinds, n_data, physics, receives, spread=None, body_axes=True, local=0):
         self.kinds = tuple(kinds)
         self.spread = spread
         self.receives = tuple(receives) if receives is not None else (False,) * len(kinds)
         u_pts, u_rigid, d, p = _symbols(st, kinds, n_data)
+        loc = ca.SX.sym("l", local)        # the element's own unknowns (a lifted cord's tension), last in u
         u = ca.vertcat(u_pts, u_rigid)
         P = Params(st, p)
         fr = Frame(u_rigid, st.outer)
         pts, extra = _points(st, kinds, u, d, n_data, P)
-        forces = physics(pts, fr, d[:n_data], P)
+        forces = physics(pts, fr, d[:n_data], P, loc) if local else physics(pts, fr, d[:n_data], P)
+        self.local = local
+        u = ca.vertcat(u, loc)
         self.body = False
         if receives is None:
             self.kernel = ca.Function(name, [u, d, p], [forces[0]])
@@ -219,7 +222,7 @@ class PointKernel:
                 not ca.depends_on(ca.vertcat(*forces), u_rigid):
             # forces between fabric nodes, in body axes: resolved per node after the sum (core/assembly.py)
             self.body = True
-            self.kernel = ca.Function(name, [u_pts, d, p], [ca.vertcat(*forces)])
+            self.kernel = ca.Function(name, [ca.vertcat(u_pts, loc), d, p], [ca.vertcat(*forces)])
             return
         if spread is not None:
             # resultants (body axes) resolved into inertial axes; the receiving nodes get spread @ them
@@ -234,12 +237,13 @@ class PointKernel:
             if kind == ROOT:
                 out.append(ca.cross(extra[m], F))
             elif kind == TIP:
-                R2, loc = extra[m]
-                out.append(ca.cross(loc, ca.mtimes(R2.T, F)))
+                R2, at = extra[m]
+                out.append(ca.cross(at, ca.mtimes(R2.T, F)))
         self.kernel = ca.Function(name, [u, d, p], [ca.vertcat(*out)])
 
     def element(self, st, points, data):
-        """(dofs, rows, data) of one element on the grid ``points`` ((row, k) pairs)."""
+        """(dofs, rows, data) of one element on the grid ``points`` ((row, k) pairs); the element's own
+        unknowns' dofs (``local``) are the caller's to append."""
         pts = [st.point(r, k) for r, k in points]
         assert tuple(p[0] for p in pts) == self.kinds
         dofs = [i for pt in pts for i in st.dofs_of(pt)] + ([] if self.body else st.rigid_dofs)
@@ -288,12 +292,16 @@ def _point_kernel(st, name, kinds, n_data, physics, receives, spread=None):
     return _KERNELS[key]
 
 
+def cord_constants(st, d, P):
+    """A cord's rest length a s + b c and stiffness E_f (c w_c + hem w_e + (s/Nc) w_s) / L0 from its data."""
+    s, c = P["wing.span"], P["wing.chord"]
+    L0 = d[0] * s + d[1] * c
+    return L0, P.Ef * (c * d[2] + P.hem * d[3] + (s / st.Nc) * d[4]) / L0
+
+
 def _cord_physics(st):
     def physics(pts, fr, d, P):
-        # rest length a s + b c; stiffness E_f (c w_c + hem w_e + (s/Nc) w_s) / L0
-        s, c = P["wing.span"], P["wing.chord"]
-        L0 = d[0] * s + d[1] * c
-        k = P.Ef * (c * d[2] + P.hem * d[3] + (s / st.Nc) * d[4]) / L0
+        L0, k = cord_constants(st, d, P)
         f, _, _ = cord_force(pts[0], pts[1], L0, k, P["fabric.slack_strain_width"], P["homotopy.tension_only"],
                              P["fabric.compressive_stiffness_ratio"])
         return [f, -f]
@@ -306,16 +314,22 @@ def _span_cords(st, stiffness):
             for k in range(st.Ns) for r in range(st.Nc + 1)]
 
 
+def cord_elements(st):
+    """The cord net's cords [(grid points, data)]: spanwise cords carry the chord's stiffness E_f c by the
+    weights (and the hems at the edges), chordwise cords E_f per strip."""
+    wk, edge = st.chord_weights, st.edge
+    span = _span_cords(st, lambda k: (float(wk[k]), float(edge[k]), 0.0))
+    chord = [(((j, k), (j, k + 1)), (0.0, 1.0 / (st.Ns - 1), 0.0, 0.0, 1.0))
+             for j in range(1, st.Nc + 1) for k in range(st.Ns - 1)]
+    return span + chord
+
+
 def fabric(st):
     """The cord net (``fabric.membrane: cord_net``) or the membrane's triangles."""
     if st.membrane == "cord_net":
         # spanwise cords carry the chord's stiffness E_f c by the weights (and the hems at the edges);
         # chordwise cords E_f per strip
-        wk, edge = st.chord_weights, st.edge
-        span = _span_cords(st, lambda k: (float(wk[k]), float(edge[k]), 0.0))
-        chord = [(((j, k), (j, k + 1)), (0.0, 1.0 / (st.Ns - 1), 0.0, 0.0, 1.0))
-                 for j in range(1, st.Nc + 1) for k in range(st.Ns - 1)]
-        return _groups(st, "cord", span + chord, 5, _cord_physics(st), (True, True))
+        return _groups(st, "cord", cord_elements(st), 5, _cord_physics(st), (True, True))
     # constant-strain triangles, both diagonals of every cell (four triangles of half thickness: no
     # diagonal bias)
     tri = triangle_forces_function(st.membrane)

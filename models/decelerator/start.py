@@ -190,6 +190,12 @@ COLD_START = (
 )
 
 
+def _lift(system):
+    """The cord net with its cords' tensions as unknowns (:mod:`.lifted`)."""
+    from .lifted import lift
+    return lift(system)
+
+
 def _wide(P):
     return max(REFINED_START_WIDTH, P["fabric.slack_strain_width"])
 
@@ -216,12 +222,12 @@ REFINED_START = (
     # the inner problem brought to the full system's width in two steps: at 160 x 80 the jump from 1e-4 to
     # 3e-5 in one Newton solve crawled (0.83 -> 0.10 in 40 iterations); at 80 x 40 the two steps take 14
     # iterations where the jump took 17 (docs/benchmarks.md, sixth pass)
-    StartStep("homotopy", problem="inner", label="inner problem, middle switch", max_iter=30, stages=(
+    StartStep("homotopy", problem="inner", label="inner problem, middle switch", max_iter=30, lift=_lift, stages=(
         Stage({"fabric.slack_strain_width": (None, _middle)}, steps=2, geometric=True, tol_between=START_TOL,
               label="inner problem to the middle switch"),)),
     StartStep("inner_outer", set={"fabric.slack_strain_width": _middle}, max_iter=40, tol=START_TOL,
-              label="full system, wide switch"),
-    StartStep("homotopy", label="narrowing the switch", max_iter=NARROWING_ITERATIONS, stages=(
+              label="full system, wide switch", lift=_lift),
+    StartStep("homotopy", label="narrowing the switch", max_iter=NARROWING_ITERATIONS, lift=_lift, stages=(
         Stage({"fabric.slack_strain_width": (None, lambda P: P["fabric.slack_strain_width"])},
               steps=NARROWING_STEPS, geometric=True, tol_between=START_TOL, max_failures=1,
               label="narrowing the switch"),),

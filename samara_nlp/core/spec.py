@@ -204,7 +204,9 @@ class StartStep:
     unknowns fixed at the start values). ``set``: parameters changed from this
     step on (numbers or functions of the target parameters; a later homotopy
     stage moves them back). ``start(system)``: the start to use instead of the current point
-    (a pure estimate). If a step fails, its ``otherwise`` steps run from the point before it, in its
+    (a pure estimate). ``lift(system) -> (lifted, up, down)``: the step runs on another system of the same
+    parameters whose unknowns extend the model's (``up(x, p)`` the lifted start, ``down(x)`` back), as a
+    tension-only net with its cords' tensions as unknowns. If a step fails, its ``otherwise`` steps run from the point before it, in its
     place; if those fail too (or there are none), the recipe stops with the best point reached; if
     ``required`` and the first step fails, with the original start.
     """
@@ -220,6 +222,7 @@ class StartStep:
     max_iter: int = 30
     label: str = ""
     otherwise: tuple = ()
+    lift: Callable | None = None
 
 
 @dataclass(frozen=True)

@@ -56,14 +56,53 @@ class _HeldNewton:
         return [r[self._rows], nz[self._where]]
 
 
+class _SumNewton:
+    """(r, nonzeros of J) of a system whose equations are a base graph's on its first unknowns and rows
+    plus an extra graph's, from the two graphs' own evaluations summed by index: the base's work buffers
+    and (r, J) are its own (the lifted cord net calls the model's, 30 MB of buffers not repeated)."""
+
+    def __init__(self, base, extra: ca.Function, total: ca.Sparsity, residual: bool = False):
+        from ..numerics.bridge import FastFunction, Pattern
+
+        self._base = base.fast_residual if residual else base.fast_newton
+        self._extra = FastFunction(extra)
+        self._nb, self._npb = base.nx, base.np_
+        self._n = total.size1()
+        self.patterns = [Pattern(ca.Sparsity.dense(self._n, 1))]
+        if residual:
+            return
+        self.patterns.append(Pattern(total))
+        key = self.patterns[1].col * self._n + self.patterns[1].row
+        pb, pe = self._base.patterns[1], self._extra.patterns[1]
+        self._where_b = np.searchsorted(key, pb.col * self._n + pb.row)
+        self._where_e = np.searchsorted(key, pe.col * self._n + pe.row)
+
+    def __call__(self, x, p):
+        x = np.ravel(x)
+        out_b = self._base(x[:self._nb], np.ravel(p)[:self._npb])
+        out_e = self._extra(x, p)
+        r = out_e[0]
+        r[:self._nb] += out_b[0]
+        if len(self.patterns) == 1:
+            return [r]
+        nz = np.zeros(self.patterns[1].nnz)
+        nz[self._where_e] = out_e[1]
+        nz[self._where_b] += out_b[1]
+        return [r, nz]
+
+
 class _Graph:
     """The compiled CasADi Functions of one model structure (shared)."""
 
     _DERIVED = ("jacobian", "jacobian_p", "outputs_jacobians", "newton_data", "fast_newton", "residual_p_direction",
                 "jacobian_direction_derivatives")
 
-    def __init__(self, name, x, p, r, y, prof, x_scale, r_scale, tables=None, block=None, jac=None, r_jac=None):
+    def __init__(self, name, x, p, r, y, prof, x_scale, r_scale, tables=None, block=None, jac=None, r_jac=None,
+                 base=None):
         self.name = name
+        # (base graph, extra r, extra dr/dx, extra r from the Jacobian's calls): the equations are the base's
+        # on the first unknowns plus the extra ones (fast_newton and fast_residual evaluate them apart)
+        self._base = base
         # dr/dx given by the model (assembled from element Jacobians, core/assembly.py), else formed here;
         # r_jac: r from the same kernel calls as dr/dx, for newton_data (one pass over the elements for both)
         self._jac = jac
@@ -144,7 +183,7 @@ class _Graph:
     def compiled(self):
         """This structure's Newton Functions compiled by ``samara compile`` (None: not compiled, or a held
         system, which evaluates through its parent's)."""
-        if self._block is not None:
+        if self._block is not None or self._base is not None:
             return None
         from ..numerics.compiled import lookup
 
@@ -204,6 +243,11 @@ class _Graph:
         from ..numerics.bridge import FastFunction
         if self._block is not None and not self.cse:
             return _HeldNewton(self._block)
+        if self._base is not None:
+            g, _, J_e, rJ_e = self._base
+            x, p = self.x_sym, self.p_sym
+            return _SumNewton(g, ca.Function("extra_newton_data", [x, p], [ca.densify(rJ_e), J_e]),
+                              self._dr_dx.sparsity())
         return FastFunction(self.newton_data)
 
     @cached_property
@@ -217,6 +261,12 @@ class _Graph:
             return FastFunction(ca.Function("residual_dense", [xk, ph], [r[rows]]))
         if self.compiled is not None:
             return FastFunction(self.compiled["residual_dense"])
+        if self._base is not None:
+            g, r_e, J_e, _ = self._base
+            out = _SumNewton(g, ca.Function("extra_residual", [self.x_sym, self.p_sym], [ca.densify(r_e)]),
+                             J_e.sparsity(), residual=True)
+            out.fun = self._dense("residual")     # the whole residual as one Function, for held systems' graphs
+            return out
         return self.fast("residual")
 
     def fast(self, name):
@@ -264,13 +314,15 @@ class EquilibriumSystem(NamedParameters):
     ``jacobian`` is an optional expression of dr/dx (a model that assembles it
     from element Jacobians, :mod:`samara_nlp.core.assembly`), ``jacobian_residual``
     ``r`` from the same element calls (evaluated with it in one pass); by default it is
-    formed from ``r``.
+    formed from ``r``. With ``base`` (another system), the equations are ``base``'s on the
+    first ``base.nx`` unknowns and rows plus ``r`` (with ``jacobian`` and
+    ``jacobian_residual`` given): each is evaluated by its own graph and summed.
     """
 
     def __init__(self, name, x, p, r, *, x_names, p_names, r_names, x0, p0,
                  y=None, y_names=(), x_scale=None, r_scale=None, x_lb=None, x_ub=None,
                  profiles=None, profile_columns=(), tables=None, case=None, info=None, hints=None,
-                 dynamics=None, jacobian=None, jacobian_residual=None, _graph=None):
+                 dynamics=None, jacobian=None, jacobian_residual=None, base=None, _graph=None):
         x_names, p_names, r_names, y_names = map(list, (x_names, p_names, r_names, y_names))
         if _graph is None:
             sym = type(x)
@@ -288,8 +340,17 @@ class EquilibriumSystem(NamedParameters):
             if jacobian is not None and jacobian.shape != (r.numel(), x.numel()):
                 raise ValueError(f"{name}: a Jacobian of shape {jacobian.shape} for {r.numel()} residuals and "
                                  f"{x.numel()} unknowns")
+            split = None
+            if base is not None:     # r, jacobian, jacobian_residual are the extra equations'
+                nb, m = base.nx, r.numel() - base.nx
+                split = (base.graph, r, jacobian, jacobian_residual)
+                r_b, (rJ_b, J_b) = base.graph.residual(x[:nb], p[:base.graph.np_]), \
+                    base.graph.newton_data(x[:nb], p[:base.graph.np_])
+                r = r + ca.vertcat(r_b, sym(m, 1))
+                jacobian = jacobian + ca.diagcat(J_b, sym(m, m))
+                jacobian_residual = jacobian_residual + ca.vertcat(rJ_b, sym(m, 1))
             _graph = _Graph(name, x, p, r, y, profiles, x_scale, r_scale, tables, jac=jacobian,
-                            r_jac=jacobian_residual)
+                            r_jac=jacobian_residual, base=split)
         self._graph = _graph
         self.name = name
         self.x_names, self.p_names, self.r_names, self.y_names = x_names, p_names, r_names, y_names

@@ -389,5 +389,126 @@ class SparseFactory:
         return _PermutedLU(SparseLU(Ap, ordered=True), self.q, d)
 
 
-__all__ = ["DENSE_LIMIT", "PIVOT_THRESHOLD", "DenseLU", "DenseSolve", "SparseLU", "SparseFactory", "lu",
+_FACTORIES: dict = {}
+FACTORIES_KEPT = 8
+
+
+def factory_for(shape, row, colind, local: int = 0):
+    """The :class:`SparseFactory` of a pattern (:class:`CondensedFactory` with ``local`` unknowns), shared
+    by every caller with the same pattern: a lifted system's Schur complement has its model's Jacobian's
+    pattern, and the inner/outer iteration's inner block its held system's (one ordering and one copy for
+    each). The last ``FACTORIES_KEPT`` patterns are kept."""
+    import hashlib
+
+    row, colind = np.ascontiguousarray(row, np.int64), np.ascontiguousarray(colind, np.int64)
+    key = (tuple(shape), local, hashlib.blake2b(row.tobytes() + b"|" + colind.tobytes(), digest_size=16).digest())
+    f = _FACTORIES.pop(key, None) or (CondensedFactory(shape, row, colind, local) if local
+                                      else SparseFactory(shape, row, colind))
+    _FACTORIES[key] = f
+    while len(_FACTORIES) > FACTORIES_KEPT:
+        _FACTORIES.pop(next(iter(_FACTORIES)))
+    return f
+
+
+class CondensedLU:
+    """The factors of [A B; C D] (D diagonal, the last ``m`` unknowns local) from the LU of the Schur
+    complement S = A - B D^-1 C; det = det S det D."""
+
+    sparse = True
+
+    def __init__(self, factory, nz, s_lu):
+        self._f, self._nz, self._s = factory, nz, s_lu
+        self._D = nz[factory.kD]
+        self.n = factory.n
+
+    @property
+    def singular(self) -> bool:
+        return bool(self._s.singular or not np.all(self._D != 0))
+
+    @property
+    def sign(self) -> float:
+        return 0.0 if self.singular else float(self._s.sign * np.prod(np.sign(self._D)))
+
+    @property
+    def logabsdet(self) -> float:
+        return -np.inf if self.singular else float(self._s.logabsdet + np.sum(np.log(np.abs(self._D))))
+
+    def solve(self, b, trans: bool = False):
+        if self.singular:
+            raise np.linalg.LinAlgError("singular matrix")
+        f, nz = self._f, self._nz
+        b = np.asarray(b, float)
+        D = self._D if b.ndim == 1 else self._D[:, None]
+        B, C = f.block(nz, f.kB, f.B_rc), f.block(nz, f.kC, f.C_rc)
+        if trans:       # [A' C'; B' D]
+            B, C = C.T, B.T
+        y = b[f.nx:] / D
+        rhs = b[:f.nx] - B @ y
+        dx = self._s.solve(rhs, trans) if b.ndim == 1 else np.column_stack(
+            [self._s.solve(rhs[:, j], trans) for j in range(rhs.shape[1])])
+        return np.concatenate([dx, y - (C @ dx) / D])
+
+
+class CondensedFactory:
+    """Sparse LU for one fixed pattern whose last ``m`` unknowns are local: their equations' block on
+    them is diagonal (a cord's own tension, an element's internal state). Each factorisation
+    eliminates them and factorises the Schur complement on the other unknowns
+    (:class:`SparseFactory`, whose pattern is that of A plus B C): the size and fill of the
+    unlifted Jacobian, not of the lifted one (whose SuperLU pivots off the small local diagonal:
+    6.4 M factor entries and 0.8-1.3 s at the decelerator's 40 x 20 against 0.26 M and 10 ms,
+    docs/benchmarks.md, twelfth pass)."""
+
+    def __init__(self, shape, row, colind, m):
+        sp, _ = _sparse()
+        n = shape[0]
+        nx = n - m
+        self.n, self.nx, self.m = n, nx, m
+        row = np.asarray(row, np.int64)
+        col = np.repeat(np.arange(n, dtype=np.int64), np.diff(np.asarray(colind, np.int64)))
+        loc_r, loc_c = row >= nx, col >= nx
+        d = loc_r & loc_c
+        if not np.all(row[d] == col[d]) or np.unique(row[d]).size != m:
+            raise ValueError("the local unknowns' block is not diagonal with a full diagonal")
+        self.kD = np.empty(m, np.int64)
+        self.kD[row[d] - nx] = np.flatnonzero(d)
+        kA = np.flatnonzero(~loc_r & ~loc_c)
+        self.kB, self.kC = np.flatnonzero(~loc_r & loc_c), np.flatnonzero(loc_r & ~loc_c)
+        self.B_rc = (row[self.kB], col[self.kB] - nx, (nx, m))
+        self.C_rc = (row[self.kC] - nx, col[self.kC], (m, nx))
+        # every (B entry of column nx + i, C entry of row nx + i) pair contributes to S[row_B, col_C]
+        bi, ci = col[self.kB] - nx, row[self.kC] - nx
+        kb, kc = self.kB[np.argsort(bi, kind="stable")], self.kC[np.argsort(ci, kind="stable")]
+        nb, nc = np.bincount(bi, minlength=m), np.bincount(ci, minlength=m)
+        sb, sc = np.concatenate([[0], np.cumsum(nb)]), np.concatenate([[0], np.cumsum(nc)])
+        per = nb * nc
+        owner = np.repeat(np.arange(m), per)
+        k = np.arange(per.sum()) - np.repeat(np.concatenate([[0], np.cumsum(per)[:-1]]), per)
+        self.pb = kb[sb[owner] + k // nc[owner]]
+        self.pc = kc[sc[owner] + k % nc[owner]]
+        self.pd = self.kD[owner]
+        key = np.concatenate([col[kA] * nx + row[kA], col[self.pc] * nx + row[self.pb]])
+        uniq, where = np.unique(key, return_inverse=True)
+        self.kA, self.whereA, self.whereP = kA, where[:kA.size], where[kA.size:]
+        self.nnz_s = uniq.size
+        colind_s = np.concatenate([[0], np.cumsum(np.bincount(uniq // nx, minlength=nx))])
+        self.schur = factory_for((nx, nx), uniq % nx, colind_s)
+        self._sp = sp
+        for k in ("kD", "kA", "kB", "kC", "pb", "pc", "pd", "whereA", "whereP"):     # kept per pattern: half the bytes
+            setattr(self, k, getattr(self, k).astype(np.int32))
+        self.B_rc = tuple(v.astype(np.int32) for v in self.B_rc[:2]) + self.B_rc[2:]
+        self.C_rc = tuple(v.astype(np.int32) for v in self.C_rc[:2]) + self.C_rc[2:]
+
+    def block(self, nz, k, rc):
+        r, c, shape = rc
+        return self._sp.csr_matrix((nz[k], (r, c)), shape=shape)
+
+    def factor(self, data):
+        nz = np.asarray(data, float)
+        s = np.bincount(self.whereA, nz[self.kA], minlength=self.nnz_s)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s -= np.bincount(self.whereP, nz[self.pb] * nz[self.pc] / nz[self.pd], minlength=self.nnz_s)
+        return CondensedLU(self, nz, self.schur.factor(s))
+
+
+__all__ = ["DENSE_LIMIT", "CondensedFactory", "CondensedLU", "factory_for", "PIVOT_THRESHOLD", "DenseLU", "DenseSolve", "SparseLU", "SparseFactory", "lu",
            "factorizations"]

@@ -24,7 +24,7 @@ import logging
 
 import numpy as np
 
-from ..numerics.linalg import DENSE_LIMIT, SparseLU
+from ..numerics.linalg import DENSE_LIMIT, SparseLU, factory_for
 from ..numerics.linalg import lu as factor
 from .newton import finish, newton
 
@@ -85,7 +85,12 @@ def inner_outer(system, x0=None, p=None, *, hold, release, tol=TOLERANCE, max_ou
             B = Js[rk][:, hi].toarray()
             C = Js[ri][:, keep]
             D = Js[ri][:, hi].toarray()
-            lu = SparseLU(A)
+            m = system.info.get("local_unknowns", 0)
+            if m:       # a lifted system: its local unknowns eliminated (the held system's factory: one pattern)
+                A.sort_indices()
+                lu = factory_for(A.shape, A.indices, A.indptr, m).factor(A.data)
+            else:
+                lu = SparseLU(A)
         else:       # the engine's dense policy (no scipy.sparse for a small problem)
             Js = pattern.dense(nz)
             A, B, C, D = Js[np.ix_(rk, keep)], Js[np.ix_(rk, hi)], Js[np.ix_(ri, keep)], Js[np.ix_(ri, hi)]

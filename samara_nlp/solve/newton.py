@@ -13,7 +13,7 @@ from ..numerics import TOLERANCE
 
 import numpy as np
 
-from ..numerics.linalg import DENSE_LIMIT, DenseSolve, SparseFactory
+from ..numerics.linalg import DENSE_LIMIT, DenseSolve, factory_for
 from ..numerics.newton import NewtonOptions
 from ..numerics.newton import newton as newton_kernel
 from .result import Solution, worst_text
@@ -53,7 +53,9 @@ class SystemNewton:
         if self.sparse:
             cache = self.g.__dict__
             if "_lu_factory" not in cache:
-                cache["_lu_factory"] = SparseFactory(self.jpat.shape, self.jpat.row, self.jpat.colind)
+                # a lifted system's local unknowns are eliminated from each step
+                cache["_lu_factory"] = factory_for(self.jpat.shape, self.jpat.row, self.jpat.colind,
+                                                   system.info.get("local_unknowns", 0))
             self.factory = cache["_lu_factory"]
 
     def jacobian_lu(self, nz):

@@ -44,11 +44,18 @@ def run_start(system, p, steps, x=None, *, solve=None, _pc=None):
     pc = p.copy() if _pc is None else np.asarray(_pc, float).copy()     # ``otherwise`` steps: where it stood
     target = dict(zip(system.p_names, p))
     x = (system.x0 if x is None else np.asarray(x, float)).copy()
+    kept = None         # (lift, the lifted point) after a lifted step: the next step of the same lift goes on from it
     for k, step in enumerate(steps):
         for name, v in step.set.items():
             i = system.p_index(name)
             pc[i] = float(v(target)) if callable(v) else float(v)
         xs = step.start(system) if step.start is not None else x
+        on, down = system, None
+        if step.lift is not None:
+            on, up, down = step.lift(system)
+            same = kept is not None and kept[0] is step.lift and step.start is None
+            xs = kept[1] if same else up(xs, pc)
+        kept = None
         tol = step.tol if step.tol is not None else 1e-9
         label = step.label or f"{step.method} ({step.problem})"
         x_new = None
@@ -62,10 +69,10 @@ def run_start(system, p, steps, x=None, *, solve=None, _pc=None):
             if sol.converged:
                 x_new = np.asarray(step.transfer(sol.x_vec, system), float)
         elif step.problem == "inner":
-            hold, release = list(system.hints.inner.hold), list(system.hints.inner.release)
-            inner = system.hold(hold, release)
-            hi = [system.x_index(n) for n in hold]
-            keep = [i for i in range(system.nx) if i not in hi]
+            hold, release = list(on.hints.inner.hold), list(on.hints.inner.release)
+            inner = on.hold(hold, release)
+            hi = [on.x_index(n) for n in hold]
+            keep = [i for i in range(on.nx) if i not in hi]
             ph = np.concatenate([pc, xs[hi]])
             if step.method == "homotopy":
                 res = homotopy(inner, step.stages, xs[keep], ph, tol=tol, target=target, max_iter=step.max_iter)
@@ -79,18 +86,21 @@ def run_start(system, p, steps, x=None, *, solve=None, _pc=None):
                 x_new = xs.copy()
                 x_new[keep] = xk
         elif step.method == "newton":
-            sol = newton(system, xs, pc, tol=tol, max_iter=step.max_iter)
+            sol = newton(on, xs, pc, tol=tol, max_iter=step.max_iter)
             x_new = sol.x_vec if sol.converged else None
         elif step.method == "inner_outer":
-            hold, release = list(system.hints.inner.hold), list(system.hints.inner.release)
-            sol = inner_outer(system, xs, pc, hold=hold, release=release, tol=tol, max_outer=step.max_iter)
+            hold, release = list(on.hints.inner.hold), list(on.hints.inner.release)
+            sol = inner_outer(on, xs, pc, hold=hold, release=release, tol=tol, max_outer=step.max_iter)
             x_new = sol.x_vec if sol.converged else None
         elif step.method == "homotopy":
-            res = homotopy(system, step.stages, xs, pc, tol=tol, target=target, max_iter=step.max_iter)
+            res = homotopy(on, step.stages, xs, pc, tol=tol, target=target, max_iter=step.max_iter)
             if res.converged:
                 x_new, pc = res.solution.x_vec, res.p.copy()
         else:
             raise ValueError(f"{system.name}: unknown start step {step.method!r}")
+        if x_new is not None and down is not None:
+            kept = (step.lift, x_new)
+            x_new = down(x_new)
         log.debug("start step %s: %s", label, "ok" if x_new is not None else "failed")
         if x_new is None and step.otherwise:
             x_alt, done = run_start(system, p, step.otherwise, x, solve=solve, _pc=pc)
