@@ -303,3 +303,39 @@ def test_worst_equations_where_the_residual_is_not_finite_say_so():
     assert worst_text(names, [1.0, np.nan, 2.0, np.inf], [1.0, np.nan, 2.0, np.inf]) == \
         "the residual is not finite (outside the model's domain) in b, d"
     assert worst_text(names, [1.0, -5.0, 2.0, 0.0], [0.1, -0.5, 0.2, 0.0], 2) == "b = -5 (scaled -0.5), c = 2 (scaled 0.2)"
+
+
+def test_a_lifted_start_step_runs_on_the_lifted_system_and_hands_its_point_on():
+    """``StartStep.lift``: the step runs on the lifted system from ``up(x, p)`` and returns ``down`` of its
+    point; the next step of the same lift goes on from the lifted point itself (a lifted cord net's taus
+    are not recomputed between its inner/outer and its narrowing), and ``base`` sums the base system's
+    equations with the lifted ones."""
+    from samara_nlp.core import StartStep
+    from samara_nlp.solve.start import run_start
+
+    s = quadratic(p0=(9.0,), x0=(5.0,))
+    X, p = ca.MX.sym("X", 2), ca.MX.sym("p")
+    # x^2 - a = 0 lifted by y = x^2: (y - x^2) + (x^2 - a) from the base, and y - x^2 = 0
+    extra = ca.vertcat(X[1] - X[0] ** 2, X[1] - X[0] ** 2)
+    J = ca.jacobian(extra, X)
+    lifted = EquilibriumSystem("lifted sqrt", X, p, extra, jacobian=J, jacobian_residual=extra, base=s,
+                               x_names=["x", "y"], p_names=["a"], r_names=["square", "lift"], x0=(5.0, 25.0),
+                               p0=(9.0,))
+    Xv = np.array([2.0, 7.0])
+    np.testing.assert_allclose(lifted.eval_residual(Xv, [9.0]), [7.0 - 9.0, 7.0 - 4.0])
+    r, nz = lifted.graph.fast_newton(Xv, np.array([9.0]))
+    np.testing.assert_allclose(r, [-2.0, 3.0])
+    np.testing.assert_allclose(lifted.graph.fast_newton.patterns[1].dense(nz), [[0.0, 1.0], [-4.0, 1.0]])
+    ups = []
+
+    def lift(system):
+        def up(x, pp):
+            ups.append(x.copy())
+            return np.array([x[0], x[0] ** 2])
+        return lifted, up, lambda Xl: Xl[:1].copy()
+
+    steps = (StartStep("newton", tol=1e-3, lift=lift), StartStep("newton", lift=lift),
+             StartStep("newton"))
+    x, done = run_start(s, s.p0, steps)
+    assert done == 3 and x[0] == pytest.approx(3.0, rel=1e-10)
+    assert len(ups) == 1 and ups[0][0] == 5.0

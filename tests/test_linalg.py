@@ -93,3 +93,74 @@ def test_a_stable_factorisation_is_not_refactorised():
     x = lu.solve(np.ones(n))
     assert linalg.factorizations()["sparse"] - before == 1 and lu.threshold == linalg.PIVOT_THRESHOLD
     assert np.linalg.norm(A @ x - 1.0) < 1e-13 * np.sqrt(n)
+
+
+def _lifted_matrix(n, m, seed, small_local=False):
+    """[A B; C D], D diagonal: m local unknowns, each coupled to a few of the n others (a lifted cord's)."""
+    rng = np.random.default_rng(seed)
+    A = _matrix(n, seed, False).tolil()
+    B, C = sp.lil_matrix((n, m)), sp.lil_matrix((m, n))
+    for i in range(m):
+        js = rng.choice(n, 3, replace=False)
+        B[js, i] = rng.standard_normal(3) * 1e3
+        C[i, js] = rng.standard_normal(3)
+    D = sp.diags(rng.uniform(1e-6 if small_local else 0.5, 2.0, m) * np.where(rng.random(m) < 0.3, -1, 1))
+    return sp.bmat([[A, B], [C, D]], format="csc")
+
+
+@pytest.mark.parametrize("n, m, small", [(300, 120, False), (300, 400, True)])
+def test_condensed_factors_solve_and_give_the_determinant_of_the_whole_matrix(n, m, small):
+    """The local unknowns eliminated (Schur complement) solve, transpose-solve and give det as the whole
+    matrix's LU does, also where the local diagonal is tiny (a degenerate cord: its SuperLU pivots off it)."""
+    M = _lifted_matrix(n, m, n + m, small)
+    M.sort_indices()
+    lu = linalg.CondensedFactory(M.shape, M.indices, M.indptr, m).factor(M.data)
+    sign, logdet = np.linalg.slogdet(M.toarray())
+    b = np.random.default_rng(1).standard_normal(n + m)
+    Md = M.toarray()
+    for trans, ref in ((False, Md), (True, Md.T)):
+        x = lu.solve(b, trans=trans)
+        assert np.max(np.abs(ref @ x - b)) < 1e-9 * np.max(np.abs(b)) * np.linalg.norm(ref, np.inf) * np.max(np.abs(x))
+    B = np.random.default_rng(2).standard_normal((n + m, 3))
+    np.testing.assert_allclose(Md @ lu.solve(B), B, atol=1e-8 * np.max(np.abs(B)) * np.linalg.norm(Md, np.inf))
+    assert not lu.singular and lu.sign == sign
+    assert lu.logabsdet == pytest.approx(logdet, rel=1e-10)
+
+
+def test_condensed_factors_of_a_zero_local_pivot_are_singular_and_a_full_local_block_is_refused():
+    M = _lifted_matrix(250, 30, 7).tolil()
+    M[260, 260] = 0.0
+    M = M.tocsc()
+    M.sort_indices()
+    with pytest.raises(ValueError, match="diagonal"):          # the zero is no longer in the pattern
+        linalg.CondensedFactory(M.shape, M.indices, M.indptr, 30)
+    M = _lifted_matrix(250, 30, 7).tocsc()
+    M.sort_indices()
+    data = M.data.copy()
+    col = np.repeat(np.arange(M.shape[1]), np.diff(M.indptr))
+    data[(M.indices == 260) & (col == 260)] = 0.0
+    lu = linalg.CondensedFactory(M.shape, M.indices, M.indptr, 30).factor(data)
+    assert lu.singular and lu.sign == 0.0
+    with pytest.raises(np.linalg.LinAlgError):
+        lu.solve(np.ones(M.shape[0]))
+    L = _lifted_matrix(250, 30, 8).tolil()
+    L[251, 252] = 1.0                                          # two local unknowns coupled
+    L = L.tocsc()
+    L.sort_indices()
+    with pytest.raises(ValueError, match="not diagonal"):
+        linalg.CondensedFactory(L.shape, L.indices, L.indptr, 30)
+
+
+def test_one_factory_per_pattern():
+    """A pattern's ordering is computed once for every caller (a lifted system's Schur complement has its
+    model's Jacobian's pattern)."""
+    A = _matrix(400, 3, False)
+    A.sort_indices()
+    f1 = linalg.factory_for(A.shape, A.indices, A.indptr)
+    f2 = linalg.factory_for(A.shape, A.indices.astype(np.int64).copy(), A.indptr.copy())
+    assert f1 is f2
+    M = _lifted_matrix(400, 50, 3)
+    M.sort_indices()
+    c = linalg.factory_for(M.shape, M.indices, M.indptr, 50)
+    assert isinstance(c, linalg.CondensedFactory)
+    assert c is linalg.factory_for(M.shape, M.indices, M.indptr, 50)

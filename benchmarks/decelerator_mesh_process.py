@@ -1,0 +1,81 @@
+"""Issue 30's goal, measured: test 6's 80 x 40 solve, whole process, against its 10 x 5 solve (issue 30).
+
+Each round runs, as fresh processes one after the other, ``samara solve cases/decelerator/test6.yaml``
+at 10 x 5 and with ``--set mesh.strips=80 --set mesh.chord_nodes=40``, in this checkout and (with
+``--baseline DIR``) in another, alternating, with the compiled-function cache off (an empty folder).
+CPU = user + system of the child (``os.wait4``), peak = its maxrss. The ratio is taken within a round
+(the same minutes of a shared machine); the medians over the rounds are printed last. The answer
+(spin, sink, cone) is printed to show every run lands on the same root.
+
+    python benchmarks/decelerator_mesh_process.py [--repeats 5] [--baseline DIR] [--fine 80x40] [--markdown]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+CASE = ROOT / "cases" / "decelerator" / "test6.yaml"
+
+
+def run(tree, mesh, cache):
+    Nc, Ns = mesh.split("x")
+    args = [sys.executable, "-m", "samara_nlp", "solve", str(CASE), "--no-progress", "-q", "--json"]
+    if mesh != "10x5":
+        args += ["--set", f"mesh.strips={Nc}", "--set", f"mesh.chord_nodes={Ns}"]
+    env = dict(os.environ, PYTHONPATH=str(tree), SAMARA_NLP_CACHE=cache)
+    with tempfile.TemporaryFile() as out:
+        p = subprocess.Popen(args, cwd=str(tree), env=env, stdout=out, stderr=subprocess.DEVNULL)
+        _, status, ru = os.wait4(p.pid, 0)
+        out.seek(0)
+        text = out.read().decode()
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise SystemExit(f"{tree}: {mesh} solve exited {os.waitstatus_to_exitcode(status)}")
+    o = json.loads(text)["outputs"]
+    return {"cpu": ru.ru_utime + ru.ru_stime, "mb": ru.ru_maxrss / 1024,
+            "answer": (round(o["spin_rate_hz"], 5), round(o["sink_rate_ft_s"], 3), round(o["cone_angle_deg"], 4))}
+
+
+def median(v):
+    v = sorted(v)
+    n = len(v)
+    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--fine", default="80x40")
+    ap.add_argument("--baseline", help="another checkout's folder, run alternately in the same rounds")
+    ap.add_argument("--markdown", action="store_true")
+    a = ap.parse_args()
+    trees = {"this": ROOT}
+    if a.baseline:
+        trees["baseline"] = Path(a.baseline).resolve()
+    rows = {k: [] for k in trees}
+    with tempfile.TemporaryDirectory() as cache:
+        for i in range(a.repeats):
+            for name, tree in trees.items():
+                c, f = run(tree, "10x5", cache), run(tree, a.fine, cache)
+                rows[name].append((c, f))
+                print(f"round {i + 1} {name:8s} 10x5 {c['cpu']:6.2f} s  {a.fine} {f['cpu']:6.2f} s  "
+                      f"ratio {f['cpu'] / c['cpu']:5.1f}  peak {f['mb']:5.0f} MB  {f['answer']}", flush=True)
+    bar = "|" if a.markdown else " "
+    print(f"\n{bar} tree {bar} 10x5 CPU s (median) {bar} {a.fine} CPU s (median) {bar} ratio, per round {bar} "
+          f"ratio (median) {bar} peak MB {bar}")
+    if a.markdown:
+        print("|---|---:|---:|---|---:|---:|")
+    for name, rs in rows.items():
+        ratios = [f["cpu"] / c["cpu"] for c, f in rs]
+        print(f"{bar} {name} {bar} {median([c['cpu'] for c, _ in rs]):.2f} {bar} {median([f['cpu'] for _, f in rs]):.2f} "
+              f"{bar} {', '.join(f'{r:.1f}' for r in ratios)} {bar} {median(ratios):.1f} {bar} "
+              f"{max(f['mb'] for _, f in rs):.0f} {bar}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,125 @@
+"""The cord net lifted for the refined start (issue 30, twelfth pass): each cord's taut elongation tau an
+unknown with its complementarity tau (tau - e) = w^2 / 4 (models/decelerator/lifted.py)."""
+import casadi as ca
+import numpy as np
+import pytest
+
+import samara_nlp
+from samara_nlp.models.decelerator import lifted as L
+from samara_nlp.models.decelerator import start as S
+from samara_nlp.numerics import linalg
+
+from conftest import CASES
+
+TEST6 = CASES / "decelerator" / "test6.yaml"
+
+
+def _system(Nc, Ns, **overrides):
+    return samara_nlp.build(samara_nlp.load_case(TEST6, overrides={"mesh.strips": Nc, "mesh.chord_nodes": Ns,
+                                                                     **overrides}))
+
+
+def _points(s, rng, n=3):
+    xs, _ = s.scales()
+    return [s.x0 + 1e-3 * xs * rng.standard_normal(s.nx) for _ in range(n)]
+
+
+@pytest.mark.parametrize("Nc, Ns", [(10, 5), (4, 3)])
+def test_lifted_residual_at_the_smoothed_taus_is_the_models(Nc, Ns):
+    """At tau = ramp(e) the force rows are the model's to rounding and the complementarity rows vanish, at
+    the case's switch and at a wide one: the lifted system has the model's roots."""
+    s = _system(Nc, Ns)
+    ls, up, down = L.lift(s)
+    assert ls.info["local_unknowns"] == ls.nx - s.nx == len(L.cord_elements(s.info["structure"]))
+    for w in (None, 1e-4):
+        p = s.p0.copy()
+        if w is not None:
+            p[s.p_index("fabric.slack_strain_width")] = w
+        _, rs = s.scales(p)
+        for x in _points(s, np.random.default_rng(Nc)):
+            X = up(x, p)
+            np.testing.assert_array_equal(down(X), x)
+            r = ls.eval_residual(X, p)
+            _, rsl = ls.scales(p)
+            assert np.max(np.abs(r[:s.nx] - s.eval_residual(x, p)) / rs) < 1e-9
+            assert np.max(np.abs(r[s.nx:] / rsl[s.nx:])) < 1e-9
+            assert np.all(X[s.nx:] > 0)
+
+
+@pytest.mark.parametrize("Nc, Ns", [(4, 3), (10, 5)])
+def test_lifted_jacobian_is_the_derivative_of_the_lifted_residual(Nc, Ns):
+    """The lifted Jacobian (the model's assembled one plus the cords' lifted element Jacobians, summed by
+    index) against CasADi's derivative of the whole lifted residual as one SX graph, and against central
+    differences (their error falls as h^2: a wrong entry would not)."""
+    s = _system(Nc, Ns)
+    ls, up, _ = L.lift(s)
+    flat = ls.residual.expand()
+    X_, p_ = ca.SX.sym("x", ls.nx), ca.SX.sym("p", len(ls.p_names))
+    jac = ca.Function("J", [X_, p_], [ca.jacobian(flat(X_, p_), X_)])
+    xs, rs = ls.scales()
+    rng = np.random.default_rng(7)
+    for x in _points(s, rng, 2):
+        X = up(x, s.p0) * (1 + 1e-3 * rng.standard_normal(ls.nx) * (np.arange(ls.nx) >= s.nx))   # off tau = ramp(e)
+        r, nz = ls.graph.fast_newton(X, s.p0)
+        J = ls.graph.fast_newton.patterns[1].csc(nz).toarray()
+        np.testing.assert_array_equal(r, ls.eval_residual(X, s.p0))
+        Jref = np.asarray(ca.DM(jac(X, s.p0)))
+        assert np.max(np.abs(J - Jref)) <= 1e-12 * np.max(np.abs(Jref))
+        v = xs * rng.standard_normal(ls.nx)
+        errs = []
+        for h in (1e-5, 1e-6):
+            fd = (ls.eval_residual(X + h * v, s.p0) - ls.eval_residual(X - h * v, s.p0)) / (2 * h)
+            errs.append(np.max(np.abs(J @ v - fd) / rs))
+        assert errs[1] < 0.05 * errs[0] or errs[1] < 1e-6 * np.max(np.abs(J @ v) / rs)
+
+
+def test_a_held_lifted_system_factorises_as_its_models_held_jacobian():
+    """The inner problem of the lifted system: its condensed factorisation shares the model's held
+    Jacobian's pattern and ordering, and its Newton step solves the lifted linear system."""
+    s = _system(20, 10)
+    ls, up, _ = L.lift(s)
+    hold, release = list(s.hints.inner.hold), list(s.hints.inner.release)
+    hm, hl = s.hold(hold, release), ls.hold(hold, release)
+    pm, pl = hm.graph.fast_newton.patterns[1], hl.graph.fast_newton.patterns[1]
+    f_m = linalg.factory_for(pm.shape, pm.row, pm.colind)
+    f_l = linalg.factory_for(pl.shape, pl.row, pl.colind, hl.nx - hm.nx)
+    assert f_l.schur is f_m
+    X = up(s.x0, s.p0)
+    hi = [ls.x_index(n) for n in hold]
+    keep = [i for i in range(ls.nx) if i not in hi]
+    ph = np.concatenate([s.p0, X[hi]])
+    r, nz = hl.graph.fast_newton(X[keep], ph)
+    d = f_l.factor(nz).solve(r)
+    A = pl.csc(nz)
+    assert np.max(np.abs(A @ d - r)) < 1e-9 * np.max(np.abs(r))
+
+
+def test_the_refined_start_lifted_takes_fewer_factorisations_to_the_same_root():
+    """20 x 10 from its 10 x 5 root: the model's refined start with its middle switch, inner/outer and
+    narrowing on the lifted net against the same steps on the model alone (the eleventh pass's path), counted
+    in sparse LUs (deterministic); both land on one root."""
+    import dataclasses
+    import importlib
+    SS = importlib.import_module("samara_nlp.solve.start")
+    coarse, fine = _system(10, 5), _system(20, 10)
+    xc = samara_nlp.solve(coarse).x_vec
+    x0 = S.interpolate_start(coarse, xc, fine)
+    plain = tuple(dataclasses.replace(st, lift=None) for st in S.REFINED_START)
+    assert [st.lift is not None for st in S.REFINED_START] == [False, True, True, True]
+    out = {}
+    for name, steps in (("lifted", S.REFINED_START), ("model", plain)):
+        n0 = linalg.factorizations()["sparse"]
+        x, done = SS.run_start(fine, fine.p0, steps, x0)
+        sol = samara_nlp.solve(fine, x0=x, method="newton")
+        out[name] = (linalg.factorizations()["sparse"] - n0, done, sol)
+    (n_l, done_l, sol_l), (n_m, done_m, sol_m) = out["lifted"], out["model"]
+    assert done_l == done_m == 4 and sol_l.converged and sol_m.converged
+    assert n_l < 0.6 * n_m, (n_l, n_m)
+    for k in ("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg"):
+        assert sol_l.outputs[k] == pytest.approx(sol_m.outputs[k], rel=1e-8)
+
+
+def test_a_membrane_of_triangles_is_not_lifted():
+    s = _system(4, 3, **{"fabric.membrane": "woven"})
+    ls, up, down = L.lift(s)
+    assert ls is s and np.array_equal(up(s.x0, s.p0), s.x0)
