@@ -120,6 +120,30 @@ def test_held_newton_data_is_the_block_of_the_parents():
     assert np.allclose(rv, full[[1, 3]], rtol=0, atol=1e-14)
 
 
+def test_held_residual_and_outputs_are_the_parents_sliced():
+    """A held system's residual and outputs (the parent's outputs, then the released residuals) come from
+    the parent's evaluations at the assembled unknowns: equal to its own graph's, also held twice."""
+    x = ca.SX.sym("x", 4)
+    p = ca.SX.sym("p", 2)
+    r = ca.vertcat(x[0] ** 2 + x[3] * x[1] - p[0], ca.sin(x[1]) * x[2] + p[1], x[2] ** 3 - x[0] * x[3],
+                   ca.exp(x[3]) - x[1] * p[0])
+    y = ca.vertcat(x[0] * x[1] + p[1], ca.cos(x[2]))
+    s = EquilibriumSystem("four", x, p, r, y=y, x_names=["a", "b", "c", "d"], p_names=["p", "q"],
+                          r_names=["r0", "r1", "r2", "r3"], y_names=["ab", "cc"], x0=np.zeros(4), p0=[1.0, 2.0])
+    h = s.hold(["d", "a"], release=["r2", "r0"])
+    hh = h.hold(["c"], release=["r3"])
+    for sys_, xk, ph in ((h, np.array([0.3, -0.7]), np.array([1.1, 0.4, 0.25, -0.6])),
+                         (hh, np.array([0.3]), np.array([1.1, 0.4, 0.25, -0.6, -0.7]))):
+        g = sys_.graph
+        r_own = np.asarray(g.residual(xk, ph).full(), float).ravel()
+        y_own = np.asarray(g.outputs(xk, ph).full(), float).ravel()
+        np.testing.assert_allclose(sys_.eval_residual(xk, ph), r_own, rtol=0, atol=1e-14)
+        out = sys_.eval_outputs(xk, ph)
+        assert list(out) == sys_.y_names
+        np.testing.assert_allclose([out[k] for k in sys_.y_names], y_own, rtol=0, atol=1e-14)
+    assert hh.y_names[-2:] == ["residual.r0", "residual.r3"]
+
+
 def test_check_jacobian_detects_a_wrong_derivative():
     s = quadratic()
     err, _, _ = check_jacobian(s, [1.3], [2.0])

@@ -56,6 +56,35 @@ class _HeldNewton:
         return [r[self._rows], nz[self._where]]
 
 
+class _HeldDense:
+    """A held system's residual or outputs (the parent's outputs, then its released residuals) from the
+    parent's own evaluations, sliced by index: no work buffers of its own (a held Function calling the
+    parent's has them: 10 MB for the residual and as much again for the outputs at the decelerator's
+    lifted 80 x 40)."""
+
+    def __init__(self, block, released, name):
+        from ..numerics.bridge import Pattern
+
+        parent, _, _, rows, cols, held = block
+        self._g, self._name = parent, name
+        self._np, self._nx = parent.np_, parent.nx
+        self._rows, self._cols, self._held = (np.asarray(v, dtype=np.int64) for v in (rows, cols, held))
+        self._released = np.asarray(released, dtype=np.int64)
+        n = self._rows.size if name == "residual" else parent.outputs.numel_out(0) + self._released.size
+        self.patterns = [Pattern(ca.Sparsity.dense(n, 1))]
+
+    def __call__(self, x, p):
+        p = np.asarray(p, float).ravel()
+        full = np.empty(self._nx)
+        full[self._cols] = np.ravel(x)
+        full[self._held] = p[self._np:]
+        pb = p[:self._np]
+        r = self._g.fast_residual(full, pb)[0]
+        if self._name == "residual":
+            return [r[self._rows]]
+        return [np.concatenate([self._g.fast("outputs")(full, pb)[0], r[self._released]])]
+
+
 class _SumNewton:
     """(r, nonzeros of J) of a system whose equations are a base graph's on its first unknowns and rows
     plus an extra graph's, from the two graphs' own evaluations summed by index: the base's work buffers
@@ -98,8 +127,9 @@ class _Graph:
                 "jacobian_direction_derivatives")
 
     def __init__(self, name, x, p, r, y, prof, x_scale, r_scale, tables=None, block=None, jac=None, r_jac=None,
-                 base=None):
+                 base=None, released=()):
         self.name = name
+        self._released = list(released)      # a held system's released rows, in its outputs' order
         # (base graph, extra r, extra dr/dx, extra r from the Jacobian's calls): the equations are the base's
         # on the first unknowns plus the extra ones (fast_newton and fast_residual evaluate them apart)
         self._base = base
@@ -255,23 +285,20 @@ class _Graph:
         from ..numerics.bridge import FastFunction
 
         if self._block is not None:          # the parent's residual, sliced (compiled if the parent is)
-            parent, _, _, rows, _, _ = self._block
-            xk, ph = ca.MX.sym("x", self.nx), ca.MX.sym("p", self.np_)
-            r = parent.fast_residual.fun(self._parent_x(xk, ph), ph[:parent.np_])
-            return FastFunction(ca.Function("residual_dense", [xk, ph], [r[rows]]))
+            return self.fast("residual")
         if self.compiled is not None:
             return FastFunction(self.compiled["residual_dense"])
         if self._base is not None:
             g, r_e, J_e, _ = self._base
-            out = _SumNewton(g, ca.Function("extra_residual", [self.x_sym, self.p_sym], [ca.densify(r_e)]),
-                             J_e.sparsity(), residual=True)
-            out.fun = self._dense("residual")     # the whole residual as one Function, for held systems' graphs
-            return out
+            return _SumNewton(g, ca.Function("extra_residual", [self.x_sym, self.p_sym], [ca.densify(r_e)]),
+                              J_e.sparsity(), residual=True)
         return self.fast("residual")
 
     def fast(self, name):
         """The Function ``name`` (residual, outputs, scales, ...) through buffers, outputs dense (cached)."""
         cache = self.__dict__.setdefault("_fast", {})
+        if name not in cache and self._block is not None and name in ("residual", "outputs"):
+            cache[name] = _HeldDense(self._block, self._released, name)
         if name not in cache:
             from ..numerics.bridge import FastFunction
 
@@ -493,7 +520,7 @@ class EquilibriumSystem(NamedParameters):
             xs, rs = g.scales(pb)
             prof = None if g.profiles is None else g.profiles(xf, pb)
             cache[key] = (_Graph(f"{g.name}[hold {','.join(unknowns)}]", xk, ph, r[keep_r], y, prof,
-                                 xs[keep_x], rs[keep_r], block=(g, xf, pb, keep_r, keep_x, hi)), keep_x, keep_r)
+                                 xs[keep_x], rs[keep_r], block=(g, xf, pb, keep_r, keep_x, hi), released=ri), keep_x, keep_r)
         graph, keep_x, keep_r = cache[key]
         held = EquilibriumSystem(
             graph.name, graph.x_sym, graph.p_sym, graph.r_expr,
