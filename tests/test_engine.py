@@ -199,6 +199,41 @@ def test_newton_frees_the_last_factors_before_the_next():
     assert len(alive) > 3 and max(alive) == 0, alive
 
 
+def test_newton_without_factors_at_the_root_saves_one_linearisation():
+    """``factor_at_root=False``: the root is recognised from the line search's residual, not linearised again
+    (one factorisation fewer per solve); a start that is already a root is not factorised at all. The
+    iterates and the root are the same as with the default."""
+    from samara_nlp.numerics.linalg import DenseSolve
+    from samara_nlp.numerics.newton import NewtonOptions
+    from samara_nlp.numerics.newton import newton as kernel
+
+    class Cube:              # r(x) = x^3 - 8 componentwise
+        def __init__(self):
+            self.n_lin = 0
+
+        def linearize(self, x):
+            self.n_lin += 1
+            return x ** 3 - 8, DenseSolve(np.diag(3 * x ** 2)), None
+
+        def residual(self, x):
+            return x ** 3 - 8
+
+    out = {}
+    for at_root in (True, False):
+        for x0 in (np.array([1.0, 5.0]), np.array([2.0, 2.0])):
+            pr = Cube()
+            res = kernel(pr, x0, NewtonOptions(tol=1e-12, max_iter=50, factor_at_root=at_root))
+            assert res.converged and np.max(np.abs(res.x ** 3 - 8)) <= 1e-12
+            out[at_root, x0[1]] = (pr.n_lin, res.iterations, res.x)
+    assert out[False, 5.0][0] == out[True, 5.0][0] - 1 and out[False, 5.0][1] == out[True, 5.0][1]
+    np.testing.assert_array_equal(out[False, 5.0][2], out[True, 5.0][2])
+    assert out[True, 2.0][0] == 1 and out[False, 2.0][0] == 0
+    # with step_tol the update at the root is part of the test: the option then changes nothing
+    pr = Cube()
+    res = kernel(pr, np.array([2.0, 2.0]), NewtonOptions(tol=1e-12, step_tol=1e-12, factor_at_root=False))
+    assert res.converged and pr.n_lin == 1
+
+
 def test_newton_at_the_residuals_rounding_floor_is_converged_despite_its_update():
     """A residual within tol that no step reduces (its rounding floor) is converged even where the next
     update, rounding amplified by an ill-conditioned Jacobian, exceeds step_tol; a residual above tol there

@@ -55,6 +55,10 @@ class NewtonOptions:
     keep_best: bool = False
     singular_ok: bool = False
     label: str = "newton"
+    # False: a point whose residual already meets ``tol`` (with no ``step_tol``) is accepted without
+    # linearising it, for a caller that wants the root, not its factors (a solve's start steps: at the
+    # decelerator's 80 x 40 one sparse LU and one Jacobian evaluation saved per Newton solve)
+    factor_at_root: bool = True
 
 
 @dataclass
@@ -102,6 +106,8 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
     d = None
     converged = False
     message = ""
+    cheap_root = not opts.factor_at_root and opts.step_tol is None
+    f_next = None       # the residual at x when the line search has evaluated it already
 
     def merit_at(xt):
         nonlocal n_res
@@ -112,6 +118,15 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
     while True:
         check_stop()    # a deferred Ctrl-C or a spent time budget stops here, between iterations
         lu = extra = None    # the last factors are freed before the next are made (at 80 x 40: tens of MB)
+        if cheap_root:
+            if f_next is None:
+                _, f_next = merit_at(x)
+            if np.all(np.isfinite(f_next)) and measure(f_next) <= opts.tol:
+                f, d = f_next, None
+                history.append(measure(f))
+                converged, message = True, "converged"
+                break
+        f_next = None
         f, lu, extra = problem.linearize(x)
         f = np.asarray(f, float).reshape(-1)
         n_res += 1
@@ -190,24 +205,24 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
             watch = None                    # the relaxed steps paid off
         if watch is None and opts.watchdog and t == 1.0:
             xt = clip(x + d)
-            mt, _ = merit_at(xt)
+            mt, ft = merit_at(xt)
             if mt <= (1.0 - 2.0 * opts.armijo) * m0:
-                x = xt
+                x, f_next = xt, ft
                 it += 1
                 continue
             if np.isfinite(mt):
                 watch = (x.copy(), m0, d.copy(), t, 0)     # reference point, merit, direction, step, relaxed steps
-                x = xt
+                x, f_next = xt, ft
                 it += 1
                 continue
             t *= 0.5                        # the full step is already known to fail
         elif watch is not None:
             if watch[4] + 1 < opts.watchdog:
                 xt = clip(x + t * d)
-                mt, _ = merit_at(xt)
+                mt, ft = merit_at(xt)
                 if np.isfinite(mt):
                     watch = watch[:4] + (watch[4] + 1,)
-                    x = xt
+                    x, f_next = xt, ft
                     it += 1
                     continue
             # back to the reference point and an ordinary backtracking search along its direction
@@ -216,7 +231,7 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
         accepted = False
         while t >= opts.min_step:
             xt = clip(x + t * d)
-            mt, _ = merit_at(xt)
+            mt, ft = merit_at(xt)
             if mt <= (1.0 - 2.0 * opts.armijo * t) * m0:
                 accepted = True
                 break
@@ -231,7 +246,7 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
             message = ("the line search found no step that reduces the residual "
                        "(a local minimum of |r|, or a poor start)")
             break
-        x = xt
+        x, f_next = xt, ft
         it += 1
     norm = measure(f) if f is not None and np.all(np.isfinite(f)) else float("nan")
     if not converged and opts.keep_best and f is not None:

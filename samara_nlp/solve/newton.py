@@ -135,7 +135,8 @@ def newton(system, x0=None, p=None, *, tol=TOLERANCE, max_iter=50, min_step=1e-1
             return sol
     xs, _ = system.scales(p)
     opts = NewtonOptions(tol=tol, max_iter=max_iter, min_step=min_step, armijo=armijo, max_step=max_step,
-                         stall=stall, watchdog=watchdog, keep_best=True, label=f"newton[{system.name}]")
+                         stall=stall, watchdog=watchdog, keep_best=True, factor_at_root=False,
+                         label=f"newton[{system.name}]")
     res = newton_kernel(SystemNewton(system, p), x, opts, lb=system.x_lb, ub=system.x_ub, x_scale=xs)
     return finish(system, res.x, p, "newton", res.iterations, res.message, tol, res.n_residual, res.n_jacobian,
                   res.history)
