@@ -29,7 +29,12 @@ the tension-only switch smoothed over a strain of 1e-4 and narrowed to
 3e-5, the full system solved there, then the switch narrowed to the case's
 width on the full system (or, where the full system's Newton crawls, as at
 160 x 80, on the inner problem, the rates then settled by the inner/outer
-iteration at the case's width).
+iteration at the case's width). The steps after the first run on the cord
+net lifted (:mod:`.lifted`: each cord's taut elongation an unknown with its
+complementarity tau (tau - e) = w^2/4, eliminated again from every Newton
+step): its Newton iterates do not crawl along the smoothed switch's kinks as
+the model's do (80 x 40 level: 107 sparse LUs on the model alone, 62 lifted;
+docs/benchmarks.md, twelfth pass); the root is the model's.
 """
 from __future__ import annotations
 
