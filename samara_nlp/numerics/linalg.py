@@ -73,6 +73,7 @@ def _sparse():
 
 _HEAP_KEPT = []
 HEAP_KEEP_BYTES = 256 * 2 ** 20
+HEAP_TRIM_BYTES = 64 * 2 ** 20     # free memory above this at the heap's top goes back to the system
 
 
 def _keep_heap():
@@ -81,7 +82,9 @@ def _keep_heap():
     A Newton iteration on a large mesh frees the last LU's factors (tens of MB) and allocates the next's.
     By default glibc maps blocks of this size on their own and unmaps them when freed, so every
     factorisation faults its pages in afresh: at the decelerator's 80 x 40, 1.2 s of system time in a
-    12 s solve, 0.4 s with the blocks kept (peak memory 399 -> 483 MB; docs/benchmarks.md)."""
+    12 s solve, 0.4 s with the blocks kept (peak memory 399 -> 483 MB; docs/benchmarks.md). What lies free
+    at the heap's top beyond ``HEAP_TRIM_BYTES`` is returned: with 512 MB kept there the 80 x 40 process
+    peaked at 542-556 MiB, with 64 MB at 494-495 MiB for 0.3 s more system time (twelfth pass)."""
     _HEAP_KEPT.append(True)
     import ctypes
     import ctypes.util
@@ -97,7 +100,7 @@ def _keep_heap():
         return
     M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
     mallopt(M_MMAP_THRESHOLD, HEAP_KEEP_BYTES)
-    mallopt(M_TRIM_THRESHOLD, 2 * HEAP_KEEP_BYTES)
+    mallopt(M_TRIM_THRESHOLD, HEAP_TRIM_BYTES)
 
 
 def _perm_parity(perm: np.ndarray) -> int:
