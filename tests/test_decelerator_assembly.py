@@ -144,3 +144,34 @@ def test_strip_loads_from_two_resultants_are_the_nodal_loads():
         uv = x[6:6 + 3 * len(kinds)]
         node_by_node, spread = (np.asarray(v).ravel() for v in f(uv, x[-6:], s.p0))
         np.testing.assert_allclose(spread, node_by_node, rtol=1e-12, atol=1e-12 * np.max(np.abs(node_by_node)))
+
+
+@pytest.mark.parametrize("overrides", [{}, WOVEN, SHEET])
+def test_every_elements_indices_are_its_own(monkeypatch, overrides):
+    """The element groups' dofs, rows and data, made for all elements of a kind at once, are each
+    element's own (``PointKernel.element``, one at a time): every group of the model, its outputs and
+    strains, and the lifted cords."""
+    import importlib
+
+    comp = importlib.import_module("samara_nlp.models.decelerator.components")
+    lifted = importlib.import_module("samara_nlp.models.decelerator.lifted")
+    real, seen = comp.PointKernel.elements, []
+
+    def checked(self, st, points, data):
+        dofs, rows, dat = real(self, st, points, data)
+        one = [self.element(st, pts, d) for pts, d in zip(points, data)]
+        np.testing.assert_array_equal(dofs, np.array([o[0] for o in one], int))
+        np.testing.assert_array_equal(rows, np.array([o[1] for o in one], int).reshape(len(one), -1))
+        np.testing.assert_array_equal(dat, np.array([o[2] for o in one], float).reshape(len(one), -1))
+        seen.append(self.kinds)
+        return dofs, rows, dat
+
+    monkeypatch.setattr(comp.PointKernel, "elements", checked)
+    case = samara_nlp.load_case(TEST6, overrides={"mesh.strips": 5, "mesh.chord_nodes": 4, **overrides})
+    st = samara_nlp.build(case).info["structure"]
+    for g in comp.element_groups(st) + comp.strip_table_groups(st) + comp.segment_strain_groups(st, "chord"):
+        assert g.dofs.shape[0] == g.rows.shape[0] == g.data.shape[0] == g.size
+    if st.membrane == "cord_net":
+        lifted._lifted_groups(st)
+    kinds = {k for ks in seen for k in ks}
+    assert {"node", "root", "tip"} <= kinds, kinds

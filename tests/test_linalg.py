@@ -38,6 +38,25 @@ def test_factors_solve_and_give_the_determinant(n, negative):
         np.testing.assert_allclose(lu.solve(b, trans=True), np.linalg.solve(A.toarray().T, b), rtol=1e-10)
 
 
+@pytest.mark.parametrize("n", [300, 2000])
+def test_the_factorys_order_is_superlus_minimum_degree(n):
+    """The fill-reducing order of a pattern comes from an incomplete factorisation that drops everything:
+    the same permutation as the complete factorisation's (minimum degree on A + A^T, postordered), also
+    with a dense border row and column."""
+    import scipy.sparse.linalg as spla
+
+    A = _matrix(n, 3 * n, False).tolil()
+    A[n - 1, :] = 1.0
+    A[:, n - 2] = 1.0
+    A = A.tocsc()
+    A.sort_indices()
+    f = linalg.SparseFactory(A.shape, A.indices, A.indptr)
+    S = (A != 0).astype(float)
+    S = (S + S.T + sp.eye(n) * (n + 1.0)).tocsc()
+    full = spla.splu(S, permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True)).perm_c
+    np.testing.assert_array_equal(f.q, np.argsort(full))
+
+
 @pytest.mark.parametrize("n", [50, 400])
 @pytest.mark.parametrize("how", ["zero column", "not finite"])
 def test_singular_or_not_finite_matrices_are_reported_singular(n, how):

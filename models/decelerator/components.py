@@ -241,6 +241,35 @@ class PointKernel:
                 out.append(ca.cross(at, ca.mtimes(R2.T, F)))
         self.kernel = ca.Function(name, [u, d, p], [ca.vertcat(*out)])
 
+    def elements(self, st, points, data):
+        """(dofs, rows, data) arrays of many elements at once, each row as :meth:`element` gives it:
+        ``points`` (n_e, n_points, 2) grid points, ``data`` (n_e, n_data)."""
+        pts = np.asarray(points, np.int64).reshape(-1, len(self.kinds), 2)
+        n = pts.shape[0]
+        rows_of_grid, k = pts[..., 0], pts[..., 1]
+        dofs, rows, att = [], [], []
+        for m, kind in enumerate(self.kinds):
+            want = ROOT if np.all(rows_of_grid[:, m] == 0) else TIP if np.all(rows_of_grid[:, m] == st.Nc + 1) \
+                else NODE if np.all((rows_of_grid[:, m] > 0) & (rows_of_grid[:, m] <= st.Nc)) else None
+            assert want == kind
+            if kind == NODE:
+                block = 6 + 3 * ((rows_of_grid[:, m] - 1) * st.Ns + k[:, m])[:, None] + np.arange(3)
+            elif kind == TIP:
+                block = np.broadcast_to(np.arange(6), (n, 6))
+            else:
+                block = np.zeros((n, 0), np.int64)
+            dofs.append(block)
+            if self.receives[m]:
+                rows.append(block if kind != ROOT else np.broadcast_to(np.arange(3 * st.nf + 6, 3 * st.nf + 12),
+                                                                        (n, 6)))
+            if kind != NODE:
+                att.append(st.xi[k[:, m]][:, None])
+        if not self.body:
+            dofs.append(np.broadcast_to(np.asarray(st.rigid_dofs, np.int64), (n, 6)))
+        data = np.asarray(data, float).reshape(n, -1)
+        return (np.hstack(dofs).astype(int), np.hstack(rows).astype(int) if rows else np.zeros((n, 0), int),
+                np.hstack([data] + att))
+
     def element(self, st, points, data):
         """(dofs, rows, data) of one element on the grid ``points`` ((row, k) pairs); the element's own
         unknowns' dofs (``local``) are the caller's to append."""
@@ -262,11 +291,8 @@ def _groups(st, name, elements, n_data, physics, receives, spread=None):
     for kinds, els in by_kind.items():
         pk = _point_kernel(st, name, kinds, n_data, physics, None if receives is None else tuple(receives),
                            spread)
-        rows = [pk.element(st, pts, data) for pts, data in els]
-        out.append(ElementGroup(pk.kernel, np.array([r[0] for r in rows], int),
-                                np.array([r[1] for r in rows], int).reshape(len(rows), -1),
-                                np.array([r[2] for r in rows], float).reshape(len(rows), -1),
-                                body_axes(st) if pk.body else None, spread))
+        dofs, rows, data = pk.elements(st, [pts for pts, _ in els], [d for _, d in els])
+        out.append(ElementGroup(pk.kernel, dofs, rows, data, body_axes(st) if pk.body else None, spread))
     return out
 
 

@@ -22,7 +22,7 @@ import casadi as ca
 import numpy as np
 
 from samara_nlp.core import EquilibriumSystem
-from samara_nlp.core.assembly import ElementGroup, assemble
+from samara_nlp.core.assembly import ElementGroup, assemble, one_per_column
 
 from samara_nlp.mechanics.cords import smooth_ramp
 
@@ -67,11 +67,8 @@ def _lifted_groups(st):
                          local=1)
         tau = np.array([st.nx + i for i, _, _ in items], int)[:, None]
         for pk, group in ((fk, forces), (ck, comps)):
-            rows = [pk.element(st, pts, data) for _, pts, data in items]
-            dofs = np.hstack([np.array([r[0] for r in rows], int), tau])
-            out_rows = (np.array([r[1] for r in rows], int).reshape(len(rows), -1) if pk is fk else tau)
-            group.append(ElementGroup(pk.kernel, dofs, out_rows,
-                                      np.array([r[2] for r in rows], float).reshape(len(rows), -1),
+            dofs, rows, data = pk.elements(st, [pts for _, pts, _ in items], [d for _, _, d in items])
+            group.append(ElementGroup(pk.kernel, np.hstack([dofs, tau]), rows if pk is fk else tau, data,
                                       body_axes(st) if pk.body else None))
     ab = np.array([data[:2] for _, data in els], float)
     return forces, comps, ab
@@ -109,7 +106,7 @@ def lifted_template(system):
         vals.append(ca.vec(ElementGroup(ek, grp.dofs[:, :-1], grp.rows, grp.data).evaluate(x, p)))
         where.append(grp.rows.ravel() - nx)
     w = np.concatenate(where)
-    S = ca.DM(ca.Sparsity.triplet(m, w.size, w.tolist(), list(range(w.size))), 1.0)
+    S = one_per_column(m, w)
     elong = ca.Function("cord_elongations", [x, p], [ca.mtimes(S, ca.vertcat(*vals)), L0])
     g.__dict__["_lifted"] = lifted, elong
     return lifted, elong

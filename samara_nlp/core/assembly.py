@@ -155,16 +155,23 @@ def assemble(x: ca.MX, p: ca.MX, groups, n_rows: int):
         j_cols += jc
     nx = x.numel()
     orow = np.concatenate(out_rows)
-    S = ca.DM(ca.Sparsity.triplet(n_rows, orow.size, orow.tolist(), list(range(orow.size))), 1.0)
+    S = one_per_column(n_rows, orow)
     r = ca.mtimes(S, ca.vertcat(*outs))
     r_j = ca.mtimes(S, ca.vertcat(*outs_j))
     rr, cc = np.concatenate(j_rows), np.concatenate(j_cols)
     key = cc.astype(np.int64) * n_rows + rr                  # column-major order: the CSC nonzero order
     uniq, where = np.unique(key, return_inverse=True)
-    A = ca.DM(ca.Sparsity.triplet(uniq.size, key.size, where.tolist(), list(range(key.size))), 1.0)
-    sp = ca.Sparsity.triplet(n_rows, nx, (uniq % n_rows).tolist(), (uniq // n_rows).tolist())
+    A = one_per_column(uniq.size, where)
+    sp = ca.Sparsity(n_rows, nx, np.searchsorted(uniq // n_rows, np.arange(nx + 1)).tolist(), (uniq % n_rows).tolist())
     J = ca.MX(sp, ca.mtimes(A, ca.vertcat(*jacs)))
     return r, J, r_j
+
+
+def one_per_column(n_rows, rows):
+    """The constant matrix with a 1 at (rows[k], k) in each column k (a sum by index), built in the
+    compressed-column form it has: no triplets sorted (80 x 40: a million entries)."""
+    rows = np.asarray(rows, np.int64)
+    return ca.DM(ca.Sparsity(int(n_rows), int(rows.size), np.arange(rows.size + 1).tolist(), rows.tolist()), 1.0)
 
 
 def spread_jacobian(D, jr, jc):
@@ -223,7 +230,7 @@ def _resolved(frame, groups, x, p):
             pair_key.append((pt.astype(np.int64) * x.numel() + col).ravel())
             pair_comp.append(np.broadcast_to(jr % K, pt.shape).ravel())
     tgt = np.concatenate(tgt)
-    Sb = ca.DM(ca.Sparsity.triplet(K * n_t, tgt.size, tgt.tolist(), list(range(tgt.size))), 1.0)
+    Sb = one_per_column(K * n_t, tgt)
     B = ca.reshape(ca.mtimes(Sb, ca.vertcat(*c)), K, n_t)
     B_j = ca.reshape(ca.mtimes(Sb, ca.vertcat(*c_j)), K, n_t)
     fun, cols = _frame_function(frame)
@@ -234,7 +241,7 @@ def _resolved(frame, groups, x, p):
         key, comp = np.concatenate(pair_key), np.concatenate(pair_comp)
         pairs, m = np.unique(key, return_inverse=True)
         k = K * m + comp
-        Ab = ca.DM(ca.Sparsity.triplet(K * pairs.size, k.size, k.tolist(), list(range(k.size))), 1.0)
+        Ab = one_per_column(K * pairs.size, k)
         Jb = ca.reshape(ca.mtimes(Ab, ca.vertcat(*jv)), K, pairs.size)
         jacs.append(ca.vec(ca.mtimes(R, Jb)))
         j_rows.append(point_rows[pairs // x.numel()].ravel())

@@ -364,7 +364,11 @@ class SparseFactory:
         A = sp.csc_matrix((np.arange(1, nnz + 1, dtype=float), row, colind), shape=shape)
         S = (A != 0).astype(float)
         S = (S + S.T + sp.eye(n) * (n + 1.0)).tocsc()
-        order = spla.splu(S, permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True)).perm_c
+        # SuperLU's ordering (minimum degree, then its elimination tree's postorder) from an incomplete
+        # factorisation that drops every entry: the same perm_c as the complete one's, without its fill
+        # (80 x 40: 0.05 s against 0.13 s)
+        order = spla.spilu(S, drop_tol=1e300, fill_factor=1, permc_spec="MMD_AT_PLUS_A",
+                           options=dict(SymmetricMode=True)).perm_c
         q = np.argsort(order)  # new position k holds old index q[k]
         Ap = A[q][:, q].tocsc()
         Ap.sort_indices()
