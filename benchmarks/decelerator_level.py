@@ -61,6 +61,20 @@ def sparse():
     return linalg.factorizations().get("sparse", 0)
 
 
+def counting(SS):
+    """The start module's solvers wrapped to count each start step's sparse LUs: the list they fill with
+    (solver, LUs) in the order the steps run."""
+    counts = []
+    for name in ("newton", "inner_outer", "homotopy"):
+        def counted(*args, _f=getattr(SS, name), _n=name, **kw):
+            n0 = sparse()
+            out = _f(*args, **kw)
+            counts.append((_n, sparse() - n0))
+            return out
+        setattr(SS, name, counted)
+    return counts
+
+
 def groups(fine, x0):
     for w in (1e-7, 3e-5, 1e-4):
         p = fine.p0.copy()
@@ -109,14 +123,7 @@ def main():
         nar = steps[3]
         st = dataclasses.replace(nar.stages[0], steps=a.narrowing_steps or nar.stages[0].steps)
         steps = steps[:3] + (dataclasses.replace(nar, stages=(st,), max_iter=a.narrowing_iterations or nar.max_iter),)
-    counts = []
-    for name in ("newton", "inner_outer", "homotopy"):       # count each start step's factorisations
-        def counted(*args, _f=getattr(SS, name), _n=name, **kw):
-            n0 = sparse()
-            out = _f(*args, **kw)
-            counts.append((_n, sparse() - n0))
-            return out
-        setattr(SS, name, counted)
+    counts = counting(SS)
     t = time.process_time()
     x, done = SS.run_start(fine, fine.p0, steps, x0)
     n0 = sparse()

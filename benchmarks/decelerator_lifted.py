@@ -34,7 +34,7 @@ import samara_nlp
 from samara_nlp.models.decelerator import lifted as L
 from samara_nlp.models.decelerator import start as S
 
-from decelerator_level import build, root, sparse
+from decelerator_level import build, counting, root, sparse
 
 SS = importlib.import_module("samara_nlp.solve.start")
 
@@ -80,14 +80,7 @@ def main():
     coarse, xc = root(a.coarse, a.cache)
     fine = build(a.fine)
     x0 = S.interpolate_start(coarse, xc, fine)
-    counts = []
-    for name in ("newton", "inner_outer", "homotopy"):
-        def counted(*args, _f=getattr(SS, name), _n=name, **kw):
-            n0 = sparse()
-            out = _f(*args, **kw)
-            counts.append((_n, sparse() - n0))
-            return out
-        setattr(SS, name, counted)
+    counts = counting(SS)
     t = time.process_time()
     x, done = SS.run_start(fine, fine.p0, tuple(steps), x0)
     n0 = sparse()
