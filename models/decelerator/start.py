@@ -222,7 +222,7 @@ def _middle(P):
 # switching at each iteration, so the last decades cost as much as the first), in 6 steps: 176 -> 107
 # (1e-3 lands the narrowing's start where its first step fails: not safe; docs/benchmarks.md).
 REFINED_START = (
-    StartStep("newton", problem="inner", set={"fabric.slack_strain_width": _wide}, max_iter=30,
+    StartStep("newton", problem="inner", set={"fabric.slack_strain_width": _wide}, max_iter=30, tol=START_TOL,
               label="inner problem, wide switch"),
     # the inner problem brought to the full system's width in two steps: at 160 x 80 the jump from 1e-4 to
     # 3e-5 in one Newton solve crawled (0.83 -> 0.10 in 40 iterations); at 80 x 40 the two steps take 14
