@@ -227,7 +227,8 @@ REFINED_START = (
     # the inner problem brought to the full system's width in two steps: at 160 x 80 the jump from 1e-4 to
     # 3e-5 in one Newton solve crawled (0.83 -> 0.10 in 40 iterations); at 80 x 40 the two steps take 14
     # iterations where the jump took 17 (docs/benchmarks.md, sixth pass)
-    StartStep("homotopy", problem="inner", label="inner problem, middle switch", max_iter=30, lift=_lift, stages=(
+    StartStep("homotopy", problem="inner", label="inner problem, middle switch", max_iter=30, lift=_lift,
+              tol=START_TOL, stages=(
         Stage({"fabric.slack_strain_width": (None, _middle)}, steps=2, geometric=True, tol_between=START_TOL,
               label="inner problem to the middle switch"),)),
     StartStep("inner_outer", set={"fabric.slack_strain_width": _middle}, max_iter=40, tol=START_TOL,
