@@ -1,6 +1,7 @@
 """CLI conventions: --version, help text on every option, a top-level help with examples and exit
 codes, a fast `samara --help`, and exit codes that survive a closed pipe."""
 import argparse
+import json
 import os
 import resource
 import subprocess
@@ -224,7 +225,10 @@ def test_a_low_end_with_its_unit_glued_keeps_it():
 
 @pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
 def test_a_signal_after_the_results_are_written_keeps_the_run_exit_code(sig):
-    # SIGTERM once the JSON was out killed the process in its shutdown (exit 143; SIGINT: a traceback, exit 0)
+    # SIGTERM once the JSON was out killed the process in its shutdown (exit 143; SIGINT: a traceback, exit 0).
+    # Where the signal lands depends on the machine's load: in the shutdown the run's code stands (0); before
+    # the command has returned, it is 130 with the line saying the results are complete (cli.py). Either way
+    # no kill, no traceback, and the JSON whole.
     import signal
     import time
 
@@ -242,6 +246,9 @@ def test_a_signal_after_the_results_are_written_keeps_the_run_exit_code(sig):
             break
         p.send_signal(getattr(signal, sig))
         time.sleep(0.02)
-    _, err = p.communicate(timeout=60)
-    assert p.returncode == 0, (p.returncode, err.decode()[-500:])
+    rest, err = p.communicate(timeout=60)
+    assert p.returncode in (0, 130), (p.returncode, err.decode()[-500:])
+    if p.returncode == 130:
+        assert b"interrupted after the results were complete" in err, err.decode()[-500:]
     assert b"Traceback" not in err
+    assert json.loads(out + rest)["outputs"]
