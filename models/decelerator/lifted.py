@@ -14,7 +14,7 @@ the smoothed ramp (primal-barrier iterates), which crawls while cords switch; th
 tau = ramp(e) is the model's to rounding, so the roots are the same. Each Newton step eliminates
 the taus (their block is diagonal: :class:`samara_nlp.numerics.linalg.CondensedFactory`), so a
 factorisation costs what the model's does. Measured (docs/benchmarks.md, twelfth pass): the 80 x 40
-level's inner/outer and narrowing 32 + 40 -> 13 + 19 sparse LUs, the same root.
+level's middle switch, inner/outer and narrowing 12 + 28 + 35 -> 7 + 9 + 15 sparse LUs, the same root.
 """
 from __future__ import annotations
 
