@@ -234,6 +234,50 @@ def test_newton_without_factors_at_the_root_saves_one_linearisation():
     assert res.converged and pr.n_lin == 1
 
 
+def test_newton_chord_steps_reuse_factors_only_while_they_contract():
+    """``reuse``: after a full step that cut the merit to ``reuse_merit``, up to ``reuse`` chord steps on the
+    same factors, each kept only if it cuts the merit as much; the same root to tol with fewer
+    factorisations. Never with the factors wanted at the root, with a watchdog, or with ``reuse=0``."""
+    from samara_nlp.numerics.linalg import DenseSolve
+    from samara_nlp.numerics.newton import NewtonOptions
+    from samara_nlp.numerics.newton import newton as kernel
+
+    class Cube:              # r(x) = x^3 - 8 + 0.1 x, recorded: every residual and every linearisation
+        def __init__(self):
+            self.n_lin, self.at, self.lin_at = 0, [], []
+
+        def linearize(self, x):
+            self.n_lin += 1
+            self.lin_at.append(x.copy())
+            return x ** 3 - 8 + 0.1 * x, DenseSolve(np.diag(3 * x ** 2 + 0.1)), None
+
+        def residual(self, x):
+            self.at.append(x.copy())
+            return x ** 3 - 8 + 0.1 * x
+
+    def run(**kw):
+        pr = Cube()
+        res = kernel(pr, np.array([6.0]), NewtonOptions(tol=1e-12, max_iter=50, **kw))
+        assert res.converged and abs(res.x[0] ** 3 - 8 + 0.1 * res.x[0]) <= 1e-12
+        return pr, res
+
+    plain, r0 = run(factor_at_root=False)
+    chord, r2 = run(factor_at_root=False, reuse=2)
+    assert chord.n_lin < plain.n_lin, (chord.n_lin, plain.n_lin)
+    assert abs(r2.x[0] - r0.x[0]) <= 1e-12
+    # the chord steps: consecutive points reached without a linearisation between them
+    f = lambda x: abs(x[0] ** 3 - 8 + 0.1 * x[0])         # noqa: E731
+    lin = {float(x[0]) for x in chord.lin_at}
+    points = [x for x in chord.at]
+    kept = [(a, b) for a, b in zip(points, points[1:]) if float(a[0]) not in lin and f(b) < f(a)]
+    assert kept, "no chord step was taken"
+    assert all(f(b) <= 0.5 * f(a) * (1 + 1e-12) or f(a) <= 1e-12 for a, b in kept)
+    # far from the root (x0 = 6, the Jacobian changing fast) the first steps are Newton steps
+    assert chord.lin_at[0][0] == 6.0 and len(chord.lin_at) >= 3
+    assert run(factor_at_root=True, reuse=2)[0].n_lin == run(factor_at_root=True)[0].n_lin
+    assert run(factor_at_root=False, reuse=2, watchdog=3)[0].n_lin == run(factor_at_root=False, watchdog=3)[0].n_lin
+
+
 def test_newton_at_the_residuals_rounding_floor_is_converged_despite_its_update():
     """A residual within tol that no step reduces (its rounding floor) is converged even where the next
     update, rounding amplified by an ill-conditioned Jacobian, exceeds step_tol; a residual above tol there

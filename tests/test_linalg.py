@@ -114,6 +114,52 @@ def test_a_stable_factorisation_is_not_refactorised():
     assert np.linalg.norm(A @ x - 1.0) < 1e-13 * np.sqrt(n)
 
 
+class _CountingSolves:
+    """A SuperLU object's stand-in that counts its triangular solves."""
+
+    def __init__(self, lu):
+        self.lu, self.n = lu, 0
+
+    def solve(self, b, trans="N"):
+        self.n += 1
+        return self.lu.solve(b, trans=trans)
+
+    def __getattr__(self, name):
+        return getattr(self.lu, name)
+
+
+def test_a_newton_direction_is_solved_without_the_refinement_step_but_still_checked():
+    """``refine=False`` (the solve's Newton directions): one triangular solve where the refined solve of an
+    ill-conditioned matrix takes two, the answer backward stable; a small pivot is still caught by the
+    backward-error test and refactorised at the safe threshold."""
+    n = 300
+    rng = np.random.default_rng(5)
+    U, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    V, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    A = sp.csc_matrix(U @ np.diag(np.logspace(0, -10, n)) @ V.T)       # condition 1e10
+    b = rng.standard_normal(n)
+
+    def backward_error(x):
+        return np.max(np.abs(A @ x - b)) / (abs(A).sum(axis=1).max() * np.max(np.abs(x)) + np.max(np.abs(b)))
+
+    for refine, solves in ((True, 2), (False, 1)):
+        lu = linalg.SparseLU(A, ordered=True, refine=refine)
+        lu._lu = _CountingSolves(lu._lu)
+        x = lu.solve(b)
+        assert lu._lu.n == solves and lu.threshold == linalg.PIVOT_THRESHOLD
+        assert backward_error(x) <= 1e-3 * linalg.BACKWARD_ERROR
+    pat = A.tocsc()
+    pat.sort_indices()
+    lu = linalg.SparseFactory(A.shape, pat.indices, pat.indptr).factor(pat.data, refine=False)
+    assert backward_error(lu.solve(b)) <= 1e-3 * linalg.BACKWARD_ERROR
+    S = np.tril(-np.ones((8, 8)), -1) + 1e-5 * np.eye(8)
+    S[:, -1] = 1.0
+    c = np.random.default_rng(8).standard_normal(8)       # as in the refactorisation test above
+    lu = linalg.SparseLU(sp.csc_matrix(S), ordered=True, refine=False)
+    np.testing.assert_allclose(lu.solve(c), np.linalg.solve(S, c), rtol=1e-10)
+    assert lu.threshold == linalg.SAFE_PIVOT_THRESHOLD
+
+
 def _lifted_matrix(n, m, seed, small_local=False):
     """[A B; C D], D diagonal: m local unknowns, each coupled to a few of the n others (a lifted cord's)."""
     rng = np.random.default_rng(seed)

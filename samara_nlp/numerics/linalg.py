@@ -210,17 +210,20 @@ class SparseLU(_Factors):
     """SuperLU of a CSC matrix with the engine's pivot threshold and one refinement step.
 
     ``ordered``: the matrix is already in a fill-reducing order (from a
-    :class:`SparseFactory`), so SuperLU keeps it.
+    :class:`SparseFactory`), so SuperLU keeps it. ``refine=False``: no
+    refinement step (a Newton direction needs a backward-stable solve, not
+    the last digits of an ill-conditioned one); the backward-error test stays.
     """
 
     sparse = True
 
-    def __init__(self, A, ordered: bool = False):
+    def __init__(self, A, ordered: bool = False, refine: bool = True):
         _COUNT["sparse"] += 1
         sp, spla = _sparse()
         self.A = sp.csc_matrix(A)
         self.n = self.A.shape[0]
         self._ordered = ordered
+        self.refine = refine
         self._lu = None
         self._verified = False
         self.threshold = PIVOT_THRESHOLD
@@ -280,8 +283,7 @@ class SparseLU(_Factors):
         A = self.A.T if trans else self.A
         x = self._lu.solve(b, trans=t)
         res = b - A @ x
-        nb = np.linalg.norm(b)
-        if np.linalg.norm(res) > 1e-12 * nb:
+        if self.refine and np.linalg.norm(res) > 1e-12 * np.linalg.norm(b):
             x = x + self._lu.solve(res, trans=t)
             res = b - A @ x
         # normwise backward error |r| / (|A| |x| + |b|) (infinity norms): at the size of rounding for a stable
@@ -380,8 +382,9 @@ class SparseFactory:
         self._row_of_data = np.asarray(row)
         self._dense_mask = np.isin(self._row_of_data, self.dense_rows)
 
-    def factor(self, data):
-        """The factorisation of the matrix with this pattern and nonzeros ``data`` (column-major)."""
+    def factor(self, data, refine: bool = True):
+        """The factorisation of the matrix with this pattern and nonzeros ``data`` (column-major);
+        ``refine``: as :class:`SparseLU`'s."""
         data = np.asarray(data, float)
         d = None
         if self.dense_rows.size:
@@ -393,7 +396,7 @@ class SparseFactory:
             data = data * d[self._row_of_data]
         sp, _ = _sparse()
         Ap = sp.csc_matrix((data[self.map], self.row, self.colind), shape=self.shape)
-        return _PermutedLU(SparseLU(Ap, ordered=True), self.q, d)
+        return _PermutedLU(SparseLU(Ap, ordered=True, refine=refine), self.q, d)
 
 
 _FACTORIES: dict = {}
@@ -509,12 +512,12 @@ class CondensedFactory:
         r, c, shape = rc
         return self._sp.csr_matrix((nz[k], (r, c)), shape=shape)
 
-    def factor(self, data):
+    def factor(self, data, refine: bool = True):
         nz = np.asarray(data, float)
         s = np.bincount(self.whereA, nz[self.kA], minlength=self.nnz_s)
         with np.errstate(divide="ignore", invalid="ignore"):
             s -= np.bincount(self.whereP, nz[self.pb] * nz[self.pc] / nz[self.pd], minlength=self.nnz_s)
-        return CondensedLU(self, nz, self.schur.factor(s))
+        return CondensedLU(self, nz, self.schur.factor(s, refine=refine))
 
 
 __all__ = ["DENSE_LIMIT", "CondensedFactory", "CondensedLU", "factory_for", "PIVOT_THRESHOLD", "DenseLU", "DenseSolve", "SparseLU", "SparseFactory", "lu",

@@ -21,7 +21,13 @@ deflation) is only the options:
   contract (``contraction``);
 * safeguards: bounds kept by a fraction-to-the-boundary rule, ``max_step``
   on the scaled update, a ``stall`` test, the best point kept on failure;
-* ``step``: a transformation of the Newton update (deflation rescales it).
+* ``step``: a transformation of the Newton update (deflation rescales it);
+* ``reuse``: chord steps (the simplified Newton method, Ortega & Rheinboldt
+  1970, 7.1) on the last factors while they contract the merit by
+  ``reuse_merit``, for a caller that wants only the root: where Newton
+  converges linearly anyway (the decelerator's cords switching slack and
+  taut), a step on old factors gains nearly as much as one on new ones, for
+  a residual and a solve instead of a Jacobian and a factorisation.
 
 Finite differences appear nowhere: the Jacobian comes from the problem,
 which takes it from the CasADi graph.
@@ -59,6 +65,10 @@ class NewtonOptions:
     # linearising it, for a caller that wants the root, not its factors (a solve's start steps: at the
     # decelerator's 80 x 40 one sparse LU and one Jacobian evaluation saved per Newton solve)
     factor_at_root: bool = True
+    # chord steps on the last factors before the next linearisation (with ``factor_at_root=False``): at most
+    # this many per factorisation, each kept only if it cuts the merit by ``reuse_merit`` (0: none)
+    reuse: int = 0
+    reuse_merit: float = 0.25
 
 
 @dataclass
@@ -115,17 +125,61 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
         ft = np.asarray(problem.residual(xt), float).reshape(-1)
         return (0.5 * float(ft @ ft) if np.all(np.isfinite(ft)) else np.inf), ft
 
+    reuse = opts.reuse if (cheap_root and step is None and not opts.watchdog) else 0
+    chords = 0
+    contracted = False      # the last step cut the merit by ``reuse_merit``: a chord step may be worth trying
+
+    def bounded(xc, dc):
+        """The step along ``dc`` the bounds (fraction to the boundary) and ``max_step`` allow, at most 1."""
+        tc = 1.0
+        if lb is not None:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                up = np.where(dc > 0, (ub - xc) / dc, np.inf)
+                dn = np.where(dc < 0, (lb - xc) / dc, np.inf)
+            tb = float(np.min(np.concatenate([up, dn, [np.inf]])))
+            if np.isfinite(tb):
+                tc = min(tc, 0.995 * tb)
+        if opts.max_step is not None:
+            big = _inf(dc / xs) if xs is not None else _inf(dc)
+            if big > opts.max_step:
+                tc = min(tc, opts.max_step / big)
+        return tc
+
     while True:
         check_stop()    # a deferred Ctrl-C or a spent time budget stops here, between iterations
-        lu = extra = None    # the last factors are freed before the next are made (at 80 x 40: tens of MB)
         if cheap_root:
             if f_next is None:
                 _, f_next = merit_at(x)
             if np.all(np.isfinite(f_next)) and measure(f_next) <= opts.tol:
-                f, d = f_next, None
+                f, d, lu, extra = f_next, None, None, None
                 history.append(measure(f))
                 converged, message = True, "converged"
                 break
+            if reuse and lu is not None and chords < reuse and it < opts.max_iter and contracted \
+                    and np.all(np.isfinite(f_next)):
+                # a chord step on the last factors: where Newton converges only linearly (the decelerator's
+                # cords switching), it gains nearly as much as a new factorisation, at the price of a solve
+                try:
+                    dc = -np.asarray(lu.solve(f_next), float).reshape(-1)
+                except np.linalg.LinAlgError:
+                    dc = None
+                if dc is not None and np.all(np.isfinite(dc)):
+                    mx = 0.5 * float(f_next @ f_next)
+                    xt = x + bounded(x, dc) * dc
+                    xt = xt if lb is None else np.clip(xt, lb, ub)
+                    mt, ft = merit_at(xt)
+                    contracted = mt <= opts.reuse_merit * mx
+                    if contracted:
+                        history.append(measure(f_next))
+                        if mx < best[0]:
+                            best = (mx, x.copy())
+                        log.debug("%s %3d  |f| = %.3e  (chord)", opts.label, it, measure(f_next))
+                        x, f_next = xt, ft
+                        chords += 1
+                        it += 1
+                        continue
+        lu = extra = None    # the last factors are freed before the next are made (at 80 x 40: tens of MB)
+        chords = 0
         f_next = None
         f, lu, extra = problem.linearize(x)
         f = np.asarray(f, float).reshape(-1)
@@ -181,18 +235,7 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
             if d is None:
                 message = "the transformed Newton update is not defined"
                 break
-        t = 1.0
-        if lb is not None:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                up = np.where(d > 0, (ub - x) / d, np.inf)
-                dn = np.where(d < 0, (lb - x) / d, np.inf)
-            t_bound = float(np.min(np.concatenate([up, dn, [np.inf]])))
-            if np.isfinite(t_bound):
-                t = min(t, 0.995 * t_bound)
-        if opts.max_step is not None:
-            big = _inf(d / xs) if xs is not None else _inf(d)
-            if big > opts.max_step:
-                t = min(t, opts.max_step / big)
+        t = bounded(x, d)
 
         def clip(v):
             return v if lb is None else np.clip(v, lb, ub)
@@ -246,6 +289,7 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
             message = ("the line search found no step that reduces the residual "
                        "(a local minimum of |r|, or a poor start)")
             break
+        contracted = t == 1.0 and mt <= opts.reuse_merit * m0
         x, f_next = xt, ft
         it += 1
     norm = measure(f) if f is not None and np.all(np.isfinite(f)) else float("nan")

@@ -58,9 +58,9 @@ class SystemNewton:
                                                    system.info.get("local_unknowns", 0))
             self.factory = cache["_lu_factory"]
 
-    def jacobian_lu(self, nz):
+    def jacobian_lu(self, nz, refine=True):
         if self.sparse:
-            return self.factory.factor(nz)
+            return self.factory.factor(nz, refine=refine)
         return DenseSolve(self.jpat.dense(nz))
 
     def linearize(self, x):
@@ -68,12 +68,19 @@ class SystemNewton:
         f = r / self.rs
         if not np.all(np.isfinite(f)) or not np.all(np.isfinite(nz)):
             return f if np.all(np.isfinite(f)) else np.full_like(f, np.nan), None, nz
-        return f, _Unscaled(self.jacobian_lu(nz), self.rs), nz
+        # Newton directions: no refinement step (at 80 x 40 one SuperLU solve saved per step)
+        return f, _Unscaled(self.jacobian_lu(nz, refine=False), self.rs), nz
 
     def residual(self, x):
         return self.g.fast_residual(x, self.p)[0] / self.rs
 
 
+# a sparse system's solve takes up to REUSE chord steps per factorisation, each kept if it cuts the merit
+# to REUSE_MERIT (|r| halved) after a full step that did (numerics/newton.py): the decelerator's 80 x 40
+# process 166 -> 131 sparse LUs, its 80 x 40 level 45 -> 35, the same root (docs/benchmarks.md, thirteenth
+# pass); 1 or 3 chord steps, or a merit ratio of 0.1, 0.5 or 0.8, saved less
+REUSE = 2
+REUSE_MERIT = 0.25
 FAST_LIMIT = 200          # unknowns up to which a warm start first tries CasADi's own Newton loop
 
 
@@ -136,6 +143,7 @@ def newton(system, x0=None, p=None, *, tol=TOLERANCE, max_iter=50, min_step=1e-1
     xs, _ = system.scales(p)
     opts = NewtonOptions(tol=tol, max_iter=max_iter, min_step=min_step, armijo=armijo, max_step=max_step,
                          stall=stall, watchdog=watchdog, keep_best=True, factor_at_root=False,
+                         reuse=REUSE if system.nx > DENSE_LIMIT else 0, reuse_merit=REUSE_MERIT,
                          label=f"newton[{system.name}]")
     res = newton_kernel(SystemNewton(system, p), x, opts, lb=system.x_lb, ub=system.x_ub, x_scale=xs)
     return finish(system, res.x, p, "newton", res.iterations, res.message, tol, res.n_residual, res.n_jacobian,
