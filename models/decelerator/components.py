@@ -340,14 +340,16 @@ def _span_cords(st, stiffness):
             for k in range(st.Ns) for r in range(st.Nc + 1)]
 
 
+@lru_cache(maxsize=None)
 def cord_elements(st):
-    """The cord net's cords [(grid points, data)]: spanwise cords carry the chord's stiffness E_f c by the
-    weights (and the hems at the edges), chordwise cords E_f per strip."""
+    """The cord net's cords ((grid points, data), ...): spanwise cords carry the chord's stiffness E_f c by
+    the weights (and the hems at the edges), chordwise cords E_f per strip (once per structure: the model
+    and its lifted system both use them)."""
     wk, edge = st.chord_weights, st.edge
     span = _span_cords(st, lambda k: (float(wk[k]), float(edge[k]), 0.0))
     chord = [(((j, k), (j, k + 1)), (0.0, 1.0 / (st.Ns - 1), 0.0, 0.0, 1.0))
              for j in range(1, st.Nc + 1) for k in range(st.Ns - 1)]
-    return span + chord
+    return tuple(span + chord)
 
 
 def fabric(st):

@@ -71,7 +71,8 @@ class ElementGroup:
     def gather(self, x, p):
         """The mapped kernel's inputs: (u as n_in x n_e, d as n_d x n_e)."""
         n_in = self.kernel.size1_in(0)
-        u = ca.reshape(x[[int(i) for i in self.dofs.ravel()]], n_in, self.size) if n_in else ca.MX(0, self.size)
+        u = ca.reshape(x[np.asarray(self.dofs, np.int64).ravel().tolist()], n_in, self.size) if n_in \
+            else ca.MX(0, self.size)
         return u, ca.DM(np.asarray(self.data, float).reshape(self.size, -1).T)
 
     def evaluate(self, x, p):

@@ -260,12 +260,7 @@ class _Graph:
     def _parent_x(self, xk, ph):
         """The parent's unknowns from a held system's unknowns and its extra parameters."""
         parent, _, _, _, cols, held = self._block
-        parts = [None] * parent.nx
-        for j, i in enumerate(cols):
-            parts[i] = xk[j]
-        for j, i in enumerate(held):
-            parts[i] = ph[parent.np_ + j]
-        return ca.vertcat(*parts)
+        return _interleaved(parent.nx, cols, xk, held, ph[parent.np_:])
 
     @cached_property
     def fast_newton(self):
@@ -508,12 +503,7 @@ class EquilibriumSystem(NamedParameters):
             keep_r = [i for i in range(self.nx) if i not in ri]
             xk = sym.sym("x", len(keep_x))
             ph = sym.sym("p", g.np_ + len(hi))
-            parts = [None] * self.nx
-            for j, i in enumerate(keep_x):
-                parts[i] = xk[j]
-            for j, i in enumerate(hi):
-                parts[i] = ph[g.np_ + j]
-            xf = ca.vertcat(*parts)
+            xf = _interleaved(self.nx, keep_x, xk, hi, ph[g.np_:])
             pb = ph[:g.np_]
             r = g.residual(xf, pb)
             y = ca.vertcat(g.outputs(xf, pb), r[ri])
@@ -536,6 +526,15 @@ class EquilibriumSystem(NamedParameters):
     def __repr__(self):
         return (f"EquilibriumSystem({self.name!r}, {self.nx} unknowns, {len(self.p_names)} parameters, "
                 f"{len(self.y_names)} outputs)")
+
+
+def _interleaved(n, at_a, a, at_b, b):
+    """The vector v of length n with v[at_a] = a and v[at_b] = b, by one index operation (one element at a
+    time, the decelerator's 80 x 40 held systems took 0.15 s to build)."""
+    order = np.empty(n, dtype=np.int64)
+    order[np.asarray(at_a, dtype=np.int64)] = np.arange(len(at_a))
+    order[np.asarray(at_b, dtype=np.int64)] = len(at_a) + np.arange(len(at_b))
+    return ca.vertcat(a, b)[order.tolist()]
 
 
 def _as_expr(v, n, sym):
