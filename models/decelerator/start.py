@@ -51,6 +51,10 @@ FULL_START_WIDTH = 3e-5         # ... and for the refined start's first solve of
 NARROWING_ITERATIONS = 10       # Newton iterations a trial step of narrowing the switch may take
 NARROWING_STEPS = 6             # geometric steps from FULL_START_WIDTH to the case's width
 START_TOL = 1e-4                # scaled residual to which the points before the case's width are solved
+# chord steps per factorisation in the refined start's Newton solves: 80 x 40 level 45 -> 35 sparse LUs, the
+# whole 80 x 40 process 166 -> 138, on the same roots (1 or 3 saved less; docs/benchmarks.md, thirteenth
+# pass); not in the model-only fallback, whose inner/outer iteration they slow (80 x 40: 28 -> 45 LUs)
+CHORDS = 2
 
 
 OUTER_RESIDUALS = ["centerbody.force_Z", "centerbody.moment_x1", "centerbody.moment_y1", "centerbody.moment_z1"]
@@ -223,17 +227,18 @@ def _middle(P):
 # (1e-3 lands the narrowing's start where its first step fails: not safe; docs/benchmarks.md).
 REFINED_START = (
     StartStep("newton", problem="inner", set={"fabric.slack_strain_width": _wide}, max_iter=30, tol=START_TOL,
-              label="inner problem, wide switch"),
+              label="inner problem, wide switch", chords=CHORDS),
     # the inner problem brought to the full system's width in two steps: at 160 x 80 the jump from 1e-4 to
     # 3e-5 in one Newton solve crawled (0.83 -> 0.10 in 40 iterations); at 80 x 40 the two steps take 14
     # iterations where the jump took 17 (docs/benchmarks.md, sixth pass)
     StartStep("homotopy", problem="inner", label="inner problem, middle switch", max_iter=30, lift=_lift,
-              tol=START_TOL, stages=(
+              tol=START_TOL, chords=CHORDS, stages=(
         Stage({"fabric.slack_strain_width": (None, _middle)}, steps=2, geometric=True, tol_between=START_TOL,
               label="inner problem to the middle switch"),)),
     StartStep("inner_outer", set={"fabric.slack_strain_width": _middle}, max_iter=40, tol=START_TOL,
-              label="full system, wide switch", lift=_lift),
-    StartStep("homotopy", label="narrowing the switch", max_iter=NARROWING_ITERATIONS, lift=_lift, stages=(
+              label="full system, wide switch", lift=_lift, chords=CHORDS),
+    StartStep("homotopy", label="narrowing the switch", max_iter=NARROWING_ITERATIONS, lift=_lift,
+              chords=CHORDS, stages=(
         Stage({"fabric.slack_strain_width": (None, lambda P: P["fabric.slack_strain_width"])},
               steps=NARROWING_STEPS, geometric=True, tol_between=START_TOL, max_failures=1,
               label="narrowing the switch"),),

@@ -206,7 +206,8 @@ class StartStep:
     stage moves them back). ``start(system)``: the start to use instead of the current point
     (a pure estimate). ``lift(system) -> (lifted, up, down)``: the step runs on another system of the same
     parameters whose unknowns extend the model's (``up(x, p)`` the lifted start, ``down(x)`` back), as a
-    tension-only net with its cords' tensions as unknowns. If a step fails, its ``otherwise`` steps run from the point before it, in its
+    tension-only net with its cords' tensions as unknowns. ``chords``: chord steps per factorisation in the
+    step's sparse Newton solves (:func:`samara_nlp.solve.newton.newton`). If a step fails, its ``otherwise`` steps run from the point before it, in its
     place; if those fail too (or there are none), the recipe stops with the best point reached; if
     ``required`` and the first step fails, with the original start.
     """
@@ -223,6 +224,7 @@ class StartStep:
     label: str = ""
     otherwise: tuple = ()
     lift: Callable | None = None
+    chords: int = 0
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,8 @@ log = logging.getLogger(__name__)
 
 
 def inner_outer(system, x0=None, p=None, *, hold, release, tol=TOLERANCE, max_outer=40, inner_max_iter=40,
-                verbose=False):
+                chords=0, verbose=False):
+    """``chords``: chord steps in the inner Newton solves (:func:`~samara_nlp.solve.newton.newton`)."""
     p = system.p0 if p is None else np.asarray(p, float)
     x = (system.x0 if x0 is None else np.asarray(x0, float)).astype(float).copy()
     inner = system.hold(hold, release)
@@ -45,7 +46,8 @@ def inner_outer(system, x0=None, p=None, *, hold, release, tol=TOLERANCE, max_ou
 
     def solve_inner(xt):
         nonlocal n_res, n_jac
-        sol = newton(inner, xt[keep], np.concatenate([p, xt[hi]]), tol=tol, max_iter=inner_max_iter)
+        sol = newton(inner, xt[keep], np.concatenate([p, xt[hi]]), tol=tol, max_iter=inner_max_iter,
+                     chords=chords)
         n_res += sol.residual_evaluations
         n_jac += sol.jacobian_evaluations
         if not sol.converged:

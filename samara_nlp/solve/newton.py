@@ -75,12 +75,6 @@ class SystemNewton:
         return self.g.fast_residual(x, self.p)[0] / self.rs
 
 
-# a sparse system's solve takes up to REUSE chord steps per factorisation, each kept if it cuts the merit
-# to REUSE_MERIT (|r| halved) after a full step that did (numerics/newton.py): the decelerator's 80 x 40
-# process 166 -> 131 sparse LUs, its 80 x 40 level 45 -> 35, the same root (docs/benchmarks.md, thirteenth
-# pass); 1 or 3 chord steps, or a merit ratio of 0.1, 0.5 or 0.8, saved less
-REUSE = 2
-REUSE_MERIT = 0.25
 FAST_LIMIT = 200          # unknowns up to which a warm start first tries CasADi's own Newton loop
 
 
@@ -124,7 +118,7 @@ def fast_newton(system, x0, p=None, *, tol=TOLERANCE, max_iter=20):
 
 
 def newton(system, x0=None, p=None, *, tol=TOLERANCE, max_iter=50, min_step=1e-10,
-           armijo=1e-4, max_step=None, stall=8, watchdog=0, warm=False, verbose=False) -> Solution:
+           armijo=1e-4, max_step=None, stall=8, watchdog=0, warm=False, chords=0, verbose=False) -> Solution:
     """Solve ``system`` from ``x0`` at parameters ``p`` (defaults: the system's).
 
     Stops early, as a failure, when the residual has fallen by less than 1 %
@@ -132,7 +126,8 @@ def newton(system, x0=None, p=None, *, tol=TOLERANCE, max_iter=50, min_step=1e-1
     direction make no progress). ``watchdog`` relaxed full steps are allowed
     before the merit must have fallen (see :mod:`samara_nlp.numerics.newton`).
     ``warm``: the start is near a root (a sweep's neighbour, a predictor):
-    small systems first try :func:`fast_newton`.
+    small systems first try :func:`fast_newton`. ``chords``: up to this many chord steps per factorisation
+    of a sparse system (``reuse`` of :mod:`samara_nlp.numerics.newton`), for a start step that asks.
     """
     p = system.p0 if p is None else np.asarray(p, float)
     x = (system.x0 if x0 is None else np.asarray(x0, float)).astype(float)
@@ -143,7 +138,7 @@ def newton(system, x0=None, p=None, *, tol=TOLERANCE, max_iter=50, min_step=1e-1
     xs, _ = system.scales(p)
     opts = NewtonOptions(tol=tol, max_iter=max_iter, min_step=min_step, armijo=armijo, max_step=max_step,
                          stall=stall, watchdog=watchdog, keep_best=True, factor_at_root=False,
-                         reuse=REUSE if system.nx > DENSE_LIMIT else 0, reuse_merit=REUSE_MERIT,
+                         reuse=chords if system.nx > DENSE_LIMIT else 0,
                          label=f"newton[{system.name}]")
     res = newton_kernel(SystemNewton(system, p), x, opts, lb=system.x_lb, ub=system.x_ub, x_scale=xs)
     return finish(system, res.x, p, "newton", res.iterations, res.message, tol, res.n_residual, res.n_jacobian,

@@ -62,13 +62,13 @@ def _converging(sol) -> bool:
 
 
 def homotopy(system, stages, x0=None, p=None, *, tol=TOLERANCE, max_iter=30, min_fraction=1e-3, target=None,
-             verbose=False):
+             chords=0, verbose=False):
     """Follow ``stages`` from ``x0``; returns a :class:`HomotopyResult`.
 
     Parameters named in a stage are set on top of ``p`` (default the
     system's own); each stage starts where the previous one ended.
     ``target``: the parameters ({name: SI value}) stage functions see
-    (default those of ``p``).
+    (default those of ``p``). ``chords``: as :func:`~samara_nlp.solve.newton.newton`'s.
     """
     p = (system.p0 if p is None else np.asarray(p, float)).copy()
     x = (system.x0 if x0 is None else np.asarray(x0, float)).copy()
@@ -96,9 +96,9 @@ def homotopy(system, stages, x0=None, p=None, *, tol=TOLERANCE, max_iter=30, min
             # the narrowing's t = 1 then failed the same way until min_fraction): given three times the
             # iterations once, else the stage fails here
             again = failed_from is not None and failed_from[0] == t_new and np.array_equal(failed_from[1], x)
-            sol = newton(system, x, pt, tol=tol_t, max_iter=3 * max_iter if again else max_iter)
+            sol = newton(system, x, pt, tol=tol_t, max_iter=3 * max_iter if again else max_iter, chords=chords)
             if not sol.converged and _converging(sol):     # cut off while converging: let it finish
-                more = newton(system, sol.x_vec, pt, tol=tol_t, max_iter=max_iter)
+                more = newton(system, sol.x_vec, pt, tol=tol_t, max_iter=max_iter, chords=chords)
                 more.iterations += sol.iterations
                 sol = more
             trail.append((label, t_new, sol.converged, sol.iterations, sol.residual_norm))

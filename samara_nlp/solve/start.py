@@ -75,25 +75,28 @@ def run_start(system, p, steps, x=None, *, solve=None, _pc=None):
             keep = [i for i in range(on.nx) if i not in hi]
             ph = np.concatenate([pc, xs[hi]])
             if step.method == "homotopy":
-                res = homotopy(inner, step.stages, xs[keep], ph, tol=tol, target=target, max_iter=step.max_iter)
+                res = homotopy(inner, step.stages, xs[keep], ph, tol=tol, target=target, max_iter=step.max_iter,
+                               chords=step.chords)
                 ok, xk = res.converged, (res.solution.x_vec if res.converged else None)
                 if ok:
                     pc = res.p[:system.p0.size].copy()
             else:
-                sol = newton(inner, xs[keep], ph, tol=tol, max_iter=step.max_iter)
+                sol = newton(inner, xs[keep], ph, tol=tol, max_iter=step.max_iter, chords=step.chords)
                 ok, xk = sol.converged, sol.x_vec
             if ok:
                 x_new = xs.copy()
                 x_new[keep] = xk
         elif step.method == "newton":
-            sol = newton(on, xs, pc, tol=tol, max_iter=step.max_iter)
+            sol = newton(on, xs, pc, tol=tol, max_iter=step.max_iter, chords=step.chords)
             x_new = sol.x_vec if sol.converged else None
         elif step.method == "inner_outer":
             hold, release = list(on.hints.inner.hold), list(on.hints.inner.release)
-            sol = inner_outer(on, xs, pc, hold=hold, release=release, tol=tol, max_outer=step.max_iter)
+            sol = inner_outer(on, xs, pc, hold=hold, release=release, tol=tol, max_outer=step.max_iter,
+                              chords=step.chords)
             x_new = sol.x_vec if sol.converged else None
         elif step.method == "homotopy":
-            res = homotopy(on, step.stages, xs, pc, tol=tol, target=target, max_iter=step.max_iter)
+            res = homotopy(on, step.stages, xs, pc, tol=tol, target=target, max_iter=step.max_iter,
+                           chords=step.chords)
             if res.converged:
                 x_new, pc = res.solution.x_vec, res.p.copy()
         else:
