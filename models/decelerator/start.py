@@ -33,8 +33,8 @@ iteration at the case's width). The steps after the first run on the cord
 net lifted (:mod:`.lifted`: each cord's taut elongation an unknown with its
 complementarity tau (tau - e) = w^2/4, eliminated again from every Newton
 step): its Newton iterates do not crawl along the smoothed switch's kinks as
-the model's do (80 x 40 level: 89 sparse LUs on the model alone, 45 lifted;
-docs/benchmarks.md, twelfth pass); the root is the model's.
+the model's do (80 x 40 level: 89 sparse LUs on the model alone, 45 lifted, docs/benchmarks.md, twelfth
+pass; with two chord steps per factorisation, 35 lifted, thirteenth pass); the root is the model's.
 """
 from __future__ import annotations
 
