@@ -145,6 +145,9 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
                 tc = min(tc, opts.max_step / big)
         return tc
 
+    def clip(v):
+        return v if lb is None else np.clip(v, lb, ub)
+
     while True:
         check_stop()    # a deferred Ctrl-C or a spent time budget stops here, between iterations
         if cheap_root:
@@ -165,8 +168,7 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
                     dc = None
                 if dc is not None and np.all(np.isfinite(dc)):
                     mx = 0.5 * float(f_next @ f_next)
-                    xt = x + bounded(x, dc) * dc
-                    xt = xt if lb is None else np.clip(xt, lb, ub)
+                    xt = clip(x + bounded(x, dc) * dc)
                     mt, ft = merit_at(xt)
                     contracted = mt <= opts.reuse_merit * mx
                     if contracted:
@@ -236,10 +238,6 @@ def newton(problem, x0, opts: NewtonOptions = NewtonOptions(), *, lb=None, ub=No
                 message = "the transformed Newton update is not defined"
                 break
         t = bounded(x, d)
-
-        def clip(v):
-            return v if lb is None else np.clip(v, lb, ub)
-
         if not opts.line_search:
             x = clip(x + t * d)
             it += 1
