@@ -119,6 +119,31 @@ def test_the_refined_start_lifted_takes_fewer_factorisations_to_the_same_root():
         assert sol_l.outputs[k] == pytest.approx(sol_m.outputs[k], rel=1e-8)
 
 
+def test_the_refined_starts_chord_steps_save_factorisations_on_the_same_root():
+    """20 x 10 from its 10 x 5 root: the refined start's steps with their chord steps (``StartStep.chords``,
+    carried to every Newton solve of the step) against the same steps without, counted in sparse LUs
+    (deterministic; 62 against 72 when measured); both land on one root."""
+    import dataclasses
+    import importlib
+    SS = importlib.import_module("samara_nlp.solve.start")
+    coarse, fine = _system(10, 5), _system(20, 10)
+    x0 = S.interpolate_start(coarse, samara_nlp.solve(coarse).x_vec, fine)
+    assert all(st.chords == S.CHORDS > 0 for st in S.REFINED_START)
+    assert all(st.chords == 0 for st in S.REFINED_START[3].otherwise)
+    none = tuple(dataclasses.replace(st, chords=0) for st in S.REFINED_START)
+    out = {}
+    for name, steps in (("chords", S.REFINED_START), ("none", none)):
+        n0 = linalg.factorizations()["sparse"]
+        x, done = SS.run_start(fine, fine.p0, steps, x0)
+        sol = samara_nlp.solve(fine, x0=x, method="newton")
+        out[name] = (linalg.factorizations()["sparse"] - n0, done, sol)
+    (n_c, done_c, sol_c), (n_0, done_0, sol_0) = out["chords"], out["none"]
+    assert done_c == done_0 == 4 and sol_c.converged and sol_0.converged
+    assert n_c <= n_0 - 5, (n_c, n_0)
+    for k in ("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg"):
+        assert sol_c.outputs[k] == pytest.approx(sol_0.outputs[k], rel=1e-8)
+
+
 def test_a_membrane_of_triangles_is_not_lifted():
     s = _system(4, 3, **{"fabric.membrane": "woven"})
     ls, up, down = L.lift(s)
