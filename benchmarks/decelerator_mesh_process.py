@@ -5,7 +5,11 @@ at 10 x 5 and with ``--set mesh.strips=80 --set mesh.chord_nodes=40``, in this c
 ``--baseline DIR``) in another, alternating, with the compiled-function cache off (an empty folder).
 CPU = user + system of the child (``os.wait4``), peak = its maxrss. The ratio is taken within a round
 (the same minutes of a shared machine); the medians over the rounds are printed last. The answer
-(spin, sink, cone) is printed to show every run lands on the same root.
+(spin, sink, cone) is printed to show every run lands on the same root. The children write and read
+Python's bytecode caches, as on a user's machine (PYTHONDONTWRITEBYTECODE is dropped from their
+environment, and each tree's 10 x 5 runs once before the rounds): without them every process compiles
+the package's sources again, about 0.15 s that a 10 x 5 solve of about 0.8 s would carry (measured), and
+the ratio would read 10-15 % low.
 
     python benchmarks/decelerator_mesh_process.py [--repeats 5] [--baseline DIR] [--fine 80x40] [--markdown]
 """
@@ -29,6 +33,7 @@ def run(tree, mesh, cache):
     if mesh != "10x5":
         args += ["--set", f"mesh.strips={Nc}", "--set", f"mesh.chord_nodes={Ns}"]
     env = dict(os.environ, PYTHONPATH=str(tree), SAMARA_NLP_CACHE=cache)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     with tempfile.TemporaryFile() as out:
         p = subprocess.Popen(args, cwd=str(tree), env=env, stdout=out, stderr=subprocess.DEVNULL)
         _, status, ru = os.wait4(p.pid, 0)
@@ -59,6 +64,8 @@ def main():
         trees["baseline"] = Path(a.baseline).resolve()
     rows = {k: [] for k in trees}
     with tempfile.TemporaryDirectory() as cache:
+        for tree in trees.values():
+            run(tree, "10x5", cache)        # writes the bytecode caches
         for i in range(a.repeats):
             for name, tree in trees.items():
                 c, f = run(tree, "10x5", cache), run(tree, a.fine, cache)

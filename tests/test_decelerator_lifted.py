@@ -144,6 +144,32 @@ def test_the_refined_starts_chord_steps_save_factorisations_on_the_same_root():
         assert sol_c.outputs[k] == pytest.approx(sol_0.outputs[k], rel=1e-8)
 
 
+def test_an_intermediate_mesh_is_only_a_start_for_the_next():
+    """40 x 20 from the case: 20 x 10, between it and the seed's 10 x 5, is brought only to the full system
+    at the middle switch (``Refinement.between``), not narrowed and solved; against the same sequence with
+    every level solved, counted in sparse LUs (deterministic; 94 against 104 when measured), on one root.
+    Up to 80 x 40 the levels are starts; 160 x 80 starts from solved ones (from an unsolved 80 x 40 its
+    middle switch failed)."""
+    import dataclasses
+    fine = _system(40, 20)
+    ref = fine.hints.refinement
+    solved = fine.replace(hints=dataclasses.replace(fine.hints, refinement=dataclasses.replace(ref, between=None)))
+    out = {}
+    for name, system in (("between", fine), ("solved", solved)):
+        n0 = linalg.factorizations()["sparse"]
+        sol = samara_nlp.solve(system)
+        out[name] = (linalg.factorizations()["sparse"] - n0, sol)
+    (n_b, sol_b), (n_s, sol_s) = out["between"], out["solved"]
+    assert sol_b.converged and sol_s.converged
+    assert n_b <= n_s - 5, (n_b, n_s)
+    for k in ("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg"):
+        assert sol_b.outputs[k] == pytest.approx(sol_s.outputs[k], rel=1e-8)
+    case = fine.case
+    assert ref.between(case) == S.REFINED_START[:3]
+    assert ref.between(case.with_overrides({"mesh.strips": 80, "mesh.chord_nodes": 40}, origin="test")) is not None
+    assert ref.between(case.with_overrides({"mesh.strips": 160, "mesh.chord_nodes": 80}, origin="test")) is None
+
+
 def test_a_membrane_of_triangles_is_not_lifted():
     s = _system(4, 3, **{"fabric.membrane": "woven"})
     ls, up, down = L.lift(s)

@@ -268,9 +268,23 @@ def _coarse_start(coarse, fine):
     return _estimate_like(coarse.case, fine.x0, fine.info["outer"], coarse.info["outer"])
 
 
+BETWEEN_MAX_NODES = 80 * 40
+
+
+def _between(fine_case):
+    """A mesh between the seed's and one of at most 80 x 40 is only a start: brought to the full system at
+    the middle switch, not narrowed. The next mesh begins at the wide switch, so that start suits it
+    better than the narrowed solution (80 x 40: the process's sparse LUs 138 -> 114, the same root;
+    docs/benchmarks.md, fourteenth pass). 160 x 80 from such an 80 x 40 start failed its middle switch
+    (183 LUs, measured): a finer mesh starts from solved ones."""
+    Nc, Ns = int(fine_case["mesh.strips"]), int(fine_case["mesh.chord_nodes"])
+    return REFINED_START[:3] if Nc * Ns <= BETWEEN_MAX_NODES else None
+
+
 # A mesh finer than the seed's is started from the solution on the mesh halved (recursively to 10 x 5).
 REFINEMENT = Refinement(coarser=_coarser_case, coarse_start=_coarse_start,
-                        transfer=lambda coarse, x, fine: interpolate_start(coarse, x, fine), then=REFINED_START)
+                        transfer=lambda coarse, x, fine: interpolate_start(coarse, x, fine), then=REFINED_START,
+                        between=_between)
 
 
 def spin_scan(outer):

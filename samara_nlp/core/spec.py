@@ -235,12 +235,17 @@ class Refinement:
     ``coarse_start(coarse_system, fine_system)`` its start; ``transfer(coarse_system,
     x, fine_system)`` the fine start from the coarse solution (pure
     interpolation); then the fine system is brought to its solution by ``then``.
+    ``between(fine_case)``: where the coarser mesh is only a start for ``fine_case`` and
+    has a coarser one itself (an intermediate level), the steps that bring it far
+    enough, in place of its whole solution (``None``: it is solved like any other);
+    if they fail, it is solved.
     """
 
     coarser: Callable
     coarse_start: Callable
     transfer: Callable
     then: tuple = ()
+    between: Callable | None = None
 
 
 from .methods import METHODS  # noqa: E402  (the one list; kept importable from here)

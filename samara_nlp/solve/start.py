@@ -116,20 +116,32 @@ def run_start(system, p, steps, x=None, *, solve=None, _pc=None):
     return x, len(steps)
 
 
-def _sequenced(system, p, ref, solve):
-    """Solve the coarser mesh, then start this one from it (``None`` if that fails)."""
+def _sequenced(system, p, ref, solve, steps=None):
+    """Solve the coarser mesh, then start this one from it by ``steps`` (default ``ref.then``; ``None``
+    if that fails). A coarser mesh that has a coarser one itself is only brought as far as
+    ``ref.between`` asks for this one (solved, if that fails)."""
+    steps = ref.then if steps is None else steps
     coarse_case = ref.coarser(system.case)
     if coarse_case is None:
         return None
     coarse = coarse_case.spec.build(coarse_case)
     coarse = coarse.replace(p0=np.array([p[system.p_index(n)] for n in coarse.p_names]),
                             x0=ref.coarse_start(coarse, system))
-    sol = solve(coarse, stability=False)        # only a start: its stability is not asked
-    log.debug("coarser mesh %s: %s", coarse.name, sol.message)
-    if not sol.converged:
-        return None
-    x0 = np.asarray(ref.transfer(coarse, sol.x_vec, system.replace(p0=p)), float)
-    x, done = run_start(system, p, ref.then, x0, solve=solve)
+    xc = None
+    between = ref.between(system.case) if ref.between is not None else None
+    if between is not None and ref.coarser(coarse.case) is not None:
+        xc = _sequenced(coarse, coarse.p0, ref, solve, steps=tuple(between))
+        log.debug("coarser mesh %s, as a start: %s", coarse.name, "reached" if xc is not None else "failed")
+    if xc is None:
+        sol = solve(coarse, stability=False)        # only a start: its stability is not asked
+        log.debug("coarser mesh %s: %s", coarse.name, sol.message)
+        if not sol.converged:
+            return None
+        xc = sol.x_vec
+    x0 = np.asarray(ref.transfer(coarse, xc, system.replace(p0=p)), float)
+    x, done = run_start(system, p, steps, x0, solve=solve)
+    if steps is not ref.then:
+        return x if done == len(steps) else None
     return None if done == 0 else x
 
 
