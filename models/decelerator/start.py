@@ -25,7 +25,7 @@ solved by Newton from there.
 A mesh finer than the seed's 10 x 5 is started from the solution on the
 mesh halved in each direction (recursively, down to 10 x 5): node
 positions interpolated (``refined``), then the inner problem solved with
-the tension-only switch smoothed over a strain of 1e-4 and narrowed to
+the tension-only switch smoothed over a strain of 2e-4 and narrowed to
 3e-5, the full system solved there, then the switch narrowed to the case's
 width on the full system (or, where the full system's Newton crawls, as at
 160 x 80, on the inner problem, the rates then settled by the inner/outer
@@ -46,7 +46,10 @@ from samara_nlp.core import InnerProblem, Refinement, Scan, SolveHints, SpinBala
 ASSUMED_WING_CN = 1.5
 ASSUMED_INFLOW_ANGLE = np.radians(50.0)
 BASE_MESH = (10, 5)              # the seed's mesh: finer meshes are reached from it by halving steps
-REFINED_START_WIDTH = 1e-4      # strain over which the switch is smoothed at the start of a mesh refinement
+# strain over which the switch is smoothed at the start of a mesh refinement: 2e-4, the middle of a plateau
+# (1.5e-4, 2e-4, 3e-4: 105, 105, 109 sparse LUs for the whole 80 x 40 process, against 114 at 1e-4; at 5e-5
+# it lands on another root, 14.66 Hz; docs/benchmarks.md, fourteenth pass)
+REFINED_START_WIDTH = 2e-4
 FULL_START_WIDTH = 3e-5         # ... and for the refined start's first solve of the full system
 NARROWING_ITERATIONS = 10       # Newton iterations a trial step of narrowing the switch may take
 NARROWING_STEPS = 6             # geometric steps from FULL_START_WIDTH to the case's width
@@ -214,17 +217,17 @@ def _middle(P):
 
 
 # From a solved coarser mesh (interpolated): the shape is right but the strains (~1e-4) are not, and
-# interpolation cuts corners by as much, slackening cords. So the tension-only switch is first smoothed
-# over a strain of 1e-4 (every cord keeps some stiffness) for the inner problem, over 3e-5 for the full
-# system (the outer iteration crawls with the sharp switch on fine meshes), then narrowed to the case's
-# width on the full system. Why 3e-5 and not 1e-4 for the full system: a slack cord at the threshold
-# carries k L0 width / 2, at 1e-4 a tenth of the weight per chordwise cord, so the first narrowing steps
-# from 1e-4 fail and are halved; from 3e-5 they do not (80 x 40 from 40 x 20: 217 instead of 260 Newton
-# iterations, docs/benchmarks.md). Trial steps of the narrowing stop after 10 iterations (a step that
-# converges takes 5-10; a failing one crawled on to 30): 186. The full system at the wider switches is
-# only a start for the next width: solved to 1e-4, not 1e-9 (Newton converges linearly there, cords
-# switching at each iteration, so the last decades cost as much as the first), in 6 steps: 176 -> 107
-# (1e-3 lands the narrowing's start where its first step fails: not safe; docs/benchmarks.md).
+# interpolation cuts corners by as much, slackening cords. So the tension-only switch is first smoothed over a
+# strain of 2e-4 (every cord keeps some stiffness; 1e-4 before the fourteenth pass) for the inner problem,
+# over 3e-5 for the full system (the outer iteration crawls with the sharp switch on fine meshes), then
+# narrowed to the case's width on the full system. Why 3e-5 and not 1e-4 for the full system: a slack cord at
+# the threshold carries k L0 width / 2, at 1e-4 a tenth of the weight per chordwise cord, so the first
+# narrowing steps from 1e-4 fail and are halved; from 3e-5 they do not (80 x 40 from 40 x 20: 217 instead of
+# 260 Newton iterations, docs/benchmarks.md). Trial steps of the narrowing stop after 10 iterations (a step
+# that converges takes 5-10; a failing one crawled on to 30): 186. The full system at the wider switches is
+# only a start for the next width: solved to 1e-4, not 1e-9 (Newton converges linearly there, cords switching
+# at each iteration, so the last decades cost as much as the first), in 6 steps: 176 -> 107 (1e-3 lands the
+# narrowing's start where its first step fails: not safe; docs/benchmarks.md).
 REFINED_START = (
     StartStep("newton", problem="inner", set={"fabric.slack_strain_width": _wide}, max_iter=30, tol=START_TOL,
               label="inner problem, wide switch", chords=CHORDS),
