@@ -206,6 +206,13 @@ class DenseLU(_Factors):
         return x
 
 
+# SuperLU's supernode relaxation and panel size for the engine's ordered matrices: smaller than its defaults
+# (10 and 20), 7-11 % less time per factorisation of the decelerator's Jacobians from 608 to 9 612 unknowns
+# (medians of 15, interleaved; docs/benchmarks.md, fourteenth pass)
+SUPERNODE_RELAX = 1
+PANEL_SIZE = 8
+
+
 class SparseLU(_Factors):
     """SuperLU of a CSC matrix with the engine's pivot threshold and one refinement step.
 
@@ -240,7 +247,7 @@ class SparseLU(_Factors):
         try:
             if self._ordered:
                 self._lu = spla.splu(self.A, permc_spec="NATURAL", diag_pivot_thresh=self.threshold,
-                                     options=dict(SymmetricMode=True))
+                                     relax=SUPERNODE_RELAX, panel_size=PANEL_SIZE, options=dict(SymmetricMode=True))
             else:
                 self._lu = spla.splu(self.A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=self.threshold)
         except RuntimeError:  # "Factor is exactly singular": a zero pivot
