@@ -170,6 +170,23 @@ def test_an_intermediate_mesh_is_only_a_start_for_the_next():
     assert ref.between(case.with_overrides({"mesh.strips": 160, "mesh.chord_nodes": 80}, origin="test")) is None
 
 
+def test_an_intermediate_mesh_whose_start_steps_fail_is_solved():
+    """``between`` steps that cannot succeed (one Newton iteration to 1e-30): the intermediate 20 x 10 is
+    solved instead, and 40 x 20 still reaches the root of the ordinary sequence."""
+    import dataclasses
+    from samara_nlp.core import StartStep
+    fine = _system(40, 20)
+    ref = fine.hints.refinement
+    impossible = (StartStep("newton", problem="inner", max_iter=1, tol=1e-30, label="cannot converge"),)
+    failing = fine.replace(hints=dataclasses.replace(
+        fine.hints, refinement=dataclasses.replace(ref, between=lambda case: impossible)))
+    sol = samara_nlp.solve(failing)
+    assert sol.converged, sol.message
+    ordinary = samara_nlp.solve(fine)
+    for k in ("spin_rate_hz", "sink_rate_ft_s", "cone_angle_deg"):
+        assert sol.outputs[k] == pytest.approx(ordinary.outputs[k], rel=1e-6)
+
+
 def test_a_membrane_of_triangles_is_not_lifted():
     s = _system(4, 3, **{"fabric.membrane": "woven"})
     ls, up, down = L.lift(s)
