@@ -46,6 +46,19 @@ def run(tree, mesh, cache):
             "answer": (round(o["spin_rate_hz"], 5), round(o["sink_rate_ft_s"], 3), round(o["cone_angle_deg"], 4))}
 
 
+def _positive(text):
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"a whole number of rounds >= 1; got {text!r}")
+    return int(text)
+
+
+def _mesh(text):
+    parts = text.split("x")
+    if len(parts) != 2 or not all(p.isdigit() and int(p) >= 1 for p in parts):
+        raise argparse.ArgumentTypeError(f"strips x chord nodes, e.g. 80x40; got {text!r}")
+    return text
+
+
 def median(v):
     v = sorted(v)
     n = len(v)
@@ -54,14 +67,16 @@ def median(v):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--fine", default="80x40")
+    ap.add_argument("--repeats", type=_positive, default=5)
+    ap.add_argument("--fine", type=_mesh, default="80x40", help="the fine mesh, strips x chord nodes")
     ap.add_argument("--baseline", help="another checkout's folder, run alternately in the same rounds")
     ap.add_argument("--markdown", action="store_true")
     a = ap.parse_args()
     trees = {"this": ROOT}
     if a.baseline:
         trees["baseline"] = Path(a.baseline).resolve()
+        if not (trees["baseline"] / "samara_nlp" / "__init__.py").is_file():
+            ap.error(f"--baseline: {a.baseline}: not a samara_nlp checkout (no samara_nlp/__init__.py)")
     rows = {k: [] for k in trees}
     with tempfile.TemporaryDirectory() as cache:
         for tree in trees.values():
