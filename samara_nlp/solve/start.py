@@ -119,8 +119,9 @@ def run_start(system, p, steps, x=None, *, solve=None, _pc=None):
 def _sequenced(system, p, ref, solve, steps=None):
     """Solve the coarser mesh, then start this one from it by ``steps`` (default ``ref.then``; ``None``
     if that fails). A coarser mesh that has a coarser one itself is only brought as far as
-    ``ref.between`` asks for this one (solved, if that fails)."""
-    steps = ref.then if steps is None else steps
+    ``ref.between`` asks for this one (solved, if that fails): it must then carry out all of them."""
+    whole = steps is None       # this mesh is the one asked for: the steps done so far are its start
+    steps = ref.then if whole else tuple(steps)
     coarse_case = ref.coarser(system.case)
     if coarse_case is None:
         return None
@@ -130,7 +131,7 @@ def _sequenced(system, p, ref, solve, steps=None):
     xc = None
     between = ref.between(system.case) if ref.between is not None else None
     if between is not None and ref.coarser(coarse.case) is not None:
-        xc = _sequenced(coarse, coarse.p0, ref, solve, steps=tuple(between))
+        xc = _sequenced(coarse, coarse.p0, ref, solve, steps=between)
         log.debug("coarser mesh %s, as a start: %s", coarse.name, "reached" if xc is not None else "failed")
     if xc is None:
         sol = solve(coarse, stability=False)        # only a start: its stability is not asked
@@ -140,7 +141,7 @@ def _sequenced(system, p, ref, solve, steps=None):
         xc = sol.x_vec
     x0 = np.asarray(ref.transfer(coarse, xc, system.replace(p0=p)), float)
     x, done = run_start(system, p, steps, x0, solve=solve)
-    if steps is not ref.then:
+    if not whole:
         return x if done == len(steps) else None
     return None if done == 0 else x
 
