@@ -94,24 +94,30 @@ def test_a_held_lifted_system_factorises_as_its_models_held_jacobian():
     assert np.max(np.abs(A @ d - r)) < 1e-9 * np.max(np.abs(r))
 
 
+def _refined_starts_20x10(**variants):
+    """20 x 10 from its interpolated 10 x 5 root by each variant's start steps, then Newton: {name: (sparse
+    LUs, steps done, solution)}, counted by the engine (deterministic)."""
+    import importlib
+    SS = importlib.import_module("samara_nlp.solve.start")
+    coarse, fine = _system(10, 5), _system(20, 10)
+    x0 = S.interpolate_start(coarse, samara_nlp.solve(coarse).x_vec, fine)
+    out = {}
+    for name, steps in variants.items():
+        n0 = linalg.factorizations()["sparse"]
+        x, done = SS.run_start(fine, fine.p0, steps, x0)
+        sol = samara_nlp.solve(fine, x0=x, method="newton")
+        out[name] = (linalg.factorizations()["sparse"] - n0, done, sol)
+    return out
+
+
 def test_the_refined_start_lifted_takes_fewer_factorisations_to_the_same_root():
     """20 x 10 from its 10 x 5 root: the model's refined start with its middle switch, inner/outer and
     narrowing on the lifted net against the same steps on the model alone (the eleventh pass's path), counted
     in sparse LUs (deterministic); both land on one root."""
     import dataclasses
-    import importlib
-    SS = importlib.import_module("samara_nlp.solve.start")
-    coarse, fine = _system(10, 5), _system(20, 10)
-    xc = samara_nlp.solve(coarse).x_vec
-    x0 = S.interpolate_start(coarse, xc, fine)
     plain = tuple(dataclasses.replace(st, lift=None) for st in S.REFINED_START)
     assert [st.lift is not None for st in S.REFINED_START] == [False, True, True, True]
-    out = {}
-    for name, steps in (("lifted", S.REFINED_START), ("model", plain)):
-        n0 = linalg.factorizations()["sparse"]
-        x, done = SS.run_start(fine, fine.p0, steps, x0)
-        sol = samara_nlp.solve(fine, x0=x, method="newton")
-        out[name] = (linalg.factorizations()["sparse"] - n0, done, sol)
+    out = _refined_starts_20x10(lifted=S.REFINED_START, model=plain)
     (n_l, done_l, sol_l), (n_m, done_m, sol_m) = out["lifted"], out["model"]
     assert done_l == done_m == 4 and sol_l.converged and sol_m.converged
     assert n_l < 0.6 * n_m, (n_l, n_m)
@@ -124,19 +130,10 @@ def test_the_refined_starts_chord_steps_save_factorisations_on_the_same_root():
     carried to every Newton solve of the step) against the same steps without, counted in sparse LUs
     (deterministic; 62 against 72 when measured); both land on one root."""
     import dataclasses
-    import importlib
-    SS = importlib.import_module("samara_nlp.solve.start")
-    coarse, fine = _system(10, 5), _system(20, 10)
-    x0 = S.interpolate_start(coarse, samara_nlp.solve(coarse).x_vec, fine)
     assert all(st.chords == S.CHORDS > 0 for st in S.REFINED_START)
     assert all(st.chords == 0 for st in S.REFINED_START[3].otherwise)
     none = tuple(dataclasses.replace(st, chords=0) for st in S.REFINED_START)
-    out = {}
-    for name, steps in (("chords", S.REFINED_START), ("none", none)):
-        n0 = linalg.factorizations()["sparse"]
-        x, done = SS.run_start(fine, fine.p0, steps, x0)
-        sol = samara_nlp.solve(fine, x0=x, method="newton")
-        out[name] = (linalg.factorizations()["sparse"] - n0, done, sol)
+    out = _refined_starts_20x10(chords=S.REFINED_START, none=none)
     (n_c, done_c, sol_c), (n_0, done_0, sol_0) = out["chords"], out["none"]
     assert done_c == done_0 == 4 and sol_c.converged and sol_0.converged
     assert n_c <= n_0 - 5, (n_c, n_0)
